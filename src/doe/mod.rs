@@ -1,0 +1,1 @@
+//! Design of experiments: Plackett–Burman and Box–Behnken designs, factor coding (Eq. 23), response-surface fits.

@@ -1,0 +1,31 @@
+//! `repro`: a reproducible-research pipeline that rebuilds, from first principles,
+//! the DEM calibration study of PEEK and PEEK/carbon-fibre powders for powder-bed
+//! fusion (Li et al., "Material evaluation and dynamic powder deposition modeling
+//! of PEEK/CF composite for powder-bed fusion process").
+//!
+//! Layout (one concept per file, physics free of pipeline concerns):
+//! - [`pipeline`]: the content-hashed DAG of stages, its store and its records.
+//! - [`stages`]: thin glue that turns each stage's parameters into physics calls.
+//! - [`dem`]: the discrete-element engine (Hertz–Mindlin, JKR, rolling friction, clumps, walls).
+//! - [`scene`]: the TOML scene format run by `repro scene`.
+//! - [`fem`]: the axisymmetric explicit FEM drop test used for restitution.
+//! - [`doe`], [`stats`], [`ga`]: Plackett–Burman, Box–Behnken, regression/ANOVA, F tests, genetic algorithm.
+//! - [`psd`]: particle-size distributions fitted to the Mastersizer quantiles.
+//! - [`paper`]: loaders for the hand-transcribed tables in `paper_tables/`.
+//! - [`audit`]: the paper's derived numbers recomputed from its own inputs.
+//! - [`plots`]: shared SVG figure styling.
+
+pub mod audit;
+pub mod cli;
+pub mod dem;
+pub mod doe;
+pub mod error;
+pub mod fem;
+pub mod ga;
+pub mod paper;
+pub mod pipeline;
+pub mod plots;
+pub mod psd;
+pub mod scene;
+pub mod stages;
+pub mod stats;

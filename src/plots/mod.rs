@@ -1,0 +1,1 @@
+//! Shared SVG figure styling (plotters, SVG backend, no system fonts needed).

@@ -1,0 +1,1 @@
+//! Particle-size distributions fitted to volume-weighted Mastersizer quantiles (Table 3).

@@ -1,0 +1,1 @@
+//! Statistics: least squares, ANOVA, F-distribution p-values.

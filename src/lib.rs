@@ -7,12 +7,13 @@
 //! - [`pipeline`]: the content-hashed DAG of stages, its store and its records.
 //! - [`stages`]: thin glue that turns each stage's parameters into physics calls.
 //! - [`dem`]: the discrete-element engine (Hertz–Mindlin, JKR, rolling friction, clumps, walls).
-//! - [`scene`]: the TOML scene format run by `repro scene`.
+//! - [`scenes`]: the TOML scene format run by `repro scene`, and the built-in experiments (tilting plane, AOR funnel, deposition).
 //! - [`fem`]: the axisymmetric explicit FEM drop test used for restitution.
 //! - [`doe`], [`stats`], [`ga`]: Plackett–Burman, Box–Behnken, regression/ANOVA, F tests, genetic algorithm.
 //! - [`psd`]: particle-size distributions fitted to the Mastersizer quantiles.
 //! - [`paper`]: loaders for the hand-transcribed tables in `paper_tables/`.
 //! - [`audit`]: the paper's derived numbers recomputed from its own inputs.
+//! - [`measure`]: measurements on particle sets (angle of repose, bulk density, surface profile).
 //! - [`plots`]: shared SVG figure styling.
 
 pub mod audit;
@@ -22,10 +23,11 @@ pub mod doe;
 pub mod error;
 pub mod fem;
 pub mod ga;
+pub mod measure;
 pub mod paper;
 pub mod pipeline;
 pub mod plots;
 pub mod psd;
-pub mod scene;
+pub mod scenes;
 pub mod stages;
 pub mod stats;

@@ -1,4 +1,4 @@
-//! The TOML scene format run by `repro scene` (documented in `docs/scene.md`).
+//! DEM scenes: the TOML scene format run by `repro scene` (documented in `docs/scene.md`) and the built-in experiments.
 
 use std::path::Path;
 

@@ -20,12 +20,20 @@ fn matches(path: &str, dep: &str) -> bool {
 /// SHA-256 (hex) over the sorted (path, content hash) pairs selected by `deps`.
 ///
 /// Panics if a dependency matches no source file: a typo there would silently
-/// freeze a stage's cache key.
+/// freeze a stage's cache key. [`try_code_version`] returns that as an error.
 pub fn code_version(deps: &[&str]) -> String {
+    try_code_version(deps).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Like [`code_version`], but a dependency that matches no source file is an
+/// error naming it instead of a panic.
+pub fn try_code_version(deps: &[&str]) -> Result<String, String> {
     let mut h = Sha256::new();
     for dep in deps {
         let hit = SOURCE_HASHES.iter().any(|(path, _)| matches(path, dep));
-        assert!(hit, "code dependency `{dep}` matches no file under src/");
+        if !hit {
+            return Err(format!("code dependency `{dep}` matches no file under src/"));
+        }
     }
     for (path, hash) in SOURCE_HASHES {
         if deps.iter().any(|d| matches(path, d)) {
@@ -35,7 +43,7 @@ pub fn code_version(deps: &[&str]) -> String {
             h.update([0]);
         }
     }
-    hex::encode(h.finalize())
+    Ok(hex::encode(h.finalize()))
 }
 
 #[cfg(test)]
@@ -54,5 +62,6 @@ mod tests {
     fn differs_between_dependency_sets() {
         assert_ne!(code_version(&["error.rs"]), code_version(&["error.rs", "pipeline"]));
         assert_eq!(code_version(&["error.rs"]), code_version(&["error.rs"]));
+        assert!(try_code_version(&["no/such/file.rs"]).is_err());
     }
 }

@@ -3,10 +3,31 @@
 //! A stage is a [`Stage`] implementation registered in [`crate::stages::registry`]
 //! and declared in `pipeline.toml`; its parameters live in `stages/<name>.toml`,
 //! overridden per profile by `[profile.<p>.<name>]` tables in `pipeline.toml`.
+//! See `docs/pipeline.md` for how keys are made and what triggers a rebuild.
+//!
+//! - [`config`]: `pipeline.toml` and the per-stage parameter files;
+//! - [`dag`]: order, cycles, renderings;
+//! - [`canonical`], [`key`]: canonical parameters and cache keys;
+//! - [`manifest`], [`store`]: the content-addressed store under `results/`;
+//! - [`lock`]: the writer lock `results/.lock`;
+//! - [`executor`]: [`Pipeline`], which builds what is stale;
+//! - [`status`]: `repro status`.
 
+pub mod canonical;
 pub mod code_version;
+pub mod config;
+pub mod dag;
+pub mod executor;
+pub mod key;
+pub mod lock;
+pub mod manifest;
 pub mod records;
 pub mod stage;
+pub mod status;
+pub mod store;
 
+pub use executor::{Outcome, Pipeline, RunOptions, RunReport};
+pub use lock::LockBusy;
 pub use records::{AuditRecord, AuditStatus, VerifyRecord};
 pub use stage::{Params, Stage, StageContext};
+pub use status::{State, StageStatus};

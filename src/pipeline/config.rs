@@ -1,0 +1,345 @@
+//! Loading and validating `pipeline.toml` and the per-stage parameter files.
+//!
+//! Every problem found here is an [`InputError`] naming the file and the key,
+//! so that the binary can exit with status 2 before touching `results/`.
+
+use crate::error::InputError;
+use crate::pipeline::Params;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The input name for the transcribed paper tables (`paper_tables/`).
+pub const PAPER_TABLES: &str = "paper_tables";
+/// The input name for the `[materials]` table of `pipeline.toml`.
+pub const MATERIALS: &str = "materials";
+/// Names a stage may not take: they are entries of `results/` or sources.
+const RESERVED_NAMES: &[&str] = &["store", "tmp", PAPER_TABLES, MATERIALS];
+
+/// One `[stage.<name>]` entry of `pipeline.toml`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageDecl {
+    /// Stage name.
+    pub name: String,
+    /// One-line description (what of the paper it reproduces).
+    pub description: String,
+    /// Upstream stage names, in file order.
+    pub upstream: Vec<String>,
+    /// Whether the stage reads `paper_tables/`.
+    pub uses_paper_tables: bool,
+    /// Whether the stage receives the `[materials]` table as parameter `materials`.
+    pub uses_materials: bool,
+}
+
+/// One `[profile.<p>]` entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileDecl {
+    /// One-line description.
+    pub description: String,
+    /// Per-stage override tables `[profile.<p>.<stage>]`.
+    pub overrides: BTreeMap<String, toml::Table>,
+}
+
+/// The parsed and validated `pipeline.toml`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipelineConfig {
+    /// Profile used when none is given on the command line.
+    pub default_profile: Option<String>,
+    /// Stage declarations by name.
+    pub stages: BTreeMap<String, StageDecl>,
+    /// Profiles by name.
+    pub profiles: BTreeMap<String, ProfileDecl>,
+    /// The `[materials]` table (empty when absent).
+    pub materials: toml::Table,
+}
+
+const FILE: &str = "pipeline.toml";
+
+/// Parse TOML text into a table, turning a syntax error into a one-line
+/// [`InputError`] with the line and column.
+pub fn parse_toml(text: &str, file: &str) -> Result<toml::Table, InputError> {
+    text.parse::<toml::Table>().map_err(|e| {
+        let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+        match e.span() {
+            Some(span) => {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+                InputError::new(file, "", format!("malformed TOML at line {line}, column {col}: {msg}"))
+            }
+            None => InputError::new(file, "", format!("malformed TOML: {msg}")),
+        }
+    })
+}
+
+fn type_name(v: &toml::Value) -> &'static str {
+    match v {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) => "an integer",
+        toml::Value::Float(_) => "a float",
+        toml::Value::Boolean(_) => "a boolean",
+        toml::Value::Datetime(_) => "a datetime",
+        toml::Value::Array(_) => "an array",
+        toml::Value::Table(_) => "a table",
+    }
+}
+
+fn as_table<'a>(v: &'a toml::Value, key: &str) -> Result<&'a toml::Table, InputError> {
+    v.as_table().ok_or_else(|| InputError::new(FILE, key, format!("must be a table, got {}", type_name(v))))
+}
+
+fn as_str<'a>(v: &'a toml::Value, key: &str) -> Result<&'a str, InputError> {
+    v.as_str().ok_or_else(|| InputError::new(FILE, key, format!("must be a string, got {}", type_name(v))))
+}
+
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        && name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+}
+
+impl PipelineConfig {
+    /// Read and validate `root/pipeline.toml`.
+    pub fn load(root: &Path) -> Result<Self, InputError> {
+        let path = root.join(FILE);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| InputError::new(FILE, "", format!("cannot read {}: {e}", path.display())))?;
+        Self::parse(&text)
+    }
+
+    /// Parse and validate the text of a `pipeline.toml` (structure only: stage
+    /// implementations and cycles are checked by [`crate::pipeline::Pipeline::load`]).
+    pub fn parse(text: &str) -> Result<Self, InputError> {
+        let top = parse_toml(text, FILE)?;
+        let mut cfg = PipelineConfig {
+            default_profile: None,
+            stages: BTreeMap::new(),
+            profiles: BTreeMap::new(),
+            materials: toml::Table::new(),
+        };
+        for (k, v) in &top {
+            match k.as_str() {
+                "default_profile" => cfg.default_profile = Some(as_str(v, k)?.to_string()),
+                "stage" => {
+                    for (name, decl) in as_table(v, k)? {
+                        cfg.stages.insert(name.clone(), parse_stage(name, decl)?);
+                    }
+                }
+                "profile" => {
+                    for (name, decl) in as_table(v, k)? {
+                        cfg.profiles.insert(name.clone(), parse_profile(name, decl)?);
+                    }
+                }
+                "materials" => cfg.materials = as_table(v, k)?.clone(),
+                _ => {
+                    return Err(InputError::new(
+                        FILE,
+                        k,
+                        "unknown top-level key; allowed: default_profile, stage, profile, materials",
+                    ))
+                }
+            }
+        }
+        if cfg.stages.is_empty() {
+            return Err(InputError::new(FILE, "stage", "no stages declared; add at least one [stage.<name>] table"));
+        }
+        for s in cfg.stages.values() {
+            for up in &s.upstream {
+                if !cfg.stages.contains_key(up) {
+                    let known: Vec<&str> = cfg.stages.keys().map(String::as_str).collect();
+                    return Err(InputError::new(
+                        FILE,
+                        format!("stage.{}.inputs", s.name),
+                        format!(
+                            "unknown input `{up}`; allowed: {PAPER_TABLES}, {MATERIALS} or a stage ({})",
+                            known.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        for (p, prof) in &cfg.profiles {
+            for stage in prof.overrides.keys() {
+                if !cfg.stages.contains_key(stage) {
+                    return Err(InputError::new(
+                        FILE,
+                        format!("profile.{p}.{stage}"),
+                        "override for an unknown stage; allowed: description or a declared stage name",
+                    ));
+                }
+            }
+        }
+        if let Some(d) = &cfg.default_profile {
+            if !cfg.profiles.contains_key(d) {
+                return Err(InputError::new(
+                    FILE,
+                    "default_profile",
+                    format!("unknown profile `{d}`; allowed: {}", cfg.profile_names().join(", ")),
+                ));
+            }
+        }
+        Ok(cfg)
+    }
+
+    /// Profile names, sorted.
+    pub fn profile_names(&self) -> Vec<&str> {
+        self.profiles.keys().map(String::as_str).collect()
+    }
+
+    /// Resolve the profile to use: the given one, else `default_profile`, else none.
+    pub fn resolve_profile(&self, requested: Option<&str>) -> Result<Option<String>, InputError> {
+        match requested {
+            Some(p) if self.profiles.contains_key(p) => Ok(Some(p.to_string())),
+            Some(p) => Err(InputError::new(
+                FILE,
+                "profile",
+                format!(
+                    "unknown profile `{p}`; allowed: {}",
+                    if self.profiles.is_empty() { "(none declared)".to_string() } else { self.profile_names().join(", ") }
+                ),
+            )),
+            None => Ok(self.default_profile.clone()),
+        }
+    }
+
+    /// The merged parameters of `stage`: `root/stages/<stage>.toml` (missing
+    /// file = empty table), deep-merged with `[profile.<profile>.<stage>]`,
+    /// plus the `[materials]` table as `materials` when the stage declares it.
+    pub fn stage_params(&self, root: &Path, stage: &str, profile: Option<&str>) -> Result<Params, InputError> {
+        let decl = &self.stages[stage];
+        let rel = format!("stages/{stage}.toml");
+        let path = root.join(&rel);
+        let mut table = if path.exists() {
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| InputError::new(&rel, "", format!("cannot read {}: {e}", path.display())))?;
+            parse_toml(&text, &rel)?
+        } else {
+            toml::Table::new()
+        };
+        let mut source = rel.clone();
+        if let Some(over) = profile.and_then(|p| self.profiles.get(p)).and_then(|p| p.overrides.get(stage)) {
+            deep_merge(&mut table, over);
+            source = format!("{rel} (with {FILE} [profile.{}.{stage}])", profile.unwrap_or_default());
+        }
+        if decl.uses_materials {
+            if table.contains_key(MATERIALS) {
+                return Err(InputError::new(
+                    &rel,
+                    MATERIALS,
+                    "reserved key: this stage receives the [materials] table of pipeline.toml; edit it there",
+                ));
+            }
+            table.insert(MATERIALS.to_string(), toml::Value::Table(self.materials.clone()));
+        }
+        Ok(Params::new(table, source))
+    }
+}
+
+fn parse_stage(name: &str, decl: &toml::Value) -> Result<StageDecl, InputError> {
+    let key = format!("stage.{name}");
+    if !valid_name(name) || RESERVED_NAMES.contains(&name) {
+        return Err(InputError::new(
+            FILE,
+            &key,
+            "bad stage name; allowed: lowercase letters, digits and `_`, starting with a letter, not store/tmp/paper_tables/materials",
+        ));
+    }
+    let t = as_table(decl, &key)?;
+    let mut s = StageDecl {
+        name: name.to_string(),
+        description: String::new(),
+        upstream: Vec::new(),
+        uses_paper_tables: false,
+        uses_materials: false,
+    };
+    for (k, v) in t {
+        let kk = format!("{key}.{k}");
+        match k.as_str() {
+            "description" => s.description = as_str(v, &kk)?.to_string(),
+            "inputs" => {
+                let arr = v.as_array().ok_or_else(|| {
+                    InputError::new(FILE, &kk, format!("must be an array of names, got {}", type_name(v)))
+                })?;
+                for item in arr {
+                    let input = as_str(item, &kk)?;
+                    match input {
+                        PAPER_TABLES => s.uses_paper_tables = true,
+                        MATERIALS => s.uses_materials = true,
+                        other if other == name => {
+                            return Err(InputError::new(FILE, &kk, format!("cycle: {name} -> {name}")))
+                        }
+                        other => {
+                            if s.upstream.iter().any(|u| u == other) {
+                                return Err(InputError::new(FILE, &kk, format!("input `{other}` listed twice")));
+                            }
+                            s.upstream.push(other.to_string())
+                        }
+                    }
+                }
+            }
+            _ => return Err(InputError::new(FILE, &kk, "unknown key; allowed: description, inputs")),
+        }
+    }
+    Ok(s)
+}
+
+fn parse_profile(name: &str, decl: &toml::Value) -> Result<ProfileDecl, InputError> {
+    let key = format!("profile.{name}");
+    let t = as_table(decl, &key)?;
+    let mut p = ProfileDecl { description: String::new(), overrides: BTreeMap::new() };
+    for (k, v) in t {
+        let kk = format!("{key}.{k}");
+        match (k.as_str(), v) {
+            ("description", _) => p.description = as_str(v, &kk)?.to_string(),
+            (_, toml::Value::Table(over)) => {
+                p.overrides.insert(k.clone(), over.clone());
+            }
+            _ => {
+                return Err(InputError::new(
+                    FILE,
+                    &kk,
+                    "unknown key; allowed: description, or a table [profile.<p>.<stage>] of overrides",
+                ))
+            }
+        }
+    }
+    Ok(p)
+}
+
+/// Merge `over` into `base`: tables merge key by key, recursively; any other
+/// value (arrays included) replaces the base value.
+pub fn deep_merge(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => deep_merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merge_is_deep() {
+        let mut a: toml::Table = toml::from_str("x = 1\n[t]\nu = 1\nv = 2\n").unwrap();
+        let b: toml::Table = toml::from_str("[t]\nv = 3\nw = 4\n").unwrap();
+        deep_merge(&mut a, &b);
+        let want: toml::Table = toml::from_str("x = 1\n[t]\nu = 1\nv = 3\nw = 4\n").unwrap();
+        assert_eq!(a, want);
+    }
+
+    #[test]
+    fn rejects_unknown_keys_and_inputs() {
+        let e = PipelineConfig::parse("[stage.a]\ninputz = []\n").unwrap_err();
+        assert_eq!(e.key, "stage.a.inputz");
+        let e = PipelineConfig::parse("[stage.a]\ninputs = [\"b\"]\n").unwrap_err();
+        assert_eq!(e.key, "stage.a.inputs");
+        let e = PipelineConfig::parse("colour = 1\n[stage.a]\n").unwrap_err();
+        assert_eq!(e.key, "colour");
+        let e = PipelineConfig::parse("[stage.a\n").unwrap_err();
+        assert!(e.message.contains("line 1"), "{e}");
+    }
+}

@@ -1,7 +1,364 @@
-//! Command-line interface (placeholder: the pipeline-core work replaces it).
+//! The command line (`repro <verb>`): a thin shell over [`crate::pipeline::Pipeline`],
+//! [`crate::scenes::run_scene_file`] and [`crate::fem::run_impact_file`].
+//!
+//! Exit status: 0 success; 1 a stage failed or `verify` found a number
+//! outside its tolerance; 2 bad input (one line naming file and key; nothing
+//! under `results/` touched); 3 `--no-wait` and another `repro` holds
+//! `results/.lock`.
+
+use crate::error::InputError;
+use crate::pipeline::{LockBusy, Pipeline, RunOptions, RunReport, Stage, State};
+use clap::{Parser, Subcommand};
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+/// Reproducible DEM calibration pipeline for PEEK and PEEK/CF powders.
+///
+/// The pipeline is a DAG of content-hashed stages declared in pipeline.toml,
+/// with parameters in stages/<name>.toml. Every build is cached under
+/// results/store/<key>/ and shown as results/<stage>; a stage re-runs only
+/// when its parameters, its code, the paper tables or an upstream stage's
+/// output bytes change.
+#[derive(Debug, Parser)]
+#[command(name = "repro", version, propagate_version = true)]
+struct Cli {
+    /// Project root holding pipeline.toml, stages/, paper_tables/ and results/.
+    #[arg(long, global = true, value_name = "DIR", default_value = ".")]
+    root: PathBuf,
+    /// Print nothing but errors and the requested output (no per-stage lines, no progress bars).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// Worker threads for the parallel parts (default: one per core). Never changes results or keys.
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
+    /// Profile from pipeline.toml (e.g. quick, standard, paper); default: its `default_profile`.
+    #[arg(long, global = true, value_name = "P")]
+    profile: Option<String>,
+    /// If another repro holds results/.lock, exit with status 3 instead of waiting.
+    #[arg(long, global = true)]
+    no_wait: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Build every stage that is not fresh; a no-op when everything is fresh.
+    All,
+    /// Build the named stages, rebuilding their stale inputs first.
+    Run {
+        /// Stage names (see `repro dag`).
+        #[arg(required = true, value_name = "STAGE")]
+        stages: Vec<String>,
+        /// Rebuild the named stages even when fresh (their inputs only if stale).
+        #[arg(long)]
+        force: bool,
+    },
+    /// Per stage: fresh, stale or missing, and why (which part of its key changed).
+    ///
+    /// Read-only: builds nothing, takes no lock.
+    Status {
+        /// Print a JSON list of {"stage", "state", "key", "reason"}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Show the DAG: each stage with its inputs, in run order.
+    Dag {
+        /// Print Graphviz dot instead (`repro dag --dot | dot -Tsvg > dag.svg`).
+        #[arg(long)]
+        dot: bool,
+    },
+    /// Remove store entries that no results/<stage> view points at.
+    Clean {
+        /// Remove everything under results/ (every cached build).
+        #[arg(long)]
+        all: bool,
+    },
+    /// Build what is stale, then compare every reproduced number with the paper.
+    ///
+    /// Gathers verify.json from every stage's current outputs and prints one
+    /// row per number: location, paper, reproduced, rel_diff, tolerance, ok.
+    /// Exit status 1 if any number is outside its tolerance or a stage failed.
+    Verify {
+        /// Print the records as a JSON list.
+        #[arg(long)]
+        json: bool,
+        /// Do not build: read the records of whatever builds the views show now (read-only).
+        #[arg(long)]
+        no_build: bool,
+    },
+    /// Build the `audit` stage and print the paper checked against itself.
+    ///
+    /// One row per derived number of the paper recomputed from the paper's own
+    /// inputs: location, paper, recomputed, status (agrees / disagrees /
+    /// cannot_reproduce), note.
+    Audit {
+        /// Print the records as a JSON list.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a DEM scene described in TOML (format: docs/scene.md, examples/).
+    Scene {
+        /// The scene file.
+        file: PathBuf,
+        /// Output directory for particles.csv and contacts.csv.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// Run one axisymmetric FEM drop test described in TOML.
+    Impact {
+        /// The impact file.
+        file: PathBuf,
+        /// Output directory for history.csv and summary.json.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+}
 
 /// Entry point of the `repro` binary; returns the process exit status.
 pub fn main() -> i32 {
-    eprintln!("repro: not implemented yet");
-    1
+    run(std::env::args_os(), crate::stages::registry)
+}
+
+/// Parse `args` (program name first) and execute, with stages from
+/// `registry`; returns the exit status. Errors are printed to stderr.
+pub fn run<I, T>(args: I, registry: fn() -> Vec<Box<dyn Stage>>) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return e.exit_code();
+        }
+    };
+    match execute(cli, registry) {
+        Ok(code) => code,
+        Err(e) => {
+            report_error(&e);
+            exit_code(&e)
+        }
+    }
+}
+
+/// Exit status for an error: 2 bad input, 3 lock busy, else 1.
+pub fn exit_code(e: &anyhow::Error) -> i32 {
+    if e.chain().any(|c| c.downcast_ref::<InputError>().is_some()) {
+        2
+    } else if e.chain().any(|c| c.downcast_ref::<LockBusy>().is_some()) {
+        3
+    } else {
+        1
+    }
+}
+
+fn report_error(e: &anyhow::Error) {
+    // Bad input: exactly one line naming file and key.
+    if let Some(ie) = e.chain().find_map(|c| c.downcast_ref::<InputError>()) {
+        let ctx = e.chain().take_while(|c| c.downcast_ref::<InputError>().is_none()).map(|c| c.to_string());
+        let ctx: Vec<String> = ctx.collect();
+        if ctx.is_empty() {
+            eprintln!("repro: {ie}");
+        } else {
+            eprintln!("repro: {}: {ie}", ctx.join(": "));
+        }
+    } else {
+        eprintln!("repro: {e:#}");
+    }
+}
+
+fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i32> {
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            return Err(InputError::new("command line", "--threads", "must be >= 1, got 0").into());
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
+    }
+    let options = RunOptions { quiet: cli.quiet, wait_for_lock: !cli.no_wait };
+    let load = || -> anyhow::Result<Pipeline> {
+        Ok(Pipeline::load(&cli.root, cli.profile.as_deref(), registry())?.with_options(options))
+    };
+    match cli.command {
+        Command::All => {
+            let p = load()?;
+            let report = p.run_all()?;
+            Ok(finish_run(&report))
+        }
+        Command::Run { stages, force } => {
+            let p = load()?;
+            let report = p.run(&stages, force)?;
+            Ok(finish_run(&report))
+        }
+        Command::Status { json } => {
+            let st = load()?.status()?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&st)?);
+            } else {
+                let w = st.iter().map(|s| s.stage.len()).max().unwrap_or(0);
+                for s in &st {
+                    println!("{:<w$}  {:<7}  {}  {}", s.stage, s.state.to_string(), &s.key[..12], s.reason);
+                }
+                let n = st.iter().filter(|s| s.state != State::Fresh).count();
+                if !cli.quiet {
+                    if n == 0 {
+                        eprintln!("all {} stages fresh", st.len());
+                    } else {
+                        eprintln!("{n} of {} stages need a build: run `repro all`", st.len());
+                    }
+                }
+            }
+            Ok(0)
+        }
+        Command::Dag { dot } => {
+            let p = load()?;
+            print!("{}", if dot { p.dag_dot() } else { p.dag_text() });
+            Ok(0)
+        }
+        Command::Clean { all } => {
+            let p = load()?;
+            let removed = p.clean(all)?;
+            if !cli.quiet {
+                eprintln!("removed {} store entr{}", removed.len(), if removed.len() == 1 { "y" } else { "ies" });
+            }
+            Ok(0)
+        }
+        Command::Verify { json, no_build } => {
+            let p = load()?;
+            let (records, built_ok) = if no_build {
+                (p.verify_records(None)?, true)
+            } else {
+                let report = p.run_all()?;
+                let ok = finish_run(&report) == 0;
+                (p.verify_records(Some(&report))?, ok)
+            };
+            let flat: Vec<&crate::pipeline::VerifyRecord> = records.iter().flat_map(|(_, r)| r).collect();
+            if json {
+                println!("{}", serde_json::to_string_pretty(&flat)?);
+            } else {
+                print_verify_table(&flat);
+            }
+            let bad = flat.iter().filter(|r| !r.ok).count();
+            if !cli.quiet {
+                eprintln!("{} records from {} stages, {bad} outside tolerance", flat.len(), records.len());
+            }
+            Ok(if bad > 0 || !built_ok { 1 } else { 0 })
+        }
+        Command::Audit { json } => {
+            let p = load()?;
+            let report = p.run(&["audit".to_string()], false)?;
+            let code = finish_run(&report);
+            if code != 0 {
+                return Ok(code);
+            }
+            let recs = p.audit_records("audit", &report)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&recs)?);
+            } else {
+                print_audit_table(&recs);
+            }
+            Ok(0)
+        }
+        Command::Scene { file, out } => {
+            crate::scenes::run_scene_file(&file, &out, cli.quiet)?;
+            Ok(0)
+        }
+        Command::Impact { file, out } => {
+            crate::fem::run_impact_file(&file, &out, cli.quiet)?;
+            Ok(0)
+        }
+    }
+}
+
+/// Print every stage failure; the exit status of a run (0, 1, or 2 when a
+/// stage failed on bad input).
+fn finish_run(report: &RunReport) -> i32 {
+    let mut code = 0;
+    for (stage, e) in report.failures() {
+        if let Some(ie) = e.chain().find_map(|c| c.downcast_ref::<InputError>()) {
+            eprintln!("repro: stage `{stage}` failed: {ie}");
+            code = 2;
+        } else {
+            eprintln!("repro: stage `{stage}` failed: {e:#}");
+            if code == 0 {
+                code = 1;
+            }
+        }
+    }
+    if code == 0 && !report.is_ok() {
+        code = 1;
+    }
+    code
+}
+
+/// Format a number with about 5 significant digits, in a fixed width.
+fn num(v: f64) -> String {
+    if v == 0.0 || (v.abs() >= 1e-3 && v.abs() < 1e6) {
+        let digits = if v == 0.0 { 0 } else { (4 - v.abs().log10().floor() as i32).clamp(0, 8) as usize };
+        format!("{v:.digits$}")
+    } else if v.is_finite() {
+        format!("{v:.4e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+fn print_verify_table(recs: &[&crate::pipeline::VerifyRecord]) {
+    let w = recs.iter().map(|r| r.location.len()).max().unwrap_or(8).max(8);
+    println!("{:<w$}  {:>12}  {:>12}  {:>10}  {:>9}  ok", "location", "paper", "reproduced", "rel_diff", "tolerance");
+    for r in recs {
+        println!(
+            "{:<w$}  {:>12}  {:>12}  {:>10}  {:>9}  {}",
+            r.location,
+            num(r.paper),
+            num(r.reproduced),
+            format!("{:+.2}%", 100.0 * r.rel_diff),
+            format!("{:.1}%", 100.0 * r.tolerance),
+            if r.ok { "yes" } else { "NO" }
+        );
+    }
+}
+
+fn print_audit_table(recs: &[crate::pipeline::AuditRecord]) {
+    use crate::pipeline::AuditStatus;
+    let w = recs.iter().map(|r| r.location.len()).max().unwrap_or(8).max(8);
+    println!("{:<w$}  {:>12}  {:>12}  {:<16}  note", "location", "paper", "recomputed", "status");
+    for r in recs {
+        let status = match r.status {
+            AuditStatus::Agrees => "agrees",
+            AuditStatus::Disagrees => "disagrees",
+            AuditStatus::CannotReproduce => "cannot_reproduce",
+        };
+        println!(
+            "{:<w$}  {:>12}  {:>12}  {:<16}  {}",
+            r.location,
+            num(r.paper),
+            r.recomputed.map(num).unwrap_or_else(|| "-".into()),
+            status,
+            r.note
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_keep_five_significant_digits() {
+        assert_eq!(num(43.33), "43.330");
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(1.5e-7), "1.5000e-7");
+        assert_eq!(num(0.25), "0.25000");
+    }
+
+    #[test]
+    fn every_verb_has_help() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+        for sub in Cli::command().get_subcommands() {
+            assert!(sub.get_about().is_some(), "{} has no help", sub.get_name());
+        }
+    }
 }

@@ -337,6 +337,8 @@ impl Pipeline {
                 }
             }
         }
+        // Leave no empty `tmp/` behind (fails harmlessly if something is in it).
+        let _ = std::fs::remove_dir(self.store.tmp_dir());
         Ok(report)
     }
 

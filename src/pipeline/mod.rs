@@ -11,10 +11,12 @@
 //! - [`manifest`], [`store`]: the content-addressed store under `results/`;
 //! - [`lock`]: the writer lock `results/.lock`;
 //! - [`executor`]: [`Pipeline`], which builds what is stale;
-//! - [`status`]: `repro status`.
+//! - [`status`]: `repro status`;
+//! - [`collect`]: the `verify.json` / `audit.json` records of `repro verify` / `repro audit`.
 
 pub mod canonical;
 pub mod code_version;
+pub mod collect;
 pub mod config;
 pub mod dag;
 pub mod executor;

@@ -102,7 +102,13 @@ impl PipelineConfig {
     pub fn load(root: &Path) -> Result<Self, InputError> {
         let path = root.join(FILE);
         let text = std::fs::read_to_string(&path)
-            .map_err(|e| InputError::new(FILE, "", format!("cannot read {}: {e}", path.display())))?;
+            .map_err(|e| {
+                InputError::new(
+                    FILE,
+                    "",
+                    format!("cannot read {} ({e}); run repro in the project root or pass --root DIR", path.display()),
+                )
+            })?;
         Self::parse(&text)
     }
 

@@ -32,4 +32,4 @@ pub use executor::{Outcome, Pipeline, RunOptions, RunReport};
 pub use lock::LockBusy;
 pub use records::{AuditRecord, AuditStatus, VerifyRecord};
 pub use stage::{Params, Stage, StageContext};
-pub use status::{State, StageStatus};
+pub use status::{StageStatus, State};

@@ -337,11 +337,7 @@ impl Pipeline {
     /// and I/O errors of the store itself.
     pub fn run(&self, targets: &[String], force: bool) -> anyhow::Result<RunReport> {
         self.check_stage_names(targets)?;
-        let _lock = ResultsLock::acquire(
-            self.store.results_dir(),
-            self.options.wait_for_lock,
-            self.options.quiet,
-        )?;
+        let _lock = ResultsLock::acquire(self.store.results_dir(), self.options.wait_for_lock)?;
         self.store.clean_tmp()?;
         let closure = dag::upstream_closure(&self.config.stages, targets);
         let plan: Vec<&String> = self.order.iter().filter(|n| closure.contains(*n)).collect();
@@ -508,11 +504,7 @@ impl Pipeline {
         if !self.store.results_dir().exists() {
             return Ok(Vec::new());
         }
-        let _lock = ResultsLock::acquire(
-            self.store.results_dir(),
-            self.options.wait_for_lock,
-            self.options.quiet,
-        )?;
+        let _lock = ResultsLock::acquire(self.store.results_dir(), self.options.wait_for_lock)?;
         self.store.clean_tmp()?;
         let referenced: BTreeSet<String> = if all {
             BTreeSet::new()

@@ -33,9 +33,10 @@ pub struct ResultsLock {
 
 impl ResultsLock {
     /// Take the lock on `results/.lock`, creating `results/`. When another
-    /// process holds it: wait (printing one line unless `quiet`), or, with
+    /// process holds it: wait, printing one line on stderr (even with
+    /// `--quiet`: a silent hang would look like a bug), or, with
     /// `wait == false`, fail with [`LockBusy`].
-    pub fn acquire(results: &Path, wait: bool, quiet: bool) -> anyhow::Result<Self> {
+    pub fn acquire(results: &Path, wait: bool) -> anyhow::Result<Self> {
         std::fs::create_dir_all(results)?;
         let path = results.join(".lock");
         let file = File::options()
@@ -53,9 +54,7 @@ impl ResultsLock {
                     }
                     .into());
                 }
-                if !quiet {
-                    eprintln!("waiting for another repro holding results/.lock");
-                }
+                eprintln!("waiting for another repro holding results/.lock");
                 file.lock()?;
             }
             Err(TryLockError::Error(e)) => return Err(e.into()),

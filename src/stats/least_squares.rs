@@ -1,13 +1,16 @@
-//! Least squares by singular value decomposition, with a rank check.
+//! Least squares by Householder QR, with a rank check by column-pivoted QR.
 //!
-//! The normal equations square the condition number; the SVD does not. A design whose
+//! The normal equations square the condition number; QR does not. (nalgebra 0.35's SVD was
+//! tried first and rejected: on the paper's 13-run Box–Behnken matrix, whose singular values
+//! repeat, `U Σ Vᵀ` reconstructs the matrix with an error of 1e-2 and the coefficients come out
+//! wrong in the third digit; `tests/stats_least_squares.rs` guards against this.) A design whose
 //! columns are (numerically) linearly dependent is refused with [`StatsError::Singular`]
 //! rather than silently fitted with a pseudo-inverse.
 
 use crate::stats::error::StatsError;
 use nalgebra::{DMatrix, DVector};
 
-/// Relative singular-value threshold below which a direction counts as null.
+/// Relative threshold on |R_ii| of the pivoted QR below which a column counts as dependent.
 pub const RANK_TOL: f64 = 1e-10;
 
 /// A least-squares fit `y ≈ X b`.
@@ -29,8 +32,8 @@ pub struct LeastSquares {
     pub params: usize,
 }
 
-/// Fit `y ≈ X b` by SVD. Errors when there are fewer runs than columns, when the design is
-/// rank deficient (relative singular value below [`RANK_TOL`]), or on NaN/inf input.
+/// Fit `y ≈ X b` by QR. Errors when there are fewer runs than columns, when the design is
+/// rank deficient (relative pivot below [`RANK_TOL`]), or on NaN/inf input.
 pub fn fit(x: &DMatrix<f64>, y: &[f64]) -> Result<LeastSquares, StatsError> {
     let (n, p) = x.shape();
     if y.len() != n {
@@ -48,27 +51,26 @@ pub fn fit(x: &DMatrix<f64>, y: &[f64]) -> Result<LeastSquares, StatsError> {
     if n < p {
         return Err(StatsError::TooFewRuns { runs: n, params: p });
     }
-    let svd = x.clone().svd(true, true);
-    let s = &svd.singular_values;
-    let smax = s.iter().cloned().fold(0.0, f64::max);
-    let rank = s.iter().filter(|&&v| v > RANK_TOL * smax).count();
-    if smax == 0.0 || rank < p {
-        return Err(StatsError::Singular { rank: if smax == 0.0 { 0 } else { rank }, params: p });
+    // Rank from a column-pivoted QR (|R_ii| non-increasing), solve with Householder QR.
+    let cp = x.clone().col_piv_qr();
+    let rdiag: Vec<f64> = cp.r().diagonal().iter().map(|v| v.abs()).collect();
+    let rmax = rdiag.iter().cloned().fold(0.0, f64::max);
+    let rank = rdiag.iter().filter(|&&v| v > RANK_TOL * rmax).count();
+    if rmax == 0.0 || rank < p {
+        return Err(StatsError::Singular { rank: if rmax == 0.0 { 0 } else { rank }, params: p });
     }
-    let u = svd.u.as_ref().expect("u requested");
-    let vt = svd.v_t.as_ref().expect("v_t requested");
+    let qr = x.clone().qr();
+    let q = qr.q();
+    let r = qr.r();
     let yv = DVector::from_column_slice(y);
-    // b = V Σ⁻¹ Uᵀ y
-    let uty = u.transpose() * &yv;
-    let mut w = DVector::zeros(p);
-    for i in 0..p {
-        w[i] = uty[i] / s[i];
-    }
-    let b = vt.transpose() * w;
+    let qty = q.transpose() * &yv;
+    let b = r
+        .solve_upper_triangular(&qty)
+        .ok_or(StatsError::Singular { rank, params: p })?;
     let fitted = x * &b;
     let residuals: Vec<f64> = (0..n).map(|i| y[i] - fitted[i]).collect();
     let sse = residuals.iter().map(|r| r * r).sum();
-    let leverage = (0..n).map(|i| (0..p).map(|j| u[(i, j)] * u[(i, j)]).sum()).collect();
+    let leverage = (0..n).map(|i| (0..p).map(|j| q[(i, j)] * q[(i, j)]).sum()).collect();
     Ok(LeastSquares {
         coefficients: b.iter().cloned().collect(),
         fitted: fitted.iter().cloned().collect(),

@@ -1,5 +1,11 @@
-//! `audit` stage: The paper's derived numbers recomputed from its own inputs.
+//! `audit` stage: the paper's derived numbers recomputed from its own inputs.
+//!
+//! Reads only `paper_tables/` (through [`StageContext::paper_table`]) and writes
+//! `audit.json` (a list of [`crate::pipeline::AuditRecord`]), `audit.md`, and CSVs under
+//! `audit/`: `records.csv`, `table07_recomputed.csv`, `table09_recomputed.csv`,
+//! `table09_coefficients.csv`, `table09_<hypothesis>.csv`, `eq25_eq26.csv`.
 
+use crate::audit::{report, AuditParams, PaperInputs};
 use crate::error::InputError;
 use crate::pipeline::{Params, Stage, StageContext};
 
@@ -12,14 +18,29 @@ impl Stage for Audit {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/audit.rs"]
+        &["stages/audit.rs", "audit", "stats", "doe", "paper", "pipeline/records.rs"]
     }
 
-    fn check(&self, _params: &Params) -> Result<(), InputError> {
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<AuditParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let p: AuditParams = ctx.params().parse()?;
+        let inputs = PaperInputs::load(&|f| ctx.paper_table(f))?;
+        let out = crate::audit::run(&inputs, &p)?;
+        std::fs::write(ctx.out("audit.json")?, serde_json::to_string_pretty(&out.records)? + "\n")?;
+        std::fs::write(ctx.out("audit.md")?, report::markdown(&out))?;
+        std::fs::write(ctx.out("audit/records.csv")?, report::records_csv(&out.records))?;
+        std::fs::write(ctx.out("audit/table07_recomputed.csv")?, report::anova_csv(&out.table7))?;
+        std::fs::write(ctx.out("audit/table09_recomputed.csv")?, report::anova_csv(&out.table9))?;
+        std::fs::write(ctx.out("audit/table09_coefficients.csv")?, report::coefficients_csv(&out.table9))?;
+        for (label, a) in &out.table9_alternatives {
+            let slug: String = label.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+            let slug = slug.split('_').filter(|s| !s.is_empty()).collect::<Vec<_>>().join("_");
+            std::fs::write(ctx.out(&format!("audit/table09_{slug}.csv"))?, report::anova_csv(a))?;
+        }
+        std::fs::write(ctx.out("audit/eq25_eq26.csv")?, report::equations_csv(&out))?;
         Ok(())
-    }
-
-    fn run(&self, _ctx: &StageContext) -> anyhow::Result<()> {
-        anyhow::bail!("stage `audit` is not implemented yet")
     }
 }

@@ -16,7 +16,9 @@ fn records() -> Vec<AuditRecord> {
 }
 
 fn rec<'a>(recs: &'a [AuditRecord], loc: &str) -> &'a AuditRecord {
-    recs.iter().find(|r| r.location == loc).unwrap_or_else(|| panic!("no record `{loc}`"))
+    recs.iter()
+        .find(|r| r.location == loc)
+        .unwrap_or_else(|| panic!("no record `{loc}`"))
 }
 
 /// Table 8 coded by Eq. 23 with Table 2's ranges; `x1_centre_for_off_level` replaces 0.155.
@@ -25,8 +27,16 @@ fn coded(inp: &PaperInputs, fix: bool) -> Vec<[f64; 3]> {
     inp.bbd
         .iter()
         .map(|r| {
-            let x1 = if fix && (r.X1 - 0.155).abs() < 1e-12 { 0.105 } else { r.X1 };
-            [code(r.X0, 0.01, 0.2), code(x1, 0.01, 0.2), code(r.X5, 0.001, 0.02)]
+            let x1 = if fix && (r.X1 - 0.155).abs() < 1e-12 {
+                0.105
+            } else {
+                r.X1
+            };
+            [
+                code(r.X0, 0.01, 0.2),
+                code(x1, 0.01, 0.2),
+                code(r.X5, 0.001, 0.02),
+            ]
         })
         .collect()
 }
@@ -36,7 +46,12 @@ fn y(inp: &PaperInputs) -> Vec<f64> {
 }
 
 fn printed_ss(inp: &PaperInputs, s: &str) -> f64 {
-    inp.bbd_anova.iter().find(|r| r.source == s).unwrap().sum_sq.value
+    inp.bbd_anova
+        .iter()
+        .find(|r| r.source == s)
+        .unwrap()
+        .sum_sq
+        .value
 }
 
 #[test]
@@ -62,19 +77,41 @@ fn x1_0155_is_a_typo_for_the_centre_0105() {
     // As printed (0.155), the partial SS of X0 from a regression is far from Table 9.
     let cp = coded(&inp, false);
     let pts: Vec<Vec<f64>> = cp.iter().map(|p| p.to_vec()).collect();
-    let terms = vec![Term::intercept(3), Term::linear(3, 0), Term::linear(3, 1), Term::linear(3, 2), Term::interaction(3, 0, 1), Term::interaction(3, 1, 2)];
+    let terms = vec![
+        Term::intercept(3),
+        Term::linear(3, 0),
+        Term::linear(3, 1),
+        Term::linear(3, 2),
+        Term::interaction(3, 0, 1),
+        Term::interaction(3, 1, 2),
+    ];
     let a = anova(&pts, &yy, &terms, &["X0", "X1", "X5"]).unwrap();
     assert!((a.row("X0").unwrap().sum_sq - printed_ss(&inp, "X0")).abs() > 5.0);
     let recs = records();
-    assert_eq!(rec(&recs, "Table 8 / run 5 / X1").status, AuditStatus::Disagrees);
-    assert_eq!(rec(&recs, "Table 9 / X0 / Sum of squares").status, AuditStatus::Agrees);
-    assert_eq!(rec(&recs, "Table 9 / X0 / Sum of squares / hypothesis X1=0.155 (as printed), 13 runs").status, AuditStatus::Disagrees);
+    assert_eq!(
+        rec(&recs, "Table 8 / run 5 / X1").status,
+        AuditStatus::Disagrees
+    );
+    assert_eq!(
+        rec(&recs, "Table 9 / X0 / Sum of squares").status,
+        AuditStatus::Agrees
+    );
+    assert_eq!(
+        rec(
+            &recs,
+            "Table 9 / X0 / Sum of squares / hypothesis X1=0.155 (as printed), 13 runs"
+        )
+        .status,
+        AuditStatus::Disagrees
+    );
 }
 
 #[test]
 fn table9_p_values_imply_17_runs_not_the_13_printed() {
     // Only residual df = 11 turns the printed F = 66.39 (df 5) into the printed p = 7.68e-8.
-    let hits: Vec<u32> = (1..=60).filter(|&d| (f_sf(66.39, 5.0, d as f64) - 7.68e-8).abs() <= 0.5e-10).collect();
+    let hits: Vec<u32> = (1..=60)
+        .filter(|&d| (f_sf(66.39, 5.0, d as f64) - 7.68e-8).abs() <= 0.5e-10)
+        .collect();
     assert_eq!(hits, vec![11]);
     // 13 runs (df 7) would give p ~ 1e-5.
     assert!(f_sf(66.39, 5.0, 7.0) > 1e-6);
@@ -93,30 +130,59 @@ fn table9_p_values_imply_17_runs_not_the_13_printed() {
     all.extend([yy[12]; 4]);
     let mean = all.iter().sum::<f64>() / 17.0;
     let sst: f64 = all.iter().map(|v| (v - mean).powi(2)).sum();
-    let ss_model: f64 = [&(|p: &[f64; 3]| p[0]) as &dyn Fn(&[f64; 3]) -> f64, &|p| p[1], &|p| p[2], &|p| p[0] * p[1], &|p| p[1] * p[2]]
-        .iter()
-        .map(|f| {
-            let num: f64 = c.iter().zip(&yy).map(|(p, v)| f(p) * v).sum();
-            let den: f64 = c.iter().map(|p| f(p).powi(2)).sum();
-            num * num / den
-        })
-        .sum();
+    let ss_model: f64 = [
+        &(|p: &[f64; 3]| p[0]) as &dyn Fn(&[f64; 3]) -> f64,
+        &|p| p[1],
+        &|p| p[2],
+        &|p| p[0] * p[1],
+        &|p| p[1] * p[2],
+    ]
+    .iter()
+    .map(|f| {
+        let num: f64 = c.iter().zip(&yy).map(|(p, v)| f(p) * v).sum();
+        let den: f64 = c.iter().map(|p| f(p).powi(2)).sum();
+        num * num / den
+    })
+    .sum();
     assert!((ss_model / sst - 0.9679).abs() < 3e-4, "{}", ss_model / sst);
     let recs = records();
-    assert_eq!(rec(&recs, "Table 9 / Residual / df (implied by the Model F and p-values)").status, AuditStatus::Agrees);
-    assert_eq!(rec(&recs, "Table 9 / Model / p-value from the printed F-value").status, AuditStatus::Agrees);
+    assert_eq!(
+        rec(
+            &recs,
+            "Table 9 / Residual / df (implied by the Model F and p-values)"
+        )
+        .status,
+        AuditStatus::Agrees
+    );
+    assert_eq!(
+        rec(&recs, "Table 9 / Model / p-value from the printed F-value").status,
+        AuditStatus::Agrees
+    );
     assert_eq!(rec(&recs, "Table 9 / Model / p-value from the printed F-value / hypothesis X1=0.105 (typo), 13 runs").status, AuditStatus::Disagrees);
 }
 
 #[test]
 fn hierarchical_backward_elimination_reproduces_table9s_terms() {
     let recs = records();
-    let r = rec(&recs, "Table 9 / terms kept by backward elimination from the full quadratic");
+    let r = rec(
+        &recs,
+        "Table 9 / terms kept by backward elimination from the full quadratic",
+    );
     assert_eq!(r.status, AuditStatus::Agrees, "{}", r.note);
     // Without hierarchy the insignificant X5 would go.
-    let p = AuditParams { hierarchy: false, ..AuditParams::default() };
+    let p = AuditParams {
+        hierarchy: false,
+        ..AuditParams::default()
+    };
     let recs = run(&inputs(), &p).unwrap().records;
-    assert_eq!(rec(&recs, "Table 9 / terms kept by backward elimination from the full quadratic").status, AuditStatus::Disagrees);
+    assert_eq!(
+        rec(
+            &recs,
+            "Table 9 / terms kept by backward elimination from the full quadratic"
+        )
+        .status,
+        AuditStatus::Disagrees
+    );
 }
 
 #[test]
@@ -128,28 +194,74 @@ fn eq26_matches_the_fit_but_eq25_is_not_eq26_through_eq23() {
         assert_eq!(r.status, AuditStatus::Agrees, "{t}: {}", r.note);
     }
     // By hand: AB = -2.47 coded -> -2.47 / (0.095 * 0.095) on X0 X1 in actual units.
-    let ab = inp.eq26.iter().find(|r| r.term == "AB").unwrap().coefficient.value;
-    let x0x1 = inp.eq25.iter().find(|r| r.term == "X0X1").unwrap().coefficient.value;
+    let ab = inp
+        .eq26
+        .iter()
+        .find(|r| r.term == "AB")
+        .unwrap()
+        .coefficient
+        .value;
+    let x0x1 = inp
+        .eq25
+        .iter()
+        .find(|r| r.term == "X0X1")
+        .unwrap()
+        .coefficient
+        .value;
     let converted = ab / (0.095 * 0.095);
     assert!((converted - x0x1).abs() > 100.0, "{converted} vs {x0x1}");
     for t in ["1", "X0", "X1", "X5", "X0X1", "X1X5"] {
-        assert_eq!(rec(&recs, &format!("Eq. 25 / {t} / coefficient from Eq. 26 via Eq. 23")).status, AuditStatus::Disagrees, "{t}");
+        assert_eq!(
+            rec(
+                &recs,
+                &format!("Eq. 25 / {t} / coefficient from Eq. 26 via Eq. 23")
+            )
+            .status,
+            AuditStatus::Disagrees,
+            "{t}"
+        );
     }
     // Eq. 25 at the design centre is ~3 deg below the centre run's AOR.
     let e25 = |x: [f64; 3]| {
-        let c = |n: &str| inp.eq25.iter().find(|r| r.term == n).unwrap().coefficient.value;
-        c("1") + c("X0") * x[0] + c("X1") * x[1] + c("X5") * x[2] + c("X0X1") * x[0] * x[1] + c("X1X5") * x[1] * x[2]
+        let c = |n: &str| {
+            inp.eq25
+                .iter()
+                .find(|r| r.term == n)
+                .unwrap()
+                .coefficient
+                .value
+        };
+        c("1")
+            + c("X0") * x[0]
+            + c("X1") * x[1]
+            + c("X5") * x[2]
+            + c("X0X1") * x[0] * x[1]
+            + c("X1X5") * x[1] * x[2]
     };
     assert!((e25([0.105, 0.105, 0.0105]) - 34.95).abs() > 2.0);
-    assert_eq!(rec(&recs, "Eq. 25 / origin of the printed coefficients").status, AuditStatus::CannotReproduce);
+    assert_eq!(
+        rec(&recs, "Eq. 25 / origin of the printed coefficients").status,
+        AuditStatus::CannotReproduce
+    );
 }
 
 #[test]
 fn table10_coded_optimum_solves_eq26_but_the_real_values_solve_eq25() {
     let inp = inputs();
-    let c = |n: &str| inp.eq26.iter().find(|r| r.term == n).unwrap().coefficient.value;
+    let c = |n: &str| {
+        inp.eq26
+            .iter()
+            .find(|r| r.term == n)
+            .unwrap()
+            .coefficient
+            .value
+    };
     let g = |n: &str| inp.ga.iter().find(|r| r.coded == n).unwrap();
-    let (a, b, cc) = (g("A").coded_optimal, g("B").coded_optimal, g("C").coded_optimal);
+    let (a, b, cc) = (
+        g("A").coded_optimal,
+        g("B").coded_optimal,
+        g("C").coded_optimal,
+    );
     let pred = c("1") + c("A") * a + c("B") * b + c("C") * cc + c("AB") * a * b + c("BC") * b * cc;
     assert!((pred - 34.23).abs() < 0.005, "{pred}");
     // Coded -> real by Eq. 23, both directions: X0 = 0.105 +- 0.095 * (-0.169).
@@ -160,14 +272,57 @@ fn table10_coded_optimum_solves_eq26_but_the_real_values_solve_eq25() {
     // X5 is consistent with Eq. 23 to the printed 4 decimals.
     assert!((0.0105 + 0.0095 * cc - g("C").real_value.value).abs() < 5e-5);
     // The printed real values lie on Eq. 25's 34.23 contour.
-    let e = |n: &str| inp.eq25.iter().find(|r| r.term == n).unwrap().coefficient.value;
+    let e = |n: &str| {
+        inp.eq25
+            .iter()
+            .find(|r| r.term == n)
+            .unwrap()
+            .coefficient
+            .value
+    };
     let (x0, x1, x5) = (printed, g("B").real_value.value, g("C").real_value.value);
-    let p25 = e("1") + e("X0") * x0 + e("X1") * x1 + e("X5") * x5 + e("X0X1") * x0 * x1 + e("X1X5") * x1 * x5;
+    let p25 = e("1")
+        + e("X0") * x0
+        + e("X1") * x1
+        + e("X5") * x5
+        + e("X0X1") * x0 * x1
+        + e("X1X5") * x1 * x5;
     assert!((p25 - 34.23).abs() < 0.01, "{p25}");
     let recs = records();
-    assert_eq!(rec(&recs, "Table 10 / optimum / Eq. 26 at the coded optimum").status, AuditStatus::Agrees);
-    assert_eq!(rec(&recs, "Table 10 / X0 / real value from the coded optimum via Eq. 23").status, AuditStatus::Disagrees);
-    assert_eq!(rec(&recs, "Table 10 / X0 / real value from the coded optimum via the reversed coding").status, AuditStatus::Disagrees);
-    assert_eq!(rec(&recs, "Table 10 / X5 / real value from the coded optimum via Eq. 23").status, AuditStatus::Agrees);
-    assert_eq!(rec(&recs, "Table 10 / optimum / Eq. 25 at the printed real values").status, AuditStatus::Agrees);
+    assert_eq!(
+        rec(&recs, "Table 10 / optimum / Eq. 26 at the coded optimum").status,
+        AuditStatus::Agrees
+    );
+    assert_eq!(
+        rec(
+            &recs,
+            "Table 10 / X0 / real value from the coded optimum via Eq. 23"
+        )
+        .status,
+        AuditStatus::Disagrees
+    );
+    assert_eq!(
+        rec(
+            &recs,
+            "Table 10 / X0 / real value from the coded optimum via the reversed coding"
+        )
+        .status,
+        AuditStatus::Disagrees
+    );
+    assert_eq!(
+        rec(
+            &recs,
+            "Table 10 / X5 / real value from the coded optimum via Eq. 23"
+        )
+        .status,
+        AuditStatus::Agrees
+    );
+    assert_eq!(
+        rec(
+            &recs,
+            "Table 10 / optimum / Eq. 25 at the printed real values"
+        )
+        .status,
+        AuditStatus::Agrees
+    );
 }

@@ -7,11 +7,23 @@ use crate::pipeline::records::{AuditRecord, AuditStatus};
 /// `|recomputed − printed| ≤ slack · half_ulp(printed) + input_bound`, where `input_bound` is the
 /// propagated rounding of the printed inputs (0 when the inputs are exact). The note gets the
 /// difference and the tolerance appended.
-pub fn compare(location: impl Into<String>, printed: Printed, recomputed: f64, input_bound: f64, slack: f64, note: impl Into<String>) -> AuditRecord {
+pub fn compare(
+    location: impl Into<String>,
+    printed: Printed,
+    recomputed: f64,
+    input_bound: f64,
+    slack: f64,
+    note: impl Into<String>,
+) -> AuditRecord {
     // A tiny relative allowance so that exact decimal ties (35.905 printed as 35.90) agree.
-    let tol = (slack * printed.half_ulp() + input_bound) * (1.0 + 1e-9) + 1e-12 * printed.value.abs();
+    let tol =
+        (slack * printed.half_ulp() + input_bound) * (1.0 + 1e-9) + 1e-12 * printed.value.abs();
     let diff = recomputed - printed.value;
-    let status = if diff.is_finite() && diff.abs() <= tol { AuditStatus::Agrees } else { AuditStatus::Disagrees };
+    let status = if diff.is_finite() && diff.abs() <= tol {
+        AuditStatus::Agrees
+    } else {
+        AuditStatus::Disagrees
+    };
     let mut note = note.into();
     if !note.is_empty() {
         note.push(' ');
@@ -24,23 +36,54 @@ pub fn compare(location: impl Into<String>, printed: Printed, recomputed: f64, i
         tol,
         slack,
         printed.half_ulp(),
-        if input_bound > 0.0 { format!(" + input rounding {input_bound:.2e}") } else { String::new() }
+        if input_bound > 0.0 {
+            format!(" + input rounding {input_bound:.2e}")
+        } else {
+            String::new()
+        }
     ));
-    AuditRecord { location: location.into(), paper: printed.value, recomputed: finite(recomputed), status, note }
+    AuditRecord {
+        location: location.into(),
+        paper: printed.value,
+        recomputed: finite(recomputed),
+        status,
+        note,
+    }
 }
 
 /// A record that cannot be recomputed from what the paper prints.
-pub fn cannot(location: impl Into<String>, paper: f64, best_guess: Option<f64>, note: impl Into<String>) -> AuditRecord {
-    AuditRecord { location: location.into(), paper, recomputed: best_guess.and_then(finite), status: AuditStatus::CannotReproduce, note: note.into() }
+pub fn cannot(
+    location: impl Into<String>,
+    paper: f64,
+    best_guess: Option<f64>,
+    note: impl Into<String>,
+) -> AuditRecord {
+    AuditRecord {
+        location: location.into(),
+        paper,
+        recomputed: best_guess.and_then(finite),
+        status: AuditStatus::CannotReproduce,
+        note: note.into(),
+    }
 }
 
 /// A record with an explicitly decided status (structural checks: counts, identities).
-pub fn decided(location: impl Into<String>, paper: f64, recomputed: f64, agrees: bool, note: impl Into<String>) -> AuditRecord {
+pub fn decided(
+    location: impl Into<String>,
+    paper: f64,
+    recomputed: f64,
+    agrees: bool,
+    note: impl Into<String>,
+) -> AuditRecord {
     AuditRecord {
         location: location.into(),
         paper,
         recomputed: finite(recomputed),
-        status: if agrees { AuditStatus::Agrees } else { AuditStatus::Disagrees },
+        status: if agrees {
+            AuditStatus::Agrees
+        } else {
+            AuditStatus::Disagrees
+        },
         note: note.into(),
     }
 }

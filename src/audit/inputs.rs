@@ -93,7 +93,9 @@ pub struct PbRow {
 impl PbRow {
     /// X0..X7 in order.
     pub fn factors(&self) -> [f64; 8] {
-        [self.X0, self.X1, self.X2, self.X3, self.X4, self.X5, self.X6, self.X7]
+        [
+            self.X0, self.X1, self.X2, self.X3, self.X4, self.X5, self.X6, self.X7,
+        ]
     }
 }
 
@@ -337,6 +339,9 @@ impl PaperInputs {
 
     /// A Table 2 factor by symbol.
     pub fn factor(&self, symbol: &str) -> anyhow::Result<&FactorRow> {
-        self.factors.iter().find(|f| f.symbol == symbol).ok_or_else(|| anyhow::anyhow!("table02 has no factor `{symbol}`"))
+        self.factors
+            .iter()
+            .find(|f| f.symbol == symbol)
+            .ok_or_else(|| anyhow::anyhow!("table02 has no factor `{symbol}`"))
     }
 }

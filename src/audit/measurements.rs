@@ -19,7 +19,11 @@ pub fn table4(inp: &PaperInputs, p: &AuditParams) -> Vec<AuditRecord> {
         let tilts = [r.alpha1_deg, r.alpha2_deg, r.alpha3_deg];
         let mu = mu_from_tilts(&tilts);
         // Tilt angles are printed to 0.01 deg: propagate.
-        let bound = crate::audit::compare::rounding_bound(&|x: &[f64]| mu_from_tilts(x), &tilts, &[0.005; 3]);
+        let bound = crate::audit::compare::rounding_bound(
+            &|x: &[f64]| mu_from_tilts(x),
+            &tilts,
+            &[0.005; 3],
+        );
         let mean_tan = tilts.iter().map(|a| a.to_radians().tan()).sum::<f64>() / 3.0;
         out.push(compare(
             format!("Table 4 / {} / mu", r.pair),
@@ -30,7 +34,14 @@ pub fn table4(inp: &PaperInputs, p: &AuditParams) -> Vec<AuditRecord> {
             format!("mu = tan(mean tilt) (Section 3.1 (4)); the mean of tan(tilt) would be {mean_tan:.5}."),
         ));
         let e = r.v_off_m_s / r.v_app_m_s;
-        out.push(compare(format!("Table 4 / {} / e", r.pair), r.e, e, 0.0, p.ulp_slack, "e = v_off / v_app (Eq. 22)."));
+        out.push(compare(
+            format!("Table 4 / {} / e", r.pair),
+            r.e,
+            e,
+            0.0,
+            p.ulp_slack,
+            "e = v_off / v_app (Eq. 22).",
+        ));
     }
     out
 }
@@ -41,7 +52,14 @@ pub fn table5(inp: &PaperInputs, p: &AuditParams) -> Vec<AuditRecord> {
         .iter()
         .map(|r| {
             let rho = (r.full_g - r.empty_g) / r.volume_ml;
-            compare(format!("Table 5 / {} / Bulk density", r.powder), r.bulk_density_g_cm3, rho, 0.0, p.ulp_slack, "rho_bulk = (m_full - m_empty) / V.")
+            compare(
+                format!("Table 5 / {} / Bulk density", r.powder),
+                r.bulk_density_g_cm3,
+                rho,
+                0.0,
+                p.ulp_slack,
+                "rho_bulk = (m_full - m_empty) / V.",
+            )
         })
         .collect()
 }
@@ -51,14 +69,29 @@ pub fn tables11_12(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<Aud
     let mut out = Vec::new();
     for r in &inp.aor_exp {
         let m = (r.group1_deg + r.group2_deg + r.group3_deg) / 3.0;
-        out.push(compare(format!("Table 11 / {} / Average", r.powder), r.average_deg, m, 0.0, p.ulp_slack, "Mean of the three groups."));
+        out.push(compare(
+            format!("Table 11 / {} / Average", r.powder),
+            r.average_deg,
+            m,
+            0.0,
+            p.ulp_slack,
+            "Mean of the three groups.",
+        ));
     }
     let mut max_err: f64 = 0.0;
     for r in &inp.aor_sim {
         let m = (r.x_plus_deg + r.x_minus_deg + r.y_plus_deg + r.y_minus_deg) / 4.0;
-        out.push(compare(format!("Table 12 / {} / Average", r.material), r.average_deg, m, 0.0, p.ulp_slack, "Mean of the four directions x+, x-, y+, y-."));
+        out.push(compare(
+            format!("Table 12 / {} / Average", r.material),
+            r.average_deg,
+            m,
+            0.0,
+            p.ulp_slack,
+            "Mean of the four directions x+, x-, y+, y-.",
+        ));
         let err_unrounded = 100.0 * (m - r.experimental_deg).abs() / r.experimental_deg;
-        let err_printed = 100.0 * (r.average_deg.value - r.experimental_deg).abs() / r.experimental_deg;
+        let err_printed =
+            100.0 * (r.average_deg.value - r.experimental_deg).abs() / r.experimental_deg;
         out.push(compare(
             format!("Table 12 / {} / Error", r.material),
             r.error_pct,
@@ -93,16 +126,34 @@ pub fn tables11_12(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<Aud
 
 /// Table 13: improvement = (std_PEEK − std) / std_PEEK × 100.
 pub fn table13(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<AuditRecord>> {
-    let peek = inp.surface.iter().find(|r| r.powder == "PEEK").ok_or_else(|| anyhow::anyhow!("table13 has no PEEK row"))?;
+    let peek = inp
+        .surface
+        .iter()
+        .find(|r| r.powder == "PEEK")
+        .ok_or_else(|| anyhow::anyhow!("table13 has no PEEK row"))?;
     let mut out = Vec::new();
     for r in inp.surface.iter().filter(|r| r.powder != "PEEK") {
         if let Some(pr) = r.experiment_improvement_pct {
             let v = 100.0 * (peek.experiment_std - r.experiment_std) / peek.experiment_std;
-            out.push(compare(format!("Table 13 / {} / experiment improvement", r.powder), pr, v, 0.0, p.ulp_slack, "(std_PEEK - std) / std_PEEK x 100."));
+            out.push(compare(
+                format!("Table 13 / {} / experiment improvement", r.powder),
+                pr,
+                v,
+                0.0,
+                p.ulp_slack,
+                "(std_PEEK - std) / std_PEEK x 100.",
+            ));
         }
         if let Some(pr) = r.simulation_improvement_pct {
             let v = 100.0 * (peek.simulation_std - r.simulation_std) / peek.simulation_std;
-            out.push(compare(format!("Table 13 / {} / simulation improvement", r.powder), pr, v, 0.0, p.ulp_slack, "(std_PEEK - std) / std_PEEK x 100."));
+            out.push(compare(
+                format!("Table 13 / {} / simulation improvement", r.powder),
+                pr,
+                v,
+                0.0,
+                p.ulp_slack,
+                "(std_PEEK - std) / std_PEEK x 100.",
+            ));
         }
     }
     Ok(out)

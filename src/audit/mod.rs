@@ -54,5 +54,11 @@ pub fn run(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<AuditOutput> {
     records.extend(measurements::tables11_12(inp, p)?);
     records.extend(measurements::table13(inp, p)?);
     records.extend(rayleigh::eq21(inp, p)?);
-    Ok(AuditOutput { records, table7, table9: rsm.primary, table9_alternatives: rsm.alternatives, equations: rsm.equations })
+    Ok(AuditOutput {
+        records,
+        table7,
+        table9: rsm.primary,
+        table9_alternatives: rsm.alternatives,
+        equations: rsm.equations,
+    })
 }

@@ -21,7 +21,12 @@ pub struct AuditParams {
 
 impl Default for AuditParams {
     fn default() -> Self {
-        Self { alpha: 0.05, ulp_slack: 1.0, bbd_centre_points: 5, hierarchy: true }
+        Self {
+            alpha: 0.05,
+            ulp_slack: 1.0,
+            bbd_centre_points: 5,
+            hierarchy: true,
+        }
     }
 }
 
@@ -31,7 +36,10 @@ impl Validate for AuditParams {
         check_positive("ulp_slack", self.ulp_slack)?;
         check_closed("ulp_slack", self.ulp_slack, 0.0, 100.0)?;
         if !(1..=20).contains(&self.bbd_centre_points) {
-            return Err(FieldError::new("bbd_centre_points", format!("must be in [1, 20], got {}", self.bbd_centre_points)));
+            return Err(FieldError::new(
+                "bbd_centre_points",
+                format!("must be in [1, 20], got {}", self.bbd_centre_points),
+            ));
         }
         Ok(())
     }

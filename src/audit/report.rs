@@ -13,7 +13,15 @@ fn opt(v: Option<f64>) -> String {
 pub fn anova_csv(a: &Anova) -> String {
     let mut s = String::from("source,sum_sq,df,mean_sq,f_value,p_value\n");
     for r in &a.rows {
-        s.push_str(&format!("{},{},{},{},{},{}\n", r.source, sig(r.sum_sq, 6), r.df, opt(r.mean_sq), opt(r.f_value), opt(r.p_value)));
+        s.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            r.source,
+            sig(r.sum_sq, 6),
+            r.df,
+            opt(r.mean_sq),
+            opt(r.f_value),
+            opt(r.p_value)
+        ));
     }
     s.push_str(&format!("R2,{},,,,\n", sig(a.r2, 6)));
     s.push_str(&format!("AdjR2,{},,,,\n", sig(a.adj_r2, 6)));
@@ -37,7 +45,14 @@ pub fn coefficients_csv(a: &Anova) -> String {
 pub fn equations_csv(out: &AuditOutput) -> String {
     let mut s = String::from("term_actual,eq26_printed,eq26_recomputed,eq25_printed,eq25_from_fit,eq25_from_printed_eq26\n");
     for (t, a, b, c, d, e) in &out.equations {
-        s.push_str(&format!("{t},{},{},{},{},{}\n", sig(*a, 6), sig(*b, 6), sig(*c, 8), sig(*d, 8), sig(*e, 8)));
+        s.push_str(&format!(
+            "{t},{},{},{},{},{}\n",
+            sig(*a, 6),
+            sig(*b, 6),
+            sig(*c, 8),
+            sig(*d, 8),
+            sig(*e, 8)
+        ));
     }
     s
 }
@@ -62,7 +77,14 @@ fn status(s: AuditStatus) -> &'static str {
 pub fn records_csv(recs: &[AuditRecord]) -> String {
     let mut s = String::from("location,paper,recomputed,status,note\n");
     for r in recs {
-        s.push_str(&format!("{},{},{},{},{}\n", csv_field(&r.location), r.paper, r.recomputed.map(|v| v.to_string()).unwrap_or_default(), status(r.status), csv_field(&r.note)));
+        s.push_str(&format!(
+            "{},{},{},{},{}\n",
+            csv_field(&r.location),
+            r.paper,
+            r.recomputed.map(|v| v.to_string()).unwrap_or_default(),
+            status(r.status),
+            csv_field(&r.note)
+        ));
     }
     s
 }
@@ -81,11 +103,26 @@ pub fn markdown(out: &AuditOutput) -> String {
     ));
     s.push_str("## Disagreements and open items\n\n| location | paper | recomputed | status | note |\n|---|---|---|---|---|\n");
     for r in recs.iter().filter(|r| r.status != AuditStatus::Agrees) {
-        s.push_str(&format!("| {} | {} | {} | {} | {} |\n", r.location, r.paper, r.recomputed.map(|v| sig(v, 6)).unwrap_or_default(), status(r.status), r.note.replace('|', "/")));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            r.location,
+            r.paper,
+            r.recomputed.map(|v| sig(v, 6)).unwrap_or_default(),
+            status(r.status),
+            r.note.replace('|', "/")
+        ));
     }
-    s.push_str("\n## Every check\n\n| location | paper | recomputed | status |\n|---|---|---|---|\n");
+    s.push_str(
+        "\n## Every check\n\n| location | paper | recomputed | status |\n|---|---|---|---|\n",
+    );
     for r in recs {
-        s.push_str(&format!("| {} | {} | {} | {} |\n", r.location, r.paper, r.recomputed.map(|v| sig(v, 6)).unwrap_or_default(), status(r.status)));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            r.location,
+            r.paper,
+            r.recomputed.map(|v| sig(v, 6)).unwrap_or_default(),
+            status(r.status)
+        ));
     }
     s.push_str("\n## Recomputed Table 7 (from Table 6)\n\n```\n");
     s.push_str(&anova_csv(&out.table7));

@@ -39,17 +39,29 @@ pub struct Hypothesis {
 
 /// The BBD factors from Table 2.
 pub fn bbd_factors(inp: &PaperInputs) -> anyhow::Result<Factors> {
-    Ok(Factors(ACTUAL.iter().map(|s| inp.factor(s).map(|f| FactorRange::new(*s, f.low, f.high))).collect::<anyhow::Result<_>>()?))
+    Ok(Factors(
+        ACTUAL
+            .iter()
+            .map(|s| inp.factor(s).map(|f| FactorRange::new(*s, f.low, f.high)))
+            .collect::<anyhow::Result<_>>()?,
+    ))
 }
 
+/// Design points (actual units), responses and the responses' rounding half-widths.
+pub type BbdData = (Vec<Vec<f64>>, Vec<f64>, Vec<f64>);
+
 /// Points (actual units), responses and response rounding half-widths under hypothesis `h`.
-pub fn bbd_data(inp: &PaperInputs, h: Hypothesis) -> anyhow::Result<(Vec<Vec<f64>>, Vec<f64>, Vec<f64>)> {
+pub fn bbd_data(inp: &PaperInputs, h: Hypothesis) -> anyhow::Result<BbdData> {
     let f = bbd_factors(inp)?;
     let x1 = &f.0[1];
     let mut pts = Vec::new();
     let mut y = Vec::new();
     let mut half = Vec::new();
-    let on_level = |v: f64, r: &FactorRange| [r.low, r.centre(), r.high].iter().any(|l| (v - l).abs() < 1e-9);
+    let on_level = |v: f64, r: &FactorRange| {
+        [r.low, r.centre(), r.high]
+            .iter()
+            .any(|l| (v - l).abs() < 1e-9)
+    };
     let mut centre: Option<(Vec<f64>, f64, f64)> = None;
     for r in &inp.bbd {
         let mut p = vec![r.X0, r.X1, r.X5];
@@ -65,7 +77,8 @@ pub fn bbd_data(inp: &PaperInputs, h: Hypothesis) -> anyhow::Result<(Vec<Vec<f64
         half.push(r.aor_deg.half_ulp());
     }
     if h.centre_points > 1 {
-        let (p, v, hu) = centre.ok_or_else(|| anyhow::anyhow!("Table 8 has no centre run to replicate"))?;
+        let (p, v, hu) =
+            centre.ok_or_else(|| anyhow::anyhow!("Table 8 has no centre run to replicate"))?;
         for _ in 1..h.centre_points {
             pts.push(p.clone());
             y.push(v);
@@ -78,7 +91,12 @@ pub fn bbd_data(inp: &PaperInputs, h: Hypothesis) -> anyhow::Result<(Vec<Vec<f64
 /// Full-quadratic terms whose actual-unit names appear among `sources` (Table 9's rows).
 pub fn terms_named(sources: &[String]) -> Vec<Term> {
     let mut t = vec![Term::intercept(3)];
-    t.extend(full_quadratic(3).into_iter().skip(1).filter(|t| sources.iter().any(|s| *s == t.name(&ACTUAL))));
+    t.extend(
+        full_quadratic(3)
+            .into_iter()
+            .skip(1)
+            .filter(|t| sources.iter().any(|s| *s == t.name(&ACTUAL))),
+    );
     t
 }
 
@@ -92,23 +110,45 @@ fn term_of(name: &str, names: &[&str]) -> Option<Term> {
     if name == "1" {
         return Some(Term::intercept(3));
     }
-    full_quadratic(3).into_iter().find(|t| t.name(names) == name)
+    full_quadratic(3)
+        .into_iter()
+        .find(|t| t.name(names) == name)
 }
 
 /// A printed coefficient list as a polynomial (`names`: the factor names used in the terms).
 pub fn printed_polynomial(rows: &[CoefRow], names: &[&str]) -> anyhow::Result<Polynomial> {
     rows.iter()
-        .map(|r| term_of(&r.term, names).map(|t| (t, r.coefficient.value)).ok_or_else(|| anyhow::anyhow!("unknown term `{}`", r.term)))
+        .map(|r| {
+            term_of(&r.term, names)
+                .map(|t| (t, r.coefficient.value))
+                .ok_or_else(|| anyhow::anyhow!("unknown term `{}`", r.term))
+        })
         .collect()
 }
 
 /// The four readings of Table 8 that the audit compares.
 pub fn hypotheses(p: &AuditParams) -> [Hypothesis; 4] {
     [
-        Hypothesis { label: "X1=0.105 (typo), 17 runs", x1_typo: true, centre_points: p.bbd_centre_points },
-        Hypothesis { label: "X1=0.105 (typo), 13 runs", x1_typo: true, centre_points: 1 },
-        Hypothesis { label: "X1=0.155 (as printed), 17 runs", x1_typo: false, centre_points: p.bbd_centre_points },
-        Hypothesis { label: "X1=0.155 (as printed), 13 runs", x1_typo: false, centre_points: 1 },
+        Hypothesis {
+            label: "X1=0.105 (typo), 17 runs",
+            x1_typo: true,
+            centre_points: p.bbd_centre_points,
+        },
+        Hypothesis {
+            label: "X1=0.105 (typo), 13 runs",
+            x1_typo: true,
+            centre_points: 1,
+        },
+        Hypothesis {
+            label: "X1=0.155 (as printed), 17 runs",
+            x1_typo: false,
+            centre_points: p.bbd_centre_points,
+        },
+        Hypothesis {
+            label: "X1=0.155 (as printed), 13 runs",
+            x1_typo: false,
+            centre_points: 1,
+        },
     ]
 }
 
@@ -127,22 +167,36 @@ pub struct RsmAudit {
 /// Run every response-surface check.
 pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     let f = bbd_factors(inp)?;
-    let sources: Vec<String> = inp.bbd_anova.iter().map(|r| r.source.clone()).filter(|s| s != "Model" && s != "R2" && s != "AdjR2").collect();
+    let sources: Vec<String> = inp
+        .bbd_anova
+        .iter()
+        .map(|r| r.source.clone())
+        .filter(|s| s != "Model" && s != "R2" && s != "AdjR2")
+        .collect();
     let terms = terms_named(&sources);
     let hyps = hypotheses(p);
     let mut out = Vec::new();
     let mut fits = Vec::new();
     for h in hyps {
         let (pts, y, half) = bbd_data(inp, h)?;
-        let a = fit_coded(&f, &pts, &y, &terms).ok_or_else(|| anyhow::anyhow!("BBD fit failed under {}", h.label))?;
+        let a = fit_coded(&f, &pts, &y, &terms)
+            .ok_or_else(|| anyhow::anyhow!("BBD fit failed under {}", h.label))?;
         fits.push((h, pts, y, half, a));
     }
     let (h0, pts0, y0, half0, a0) = &fits[0];
 
     // Table 8: is it a Box-Behnken design, and what about X1 = 0.155?
-    let coded_typo: Vec<Vec<f64>> = pts0.iter().take(inp.bbd.len()).map(|q| f.to_coded(q)).collect();
+    let coded_typo: Vec<Vec<f64>> = pts0
+        .iter()
+        .take(inp.bbd.len())
+        .map(|q| f.to_coded(q))
+        .collect();
     let bbd = box_behnken(3, 1).map_err(anyhow::Error::msg)?;
-    let same = bbd.len() == coded_typo.len() && bbd.iter().zip(&coded_typo).all(|(a, b)| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-9));
+    let same = bbd.len() == coded_typo.len()
+        && bbd
+            .iter()
+            .zip(&coded_typo)
+            .all(|(a, b)| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-9));
     out.push(decided(
         "Table 8 / design equals the 3-factor Box-Behnken design (runs 5-8 with X1 = 0.105)",
         inp.bbd.len() as f64,
@@ -153,8 +207,18 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     let x1_centre = f.0[1].centre();
     let (_, _, _, _, a_printed17) = &fits[2];
     let ss = |a: &Anova, s: &str| a.row(s).map(|r| r.sum_sq).unwrap_or(f64::NAN);
-    let printed_ss = |s: &str| inp.bbd_anova.iter().find(|r| r.source == s).map(|r| r.sum_sq.value).unwrap_or(f64::NAN);
-    for r in inp.bbd.iter().filter(|r| (r.X1 - x1_centre).abs() > 1e-9 && (r.X1 - f.0[1].low).abs() > 1e-9 && (r.X1 - f.0[1].high).abs() > 1e-9) {
+    let printed_ss = |s: &str| {
+        inp.bbd_anova
+            .iter()
+            .find(|r| r.source == s)
+            .map(|r| r.sum_sq.value)
+            .unwrap_or(f64::NAN)
+    };
+    for r in inp.bbd.iter().filter(|r| {
+        (r.X1 - x1_centre).abs() > 1e-9
+            && (r.X1 - f.0[1].low).abs() > 1e-9
+            && (r.X1 - f.0[1].high).abs() > 1e-9
+    }) {
         out.push(decided(
             format!("Table 8 / run {} / X1", r.run),
             r.X1,
@@ -175,9 +239,15 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     }
 
     // Residual df implied by Model F and p.
-    let model = inp.bbd_anova.iter().find(|r| r.source == "Model").ok_or_else(|| anyhow::anyhow!("Table 9 has no Model row"))?;
+    let model = inp
+        .bbd_anova
+        .iter()
+        .find(|r| r.source == "Model")
+        .ok_or_else(|| anyhow::anyhow!("Table 9 has no Model row"))?;
     if let (Some(fv), Some(pv), Some(dfm)) = (model.f_value, model.p_value, model.df) {
-        let matches: Vec<usize> = (1..=60).filter(|&d| (f_sf(fv.value, dfm.value, d as f64) - pv.value).abs() <= pv.half_ulp()).collect();
+        let matches: Vec<usize> = (1..=60)
+            .filter(|&d| (f_sf(fv.value, dfm.value, d as f64) - pv.value).abs() <= pv.half_ulp())
+            .collect();
         let expected = pts0.len() - terms.len();
         let ok = matches == vec![expected];
         out.push(decided(
@@ -202,32 +272,81 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
         "Hypothesis `{}`: Table 8 with X1 = 0.105 in runs 5-8 and {} centre runs all at run 13's AOR; Table 9's terms; Type III SS; tolerance includes the 0.005 deg rounding of every AOR.",
         h0.label, h0.centre_points
     );
-    out.extend(compare_anova("Table 9", &inp.bbd_anova, a0, &refit, y0, half0, p, &note));
+    out.extend(compare_anova(
+        "Table 9",
+        &inp.bbd_anova,
+        a0,
+        &refit,
+        y0,
+        half0,
+        p,
+        &note,
+    ));
 
     // Alternatives: key cells only.
     let mut alternatives = Vec::new();
     for (h, pts, y, half, a) in fits.iter().skip(1) {
         let refit = |yy: &[f64]| fit_coded(&f, pts, yy, &terms);
-        let sel: Vec<_> = inp.bbd_anova.iter().filter(|r| r.source == "Model" || r.source == "X0" || r.source == "X1" || r.source == "R2").cloned().collect();
-        let recs = compare_anova("Table 9", &sel, a, &refit, y, half, p, &format!("Alternative hypothesis `{}`.", h.label));
-        out.extend(recs.into_iter().filter(|r| !r.location.ends_with("/ df") && !r.location.ends_with("significance")).map(|mut r| {
-            r.location = format!("{} / hypothesis {}", r.location, h.label);
-            r
-        }));
+        let sel: Vec<_> = inp
+            .bbd_anova
+            .iter()
+            .filter(|r| {
+                r.source == "Model" || r.source == "X0" || r.source == "X1" || r.source == "R2"
+            })
+            .cloned()
+            .collect();
+        let recs = compare_anova(
+            "Table 9",
+            &sel,
+            a,
+            &refit,
+            y,
+            half,
+            p,
+            &format!("Alternative hypothesis `{}`.", h.label),
+        );
+        out.extend(
+            recs.into_iter()
+                .filter(|r| !r.location.ends_with("/ df") && !r.location.ends_with("significance"))
+                .map(|mut r| {
+                    r.location = format!("{} / hypothesis {}", r.location, h.label);
+                    r
+                }),
+        );
         alternatives.push((h.label.to_string(), a.clone()));
     }
 
     // Backward elimination from the full quadratic.
     let coded0: Vec<Vec<f64>> = pts0.iter().map(|q| f.to_coded(q)).collect();
-    let elim = backward_eliminate(&coded0, y0, &full_quadratic(3), &ACTUAL, p.alpha, p.hierarchy)?;
-    let elim_nh = backward_eliminate(&coded0, y0, &full_quadratic(3), &ACTUAL, p.alpha, !p.hierarchy)?;
+    let elim = backward_eliminate(
+        &coded0,
+        y0,
+        &full_quadratic(3),
+        &ACTUAL,
+        p.alpha,
+        p.hierarchy,
+    )?;
+    let elim_nh = backward_eliminate(
+        &coded0,
+        y0,
+        &full_quadratic(3),
+        &ACTUAL,
+        p.alpha,
+        !p.hierarchy,
+    )?;
     let kept: Vec<String> = elim.anova.term_names.iter().skip(1).cloned().collect();
     let kept_nh: Vec<String> = elim_nh.anova.term_names.iter().skip(1).cloned().collect();
     let mut want = sources.clone();
     want.sort();
     let mut got = kept.clone();
     got.sort();
-    let fmt_removed = |e: &crate::stats::elimination::Elimination| e.removed.iter().map(|s| format!("{} (p={})", s.term, sig(s.p_value, 3))).collect::<Vec<_>>().join(", ");
+    let fmt_removed = |e: &crate::stats::elimination::Elimination| {
+        e.removed
+            .iter()
+            .map(|s| format!("{} (p={})", s.term, sig(s.p_value, 3)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     out.push(decided(
         "Table 9 / terms kept by backward elimination from the full quadratic",
         sources.len() as f64,
@@ -242,12 +361,27 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     // Eq. 26: coded coefficients.
     let eq26 = printed_polynomial(&inp.eq26, &CODED)?;
     let eq25 = printed_polynomial(&inp.eq25, &ACTUAL)?;
-    let coef_of = |a: &Anova, t: &Term| a.terms.iter().position(|u| u == t).map(|i| a.fit.coefficients[i]).unwrap_or(0.0);
-    let fitted_coded: Polynomial = a0.terms.iter().cloned().zip(a0.fit.coefficients.iter().cloned()).collect();
+    let coef_of = |a: &Anova, t: &Term| {
+        a.terms
+            .iter()
+            .position(|u| u == t)
+            .map(|i| a.fit.coefficients[i])
+            .unwrap_or(0.0)
+    };
+    let fitted_coded: Polynomial = a0
+        .terms
+        .iter()
+        .cloned()
+        .zip(a0.fit.coefficients.iter().cloned())
+        .collect();
     let fitted_actual = coded_to_actual(&fitted_coded, &f);
     let eq26_to_actual = coded_to_actual(&eq26, &f);
     // Reversed coding: A = (x0 - X)/Δ, i.e. low ↦ +1.
-    let reversed = Factors(f.0.iter().map(|r| FactorRange::new(r.name.clone(), r.high, r.low)).collect());
+    let reversed = Factors(
+        f.0.iter()
+            .map(|r| FactorRange::new(r.name.clone(), r.high, r.low))
+            .collect(),
+    );
     let eq26_rev_actual = {
         // With low > high the step is negative: X = (x - x0)/(-Δ).
         let scale: Vec<f64> = reversed.0.iter().map(|r| 1.0 / r.step()).collect();
@@ -259,14 +393,27 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     for row in &inp.eq26 {
         let t = term_of(&row.term, &CODED).expect("parsed above");
         let v = coef_of(a0, &t);
-        let bound = rounding_bound(&|yy: &[f64]| fit_coded(&f, pts0, yy, &terms).map(|b| coef_of(&b, &t)).unwrap_or(f64::NAN), y0, half0);
+        let bound = rounding_bound(
+            &|yy: &[f64]| {
+                fit_coded(&f, pts0, yy, &terms)
+                    .map(|b| coef_of(&b, &t))
+                    .unwrap_or(f64::NAN)
+            },
+            y0,
+            half0,
+        );
         out.push(compare(
             format!("Eq. 26 / {} / coefficient", row.term),
             row.coefficient,
             v,
             bound,
             p.ulp_slack,
-            format!("Least squares in coded units under `{}`; under `{}` it would be {}.", h0.label, fits[3].0.label, sig(coef_of(alt_coded, &t), 5)),
+            format!(
+                "Least squares in coded units under `{}`; under `{}` it would be {}.",
+                h0.label,
+                fits[3].0.label,
+                sig(coef_of(alt_coded, &t), 5)
+            ),
         ));
     }
     for row in &inp.eq25 {
@@ -278,7 +425,12 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
             &|yy: &[f64]| {
                 fit_coded(&f, pts0, yy, &terms)
                     .map(|b| {
-                        let c: Polynomial = b.terms.iter().cloned().zip(b.fit.coefficients.iter().cloned()).collect();
+                        let c: Polynomial = b
+                            .terms
+                            .iter()
+                            .cloned()
+                            .zip(b.fit.coefficients.iter().cloned())
+                            .collect();
                         coded_to_actual(&c, &f).get(&t).copied().unwrap_or(0.0)
                     })
                     .unwrap_or(f64::NAN)
@@ -292,10 +444,17 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
             from_fit,
             bound,
             p.ulp_slack,
-            format!("Table 9's model fitted to Table 8 (`{}`), converted to actual units by Eq. 23.", h0.label),
+            format!(
+                "Table 9's model fitted to Table 8 (`{}`), converted to actual units by Eq. 23.",
+                h0.label
+            ),
         ));
         // Eq. 26's printed coefficients carry their own rounding: propagate it.
-        let keys: Vec<Term> = inp.eq26.iter().map(|r| term_of(&r.term, &CODED).unwrap()).collect();
+        let keys: Vec<Term> = inp
+            .eq26
+            .iter()
+            .map(|r| term_of(&r.term, &CODED).unwrap())
+            .collect();
         let vals: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.value).collect();
         let halfs: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.half_ulp()).collect();
         let b26 = rounding_bound(
@@ -317,7 +476,14 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
                 sig(from_26_rev, 6)
             ),
         ));
-        equations.push((row.term.clone(), 0.0, 0.0, row.coefficient.value, from_fit, from_26));
+        equations.push((
+            row.term.clone(),
+            0.0,
+            0.0,
+            row.coefficient.value,
+            from_fit,
+            from_26,
+        ));
     }
     // Fill the Eq. 26 columns of the equations table (same term order as Eq. 25: map by term).
     let mut eq_rows = Vec::new();
@@ -330,7 +496,11 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
 
     // Eq. 25 at the centre of the design.
     let centre_actual: Vec<f64> = f.0.iter().map(|r| r.centre()).collect();
-    let run13 = inp.bbd.iter().find(|r| f.to_coded(&[r.X0, r.X1, r.X5]).iter().all(|c| c.abs() < 1e-9));
+    let run13 = inp.bbd.iter().find(|r| {
+        f.to_coded(&[r.X0, r.X1, r.X5])
+            .iter()
+            .all(|c| c.abs() < 1e-9)
+    });
     if let Some(r) = run13 {
         let e25 = eval(&eq25, &centre_actual);
         let e26 = eval(&eq26, &[0.0, 0.0, 0.0]);
@@ -375,11 +545,22 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     }
 
     out.extend(table10(inp, p, &f, &eq26, &eq25)?);
-    Ok(RsmAudit { records: out, primary: a0.clone(), alternatives, equations: eq_rows })
+    Ok(RsmAudit {
+        records: out,
+        primary: a0.clone(),
+        alternatives,
+        equations: eq_rows,
+    })
 }
 
 /// Table 10: the GA optimum.
-fn table10(inp: &PaperInputs, p: &AuditParams, f: &Factors, eq26: &Polynomial, eq25: &Polynomial) -> anyhow::Result<Vec<AuditRecord>> {
+fn table10(
+    inp: &PaperInputs,
+    p: &AuditParams,
+    f: &Factors,
+    eq26: &Polynomial,
+    eq25: &Polynomial,
+) -> anyhow::Result<Vec<AuditRecord>> {
     let target = inp.text_value("ga_target_aor_deg")?;
     let mut out = Vec::new();
     let idx = |r: &str| ACTUAL.iter().position(|s| *s == r);
@@ -387,7 +568,8 @@ fn table10(inp: &PaperInputs, p: &AuditParams, f: &Factors, eq26: &Polynomial, e
     let mut real = [f64::NAN; 3];
     let mut real_p: Vec<Option<Printed>> = vec![None; 3];
     for r in &inp.ga {
-        let i = idx(&r.real).ok_or_else(|| anyhow::anyhow!("table10: unknown factor {}", r.real))?;
+        let i =
+            idx(&r.real).ok_or_else(|| anyhow::anyhow!("table10: unknown factor {}", r.real))?;
         coded[i] = r.coded_optimal;
         real[i] = r.real_value.value;
         real_p[i] = Some(r.real_value);
@@ -432,7 +614,14 @@ fn table10(inp: &PaperInputs, p: &AuditParams, f: &Factors, eq26: &Polynomial, e
             "The text: \"the upper (-1) and lower limits (1) of the value range of term A correlated with the upper (0.01) and lower limits (0.2) of factor X0\", i.e. x = x0 - X dx.",
         ));
     }
-    let b25 = rounding_bound(&|x: &[f64]| eval(eq25, x), &real, &real_p.iter().map(|q| q.map(|v| v.half_ulp()).unwrap_or(0.0)).collect::<Vec<_>>());
+    let b25 = rounding_bound(
+        &|x: &[f64]| eval(eq25, x),
+        &real,
+        &real_p
+            .iter()
+            .map(|q| q.map(|v| v.half_ulp()).unwrap_or(0.0))
+            .collect::<Vec<_>>(),
+    );
     out.push(compare(
         "Table 10 / optimum / Eq. 25 at the printed real values",
         target,
@@ -448,7 +637,10 @@ fn table10(inp: &PaperInputs, p: &AuditParams, f: &Factors, eq26: &Polynomial, e
         eval(eq26, &c_real),
         0.0,
         p.ulp_slack,
-        format!("Real values coded to ({:.3}, {:.3}, {:.3}) and substituted in Eq. 26.", c_real[0], c_real[1], c_real[2]),
+        format!(
+            "Real values coded to ({:.3}, {:.3}, {:.3}) and substituted in Eq. 26.",
+            c_real[0], c_real[1], c_real[2]
+        ),
     ));
     Ok(out)
 }

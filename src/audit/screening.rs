@@ -13,13 +13,21 @@ use crate::stats::anova::Anova;
 /// Table 6 coded: X0..X7 coded with Table 2's ranges, then the dummies A, B, C as printed.
 pub fn coded_table6(inp: &PaperInputs) -> anyhow::Result<Vec<Vec<f64>>> {
     let ranges: Vec<FactorRange> = (0..8)
-        .map(|i| inp.factor(&format!("X{i}")).map(|f| FactorRange::new(f.symbol.clone(), f.low, f.high)))
+        .map(|i| {
+            inp.factor(&format!("X{i}"))
+                .map(|f| FactorRange::new(f.symbol.clone(), f.low, f.high))
+        })
         .collect::<anyhow::Result<_>>()?;
     Ok(inp
         .pb
         .iter()
         .map(|r| {
-            let mut row: Vec<f64> = r.factors().iter().zip(&ranges).map(|(&x, f)| f.to_coded(x)).collect();
+            let mut row: Vec<f64> = r
+                .factors()
+                .iter()
+                .zip(&ranges)
+                .map(|(&x, f)| f.to_coded(x))
+                .collect();
             row.extend([r.A, r.B, r.C]);
             row
         })
@@ -38,7 +46,11 @@ pub fn table6(inp: &PaperInputs) -> anyhow::Result<Vec<AuditRecord>> {
     let coded = coded_table6(inp)?;
     let mut out = Vec::new();
     let n_cells = coded.len() * 11;
-    let on_level = coded.iter().flatten().filter(|v| (v.abs() - 1.0).abs() < 1e-9).count();
+    let on_level = coded
+        .iter()
+        .flatten()
+        .filter(|v| (v.abs() - 1.0).abs() < 1e-9)
+        .count();
     out.push(decided(
         "Table 6 / levels",
         n_cells as f64,
@@ -47,7 +59,10 @@ pub fn table6(inp: &PaperInputs) -> anyhow::Result<Vec<AuditRecord>> {
         "Cells of Table 6 (X0..X7 coded with Table 2's low/high, plus dummies A, B, C) lying exactly at -1 or +1.",
     ));
     let pb = plackett_burman(12).map_err(anyhow::Error::msg)?;
-    let signs: Vec<Vec<i8>> = coded.iter().map(|r| r.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect()).collect();
+    let signs: Vec<Vec<i8>> = coded
+        .iter()
+        .map(|r| r.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect())
+        .collect();
     let matching = signs.iter().zip(&pb.rows).filter(|(a, b)| a == b).count();
     out.push(decided(
         "Table 6 / rows equal to the cyclic Plackett-Burman N=12 design",
@@ -63,7 +78,13 @@ pub fn table6(inp: &PaperInputs) -> anyhow::Result<Vec<AuditRecord>> {
             max_dot = max_dot.max(d.abs());
         }
     }
-    out.push(decided("Table 6 / column orthogonality", 0.0, max_dot as f64, max_dot == 0, "Largest |sum of products| over the 55 column pairs of the coded Table 6."));
+    out.push(decided(
+        "Table 6 / column orthogonality",
+        0.0,
+        max_dot as f64,
+        max_dot == 0,
+        "Largest |sum of products| over the 55 column pairs of the coded Table 6.",
+    ));
     Ok(out)
 }
 
@@ -104,7 +125,14 @@ pub fn compare_anova(
     for row in printed {
         let mut cells = vec![];
         if row.source == "R2" || row.source == "AdjR2" {
-            cells.push((if row.source == "R2" { "R2" } else { "Adjusted R2" }, Some(row.sum_sq)));
+            cells.push((
+                if row.source == "R2" {
+                    "R2"
+                } else {
+                    "Adjusted R2"
+                },
+                Some(row.sum_sq),
+            ));
         } else {
             cells.push(("Sum of squares", Some(row.sum_sq)));
             cells.push(("df", row.df));
@@ -118,9 +146,21 @@ pub fn compare_anova(
             let bound = if col == "df" {
                 0.0
             } else {
-                rounding_bound(&|yy: &[f64]| refit(yy).map(|b| pick(&b, &row.source, col)).unwrap_or(f64::NAN), y, half)
+                rounding_bound(
+                    &|yy: &[f64]| {
+                        refit(yy)
+                            .map(|b| pick(&b, &row.source, col))
+                            .unwrap_or(f64::NAN)
+                    },
+                    y,
+                    half,
+                )
             };
-            let loc = if row.source == "R2" || row.source == "AdjR2" { format!("{table} / {col}") } else { format!("{table} / {} / {col}", row.source) };
+            let loc = if row.source == "R2" || row.source == "AdjR2" {
+                format!("{table} / {col}")
+            } else {
+                format!("{table} / {} / {col}", row.source)
+            };
             out.push(compare(loc, v, r, bound, p.ulp_slack, note));
         }
         // The printed p against the printed F (independent of the data).
@@ -129,12 +169,18 @@ pub fn compare_anova(
             let pf = |x: &[f64]| crate::stats::fdist::f_sf(x[0], dfv.value, df_res);
             let b = rounding_bound(&pf, &[fv.value], &[fv.half_ulp()]);
             out.push(compare(
-                format!("{table} / {} / p-value from the printed F-value", row.source),
+                format!(
+                    "{table} / {} / p-value from the printed F-value",
+                    row.source
+                ),
                 pv,
                 pf(&[fv.value]),
                 b,
                 p.ulp_slack,
-                format!("P(F({}, {}) > printed F); tolerance includes the rounding of the printed F.", dfv.value, df_res),
+                format!(
+                    "P(F({}, {}) > printed F); tolerance includes the rounding of the printed F.",
+                    dfv.value, df_res
+                ),
             ));
         }
         if let (Some(remark), Some(_)) = (&row.remark, row.p_value) {
@@ -147,7 +193,11 @@ pub fn compare_anova(
                     if paper_sig { 1.0 } else { 0.0 },
                     if ours { 1.0 } else { 0.0 },
                     paper_sig == ours,
-                    format!("1 = significant (p < {}); recomputed p = {}.", p.alpha, crate::audit::compare::sig(pv, 4)),
+                    format!(
+                        "1 = significant (p < {}); recomputed p = {}.",
+                        p.alpha,
+                        crate::audit::compare::sig(pv, 4)
+                    ),
                 ));
             }
         }

@@ -19,7 +19,11 @@ pub struct FactorRange {
 impl FactorRange {
     /// A factor `name` over `[low, high]`.
     pub fn new(name: impl Into<String>, low: f64, high: f64) -> Self {
-        Self { name: name.into(), low, high }
+        Self {
+            name: name.into(),
+            low,
+            high,
+        }
     }
 
     /// Centre `x0 = (low + high) / 2`.
@@ -48,7 +52,8 @@ impl Validate for FactorRange {
         if self.name.trim().is_empty() {
             return Err(FieldError::new("name", "must not be empty"));
         }
-        check_range_order(&self.name, self.low, self.high).map_err(|e| FieldError::new(format!("{}.low/high", self.name), e.message))
+        check_range_order(&self.name, self.low, self.high)
+            .map_err(|e| FieldError::new(format!("{}.low/high", self.name), e.message))
     }
 }
 
@@ -80,9 +85,13 @@ impl Validate for Factors {
             return Err(FieldError::new("factors", "needs at least one factor"));
         }
         for (i, f) in self.0.iter().enumerate() {
-            f.validate().map_err(|e| e.within(&format!("factors[{i}]")))?;
+            f.validate()
+                .map_err(|e| e.within(&format!("factors[{i}]")))?;
             if self.0[..i].iter().any(|g| g.name == f.name) {
-                return Err(FieldError::new(format!("factors[{i}].name"), format!("duplicate factor name `{}`", f.name)));
+                return Err(FieldError::new(
+                    format!("factors[{i}].name"),
+                    format!("duplicate factor name `{}`", f.name),
+                ));
             }
         }
         Ok(())

@@ -70,7 +70,10 @@ impl Anova {
 
     /// Coefficient of the term named `name`, if present.
     pub fn coefficient(&self, name: &str) -> Option<f64> {
-        self.term_names.iter().position(|n| n == name).map(|i| self.fit.coefficients[i])
+        self.term_names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.fit.coefficients[i])
     }
 }
 
@@ -80,12 +83,21 @@ fn ms(ss: f64, df: usize) -> Option<f64> {
 
 /// Fit `terms` to (`points`, `y`) and build the ANOVA table. `terms[0]` must be the intercept.
 /// `factor_names` name the factors for the term rows (`A`, `B`… or `X0`, `X1`…).
-pub fn anova(points: &[Vec<f64>], y: &[f64], terms: &[Term], factor_names: &[&str]) -> Result<Anova, StatsError> {
+pub fn anova(
+    points: &[Vec<f64>],
+    y: &[f64],
+    terms: &[Term],
+    factor_names: &[&str],
+) -> Result<Anova, StatsError> {
     if terms.first().map(|t| !t.is_intercept()).unwrap_or(true) {
-        return Err(StatsError::Dimension("the first model term must be the intercept".into()));
+        return Err(StatsError::Dimension(
+            "the first model term must be the intercept".into(),
+        ));
     }
     if points.iter().any(|p| p.len() != terms[0].powers.len()) {
-        return Err(StatsError::Dimension("points and terms have different numbers of factors".into()));
+        return Err(StatsError::Dimension(
+            "points and terms have different numbers of factors".into(),
+        ));
     }
     let x = design_matrix(points, terms);
     let full = fit(&x, y)?;
@@ -95,7 +107,11 @@ pub fn anova(points: &[Vec<f64>], y: &[f64], terms: &[Term], factor_names: &[&st
     let sst: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
     let sse = full.sse;
     let df_res = n - p;
-    let ms_res = if df_res > 0 { sse / df_res as f64 } else { f64::NAN };
+    let ms_res = if df_res > 0 {
+        sse / df_res as f64
+    } else {
+        f64::NAN
+    };
     let test = |ss: f64, df: usize| -> (Option<f64>, Option<f64>, Option<f64>) {
         let m = ms(ss, df);
         if df_res == 0 || m.is_none() || ms_res <= 0.0 {
@@ -109,21 +125,45 @@ pub fn anova(points: &[Vec<f64>], y: &[f64], terms: &[Term], factor_names: &[&st
     let mut rows = Vec::new();
     let ss_model = (sst - sse).max(0.0);
     let (m, f, pv) = test(ss_model, p - 1);
-    rows.push(AnovaRow { source: "Model".into(), sum_sq: ss_model, df: p - 1, mean_sq: m, f_value: f, p_value: pv });
-    for drop in 1..p {
+    rows.push(AnovaRow {
+        source: "Model".into(),
+        sum_sq: ss_model,
+        df: p - 1,
+        mean_sq: m,
+        f_value: f,
+        p_value: pv,
+    });
+    for (drop, name) in names.iter().enumerate().skip(1) {
         let keep: Vec<usize> = (0..p).filter(|&c| c != drop).collect();
         let xr = x.select_columns(keep.iter());
         let reduced = fit(&xr, y)?;
         let ss = (reduced.sse - sse).max(0.0);
         let (m, f, pv) = test(ss, 1);
-        rows.push(AnovaRow { source: names[drop].clone(), sum_sq: ss, df: 1, mean_sq: m, f_value: f, p_value: pv });
+        rows.push(AnovaRow {
+            source: name.clone(),
+            sum_sq: ss,
+            df: 1,
+            mean_sq: m,
+            f_value: f,
+            p_value: pv,
+        });
     }
-    rows.push(AnovaRow { source: "Residual".into(), sum_sq: sse, df: df_res, mean_sq: ms(sse, df_res), f_value: None, p_value: None });
+    rows.push(AnovaRow {
+        source: "Residual".into(),
+        sum_sq: sse,
+        df: df_res,
+        mean_sq: ms(sse, df_res),
+        f_value: None,
+        p_value: None,
+    });
 
     // Pure error from replicated design points (exact coordinate equality).
     let mut groups: BTreeMap<Vec<u64>, Vec<f64>> = BTreeMap::new();
     for (pt, &v) in points.iter().zip(y) {
-        groups.entry(pt.iter().map(|c| c.to_bits()).collect()).or_default().push(v);
+        groups
+            .entry(pt.iter().map(|c| c.to_bits()).collect())
+            .or_default()
+            .push(v);
     }
     let df_pe = n - groups.len();
     let ss_pe: f64 = groups
@@ -144,21 +184,56 @@ pub fn anova(points: &[Vec<f64>], y: &[f64], terms: &[Term], factor_names: &[&st
         } else {
             (None, None)
         };
-        rows.push(AnovaRow { source: "Lack of Fit".into(), sum_sq: ss_lof, df: df_lof, mean_sq: Some(ms_lof), f_value: f, p_value: pv });
-        rows.push(AnovaRow { source: "Pure Error".into(), sum_sq: ss_pe, df: df_pe, mean_sq: Some(ms_pe), f_value: None, p_value: None });
+        rows.push(AnovaRow {
+            source: "Lack of Fit".into(),
+            sum_sq: ss_lof,
+            df: df_lof,
+            mean_sq: Some(ms_lof),
+            f_value: f,
+            p_value: pv,
+        });
+        rows.push(AnovaRow {
+            source: "Pure Error".into(),
+            sum_sq: ss_pe,
+            df: df_pe,
+            mean_sq: Some(ms_pe),
+            f_value: None,
+            p_value: None,
+        });
     }
-    rows.push(AnovaRow { source: "Cor Total".into(), sum_sq: sst, df: n - 1, mean_sq: None, f_value: None, p_value: None });
+    rows.push(AnovaRow {
+        source: "Cor Total".into(),
+        sum_sq: sst,
+        df: n - 1,
+        mean_sq: None,
+        f_value: None,
+        p_value: None,
+    });
 
     let r2 = if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN };
-    let adj_r2 = if df_res > 0 && sst > 0.0 { 1.0 - (sse / df_res as f64) / (sst / (n - 1) as f64) } else { f64::NAN };
+    let adj_r2 = if df_res > 0 && sst > 0.0 {
+        1.0 - (sse / df_res as f64) / (sst / (n - 1) as f64)
+    } else {
+        f64::NAN
+    };
     let press = if full.leverage.iter().all(|&h| h < 1.0 - 1e-10) {
-        Some(full.residuals.iter().zip(&full.leverage).map(|(e, h)| (e / (1.0 - h)).powi(2)).sum::<f64>())
+        Some(
+            full.residuals
+                .iter()
+                .zip(&full.leverage)
+                .map(|(e, h)| (e / (1.0 - h)).powi(2))
+                .sum::<f64>(),
+        )
     } else {
         None
     };
     let pred_r2 = press.filter(|_| sst > 0.0).map(|pr| 1.0 - pr / sst);
     let adeq_precision = if df_res > 0 && ms_res > 0.0 {
-        let hi = full.fitted.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let hi = full
+            .fitted
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
         let lo = full.fitted.iter().cloned().fold(f64::INFINITY, f64::min);
         Some((hi - lo) / (p as f64 * ms_res / n as f64).sqrt())
     } else {

@@ -156,12 +156,8 @@ impl NumberSampler {
             let total = fcum.last().expect("non-empty grid") + ga / slope;
             ((total - kept) / total).max(0.0)
         };
+        // Includes the `tail_volume` left out of the grid when there is no cut-off.
         let volume_dropped = dist.cdf(lo.exp()) + (1.0 - dist.cdf(hi.exp()));
-        let volume_dropped = if s.min_size > 0.0 || s.max_size.is_finite() {
-            volume_dropped
-        } else {
-            0.0
-        };
         let cum = cum.iter().map(|c| c / kept).collect();
         Ok(Self {
             x,

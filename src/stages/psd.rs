@@ -1,10 +1,407 @@
 //! `psd` stage: Table 3, Fig. 9: fit and sample the PEEK and CF size distributions.
+//!
+//! Reads `paper_tables/table03_psd.csv` (volume-weighted D10/D50/D90), fits every
+//! family of [`crate::psd::Family`] to each material for comparison, samples a
+//! number-weighted particle set from the selected one and writes:
+//! - `peek_samples.csv`, `cf_samples.csv`: one column `size_um` (PEEK diameter,
+//!   CF fibre length), one row per particle, in random order;
+//! - `psd_fit.csv`: fitted parameters, fitted and sampled quantiles against the
+//!   paper's, the cut-off's dropped volume/number, and a cut-off report;
+//! - `verify.json`: "Table 3 / PEEK / D50" etc., the SAMPLE's volume-weighted
+//!   quantiles against the paper's;
+//! - `fig9_peek.svg`, `fig9_cf.svg`: cumulative volume and volume density vs size.
 
-use crate::error::InputError;
-use crate::pipeline::{Params, Stage, StageContext};
+use crate::error::{
+    check_closed, check_non_negative, check_positive, FieldError, InputError, Validate,
+};
+use crate::pipeline::{Params, Stage, StageContext, VerifyRecord};
+use crate::plots::{Axis, Figure, Panel, Series, SeriesStyle, XyChart};
+use crate::psd::{
+    volume_quantiles, weighted_quantiles, Family, NumberSampler, SamplerSettings,
+    VolumeDistribution,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use std::fmt::Write as _;
 
 /// Table 3, Fig. 9: fit and sample the PEEK and CF size distributions.
 pub struct Psd;
+
+/// Parameters of the `psd` stage (`stages/psd.toml`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PsdParams {
+    /// Seed of the ChaCha8 generator; PEEK uses stream 0, CF stream 1.
+    pub seed: u64,
+    /// Stratified (1-D Latin hypercube) draws instead of independent ones.
+    pub stratified: bool,
+    /// Relative tolerance of the verify records (sample quantile vs paper).
+    pub tolerance: f64,
+    /// PEEK (sizes are particle diameters).
+    pub peek: MaterialPsd,
+    /// Carbon fibre (sizes are fibre lengths).
+    pub cf: MaterialPsd,
+}
+
+/// One material's fit and sampling settings.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialPsd {
+    /// Family sampled from (every family is fitted and reported).
+    pub family: Family,
+    /// Number of particles drawn.
+    pub n_samples: usize,
+    /// Particle volume ∝ size^k: 3 for sphere diameters, 1 for fibre lengths at fixed diameter.
+    pub volume_exponent: f64,
+    /// Smallest size kept, µm (0: no cut-off).
+    #[serde(default)]
+    pub min_size_um: f64,
+    /// Largest size kept, µm (absent: no cut-off).
+    #[serde(default)]
+    pub max_size_um: Option<f64>,
+    /// Lower cut-offs (µm) whose dropped volume and number fractions are reported.
+    #[serde(default)]
+    pub cutoff_report_um: Vec<f64>,
+    /// Upper cut-offs (µm) whose dropped volume and number fractions are reported.
+    #[serde(default)]
+    pub cutoff_report_max_um: Vec<f64>,
+}
+
+impl Validate for MaterialPsd {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_closed("n_samples", self.n_samples as f64, 100.0, 1.0e7)?;
+        check_closed("volume_exponent", self.volume_exponent, 0.5, 6.0)?;
+        check_non_negative("min_size_um", self.min_size_um)?;
+        if let Some(m) = self.max_size_um {
+            check_positive("max_size_um", m)?;
+            if m <= self.min_size_um {
+                return Err(FieldError::new(
+                    "max_size_um",
+                    format!("must be > min_size_um, got {m}"),
+                ));
+            }
+        }
+        for (i, c) in self.cutoff_report_um.iter().enumerate() {
+            check_positive(&format!("cutoff_report_um[{i}]"), *c)?;
+        }
+        for (i, c) in self.cutoff_report_max_um.iter().enumerate() {
+            check_positive(&format!("cutoff_report_max_um[{i}]"), *c)?;
+        }
+        Ok(())
+    }
+}
+
+impl Validate for PsdParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_closed("tolerance", self.tolerance, 1e-6, 1.0)?;
+        self.peek.validate().map_err(|e| e.within("peek"))?;
+        self.cf.validate().map_err(|e| e.within("cf"))
+    }
+}
+
+/// A row of `table03_psd.csv`.
+#[derive(Debug, Deserialize)]
+struct Table3Row {
+    quantile: String,
+    peek_um: f64,
+    cf_um: f64,
+}
+
+/// `D10` → 0.10.
+fn quantile_fraction(label: &str) -> anyhow::Result<f64> {
+    let n: f64 = label
+        .strip_prefix('D')
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "table03_psd.csv: quantile label `{label}` is not of the form D<percent>"
+            )
+        })?;
+    anyhow::ensure!(
+        n > 0.0 && n < 100.0,
+        "table03_psd.csv: quantile `{label}` outside (0, 100)"
+    );
+    Ok(n / 100.0)
+}
+
+/// Everything computed for one material.
+struct MaterialResult {
+    fits: Vec<VolumeDistribution>,
+    selected: VolumeDistribution,
+    sample: Vec<f64>,
+    sample_q: Vec<f64>,
+    truncation: crate::psd::Truncation,
+    cutoff_report: Vec<(String, crate::psd::Truncation)>,
+}
+
+fn settings(m: &MaterialPsd, min: f64, max: f64) -> SamplerSettings {
+    SamplerSettings {
+        volume_exponent: m.volume_exponent,
+        min_size: min,
+        max_size: max,
+        ..SamplerSettings::default()
+    }
+}
+
+fn process(
+    paper: &[(f64, f64)],
+    m: &MaterialPsd,
+    stratified: bool,
+    rng: &mut ChaCha8Rng,
+) -> anyhow::Result<MaterialResult> {
+    let mut fits = Vec::new();
+    for f in Family::ALL {
+        fits.push(
+            VolumeDistribution::fit(f, paper)
+                .map_err(|e| anyhow::anyhow!("table03_psd.csv: {e}"))?,
+        );
+    }
+    let selected = *fits
+        .iter()
+        .find(|d| d.family() == m.family)
+        .expect("every family fitted");
+    let max = m.max_size_um.unwrap_or(f64::INFINITY);
+    let sampler = NumberSampler::new(&selected, &settings(m, m.min_size_um, max))
+        .map_err(|e| anyhow::anyhow!("psd: {e}"))?;
+    let sample = sampler.sample(m.n_samples, stratified, rng);
+    let ps: Vec<f64> = paper.iter().map(|q| q.0).collect();
+    let sample_q = volume_quantiles(&sample, m.volume_exponent, &ps);
+    let mut cutoff_report = Vec::new();
+    for &c in &m.cutoff_report_um {
+        let s = NumberSampler::new(&selected, &settings(m, c, f64::INFINITY))
+            .map_err(|e| anyhow::anyhow!("psd: cut-off {c} µm: {e}"))?;
+        cutoff_report.push((format!("below_{c}um"), s.truncation()));
+    }
+    for &c in &m.cutoff_report_max_um {
+        let s = NumberSampler::new(&selected, &settings(m, 0.0, c))
+            .map_err(|e| anyhow::anyhow!("psd: cut-off {c} µm: {e}"))?;
+        cutoff_report.push((format!("above_{c}um"), s.truncation()));
+    }
+    Ok(MaterialResult {
+        fits,
+        selected,
+        sample,
+        sample_q,
+        truncation: sampler.truncation(),
+        cutoff_report,
+    })
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b) / b.abs()
+}
+
+/// CSV field for an optional number: shortest round-trip, empty when NaN.
+fn num(v: f64) -> String {
+    if v.is_nan() {
+        String::new()
+    } else {
+        format!("{v}")
+    }
+}
+
+fn fit_rows(
+    out: &mut String,
+    material: &str,
+    paper: &[(f64, f64)],
+    labels: &[String],
+    r: &MaterialResult,
+) {
+    for d in &r.fits {
+        let fam = d.family().name();
+        let sel = d.family() == r.selected.family();
+        for (name, v) in d.parameters() {
+            let _ = writeln!(out, "{material},{fam},{sel},parameter,{name},{},,", num(v));
+        }
+        for (i, &(p, paper_v)) in paper.iter().enumerate() {
+            let v = d.quantile(p);
+            let _ = writeln!(
+                out,
+                "{material},{fam},{sel},distribution_quantile,{},{},{},{}",
+                labels[i],
+                num(v),
+                num(paper_v),
+                num(rel(v, paper_v))
+            );
+        }
+    }
+    let fam = r.selected.family().name();
+    for (i, &(_, paper_v)) in paper.iter().enumerate() {
+        let v = r.sample_q[i];
+        let _ = writeln!(
+            out,
+            "{material},{fam},true,sample_quantile,{},{},{},{}",
+            labels[i],
+            num(v),
+            num(paper_v),
+            num(rel(v, paper_v))
+        );
+    }
+    let nq = weighted_quantiles(&r.sample, &vec![1.0; r.sample.len()], &[0.1, 0.5, 0.9]);
+    for (name, v) in ["number_D10", "number_D50", "number_D90"].iter().zip(nq) {
+        let _ = writeln!(
+            out,
+            "{material},{fam},true,sample_number_quantile,{name},{},,",
+            num(v)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "{material},{fam},true,sample,n_particles,{},,",
+        r.sample.len()
+    );
+    let t = r.truncation;
+    for (name, v) in [
+        ("lower_um", t.lower),
+        ("upper_um", t.upper),
+        ("volume_dropped", t.volume_dropped),
+        ("number_dropped", t.number_dropped),
+    ] {
+        let _ = writeln!(out, "{material},{fam},true,truncation,{name},{},,", num(v));
+    }
+    for (c, t) in &r.cutoff_report {
+        let _ = writeln!(
+            out,
+            "{material},{fam},true,cutoff_report,volume_dropped_{c},{},,",
+            num(t.volume_dropped)
+        );
+        let _ = writeln!(
+            out,
+            "{material},{fam},true,cutoff_report,number_dropped_{c},{},,",
+            num(t.number_dropped)
+        );
+    }
+}
+
+fn write_samples(path: &std::path::Path, sizes: &[f64]) -> anyhow::Result<()> {
+    let mut s = String::with_capacity(sizes.len() * 20 + 8);
+    s.push_str("size_um\n");
+    for v in sizes {
+        let _ = writeln!(s, "{v}");
+    }
+    std::fs::write(path, s)?;
+    Ok(())
+}
+
+/// Fig. 9 for one material: (a) cumulative volume %, (b) volume density
+/// dQ3/dlog10(size) in %, both on a log size axis, with the paper's quantiles marked.
+fn figure(
+    title: &str,
+    size_label: &str,
+    paper: &[(f64, f64)],
+    labels: &[String],
+    r: &MaterialResult,
+    k: f64,
+) -> Figure {
+    let lo = r.selected.quantile(1e-4).min(paper[0].1) * 0.7;
+    let hi = r
+        .selected
+        .quantile(1.0 - 1e-4)
+        .max(paper[paper.len() - 1].1)
+        * 1.3;
+    let grid: Vec<f64> = (0..=300)
+        .map(|i| lo * (hi / lo).powf(i as f64 / 300.0))
+        .collect();
+    let mut cum = XyChart::new(
+        format!("{title}: cumulative volume"),
+        Axis::log(size_label.to_string()),
+        Axis::linear("cumulative volume (%)").with_range(0.0, 100.0),
+    );
+    let mut dens = XyChart::new(
+        format!("{title}: volume density"),
+        Axis::log(size_label.to_string()),
+        Axis::linear("dQ3/dlog10(size) (%)"),
+    );
+    // Sample: cumulative volume at its sorted sizes (thinned), and a log-bin histogram.
+    let mut s = r.sample.clone();
+    s.sort_by(f64::total_cmp);
+    let w: Vec<f64> = s.iter().map(|v| v.powf(k)).collect();
+    let total: f64 = w.iter().sum();
+    let step = (s.len() / 200).max(1);
+    let mut run = 0.0;
+    let mut sample_cum = Vec::new();
+    for (i, (v, wi)) in s.iter().zip(&w).enumerate() {
+        run += wi;
+        if i % step == 0 || i + 1 == s.len() {
+            sample_cum.push((*v, 100.0 * run / total));
+        }
+    }
+    let nb = 40;
+    let (blo, bhi) = (s[0].ln(), s[s.len() - 1].ln() + 1e-12);
+    let mut bins = vec![0.0; nb];
+    for (v, wi) in s.iter().zip(&w) {
+        let j = (((v.ln() - blo) / (bhi - blo)) * nb as f64).floor() as usize;
+        bins[j.min(nb - 1)] += wi;
+    }
+    let dlog10 = (bhi - blo) / nb as f64 / std::f64::consts::LN_10;
+    let sample_hist: Vec<(f64, f64)> = bins
+        .iter()
+        .enumerate()
+        .map(|(j, b)| {
+            (
+                (blo + (j as f64 + 0.5) * (bhi - blo) / nb as f64).exp(),
+                100.0 * b / total / dlog10,
+            )
+        })
+        .collect();
+    for (i, d) in r.fits.iter().enumerate() {
+        let sel = d.family() == r.selected.family();
+        let st = if sel {
+            SeriesStyle::Line
+        } else {
+            SeriesStyle::Dashed
+        };
+        let name = format!(
+            "{}{}",
+            d.family().name(),
+            if sel { " (sampled)" } else { "" }
+        );
+        cum = cum.with_series(
+            Series::new(
+                name.clone(),
+                grid.iter().map(|&x| (x, 100.0 * d.cdf(x))).collect(),
+                st,
+            )
+            .with_colour(i),
+        );
+        dens = dens.with_series(
+            Series::new(
+                name,
+                grid.iter()
+                    .map(|&x| (x, 100.0 * std::f64::consts::LN_10 * d.density_ln(x)))
+                    .collect(),
+                st,
+            )
+            .with_colour(i),
+        );
+    }
+    cum = cum.with_series(
+        Series::new(
+            format!("sample, n = {}", r.sample.len()),
+            sample_cum,
+            SeriesStyle::Scatter,
+        )
+        .with_colour(4),
+    );
+    dens = dens.with_series(
+        Series::new(
+            format!("sample, n = {}", r.sample.len()),
+            sample_hist,
+            SeriesStyle::Scatter,
+        )
+        .with_colour(4),
+    );
+    cum = cum.with_series(Series::new(
+        "paper (Table 3)",
+        paper.iter().map(|&(p, d)| (d, 100.0 * p)).collect(),
+        SeriesStyle::Paper,
+    ));
+    for (i, &(p, d)) in paper.iter().enumerate() {
+        cum = cum.with_annotation((d, 100.0 * p), format!("{} = {d} µm", labels[i]));
+    }
+    Figure::new(vec![Panel::Xy(cum), Panel::Xy(dens)], 2)
+}
 
 impl Stage for Psd {
     fn name(&self) -> &'static str {
@@ -12,14 +409,55 @@ impl Stage for Psd {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/psd.rs"]
+        &["stages/psd.rs", "psd", "plots", "paper"]
     }
 
-    fn check(&self, _params: &Params) -> Result<(), InputError> {
-        Ok(())
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<PsdParams>().map(|_| ())
     }
 
-    fn run(&self, _ctx: &StageContext) -> anyhow::Result<()> {
-        anyhow::bail!("stage `psd` is not implemented yet")
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let p: PsdParams = ctx.params().parse()?;
+        let rows: Vec<Table3Row> = crate::paper::read_csv(&ctx.paper_table("table03_psd.csv"))?;
+        let mut labels = Vec::new();
+        let (mut peek_q, mut cf_q) = (Vec::new(), Vec::new());
+        for r in &rows {
+            let f = quantile_fraction(&r.quantile)?;
+            labels.push(r.quantile.clone());
+            peek_q.push((f, r.peek_um));
+            cf_q.push((f, r.cf_um));
+        }
+        let mut verify = Vec::new();
+        let mut fit_csv = String::from("material,family,selected,kind,name,value,paper,rel_diff\n");
+        let materials = [
+            ("peek", "PEEK", &p.peek, &peek_q, "particle diameter (µm)"),
+            ("cf", "CF", &p.cf, &cf_q, "fibre length (µm)"),
+        ];
+        for (stream, (key, label, m, q, axis)) in materials.into_iter().enumerate() {
+            let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+            rng.set_stream(stream as u64);
+            let r = process(q, m, p.stratified, &mut rng)?;
+            write_samples(&ctx.out(&format!("{key}_samples.csv"))?, &r.sample)?;
+            fit_rows(&mut fit_csv, key, q, &labels, &r);
+            for (i, &(_, paper_v)) in q.iter().enumerate() {
+                verify.push(VerifyRecord::new(
+                    format!("Table 3 / {label} / {}", labels[i]),
+                    paper_v,
+                    r.sample_q[i],
+                    p.tolerance,
+                ));
+            }
+            figure(
+                &format!("Fig. 9 {label}"),
+                axis,
+                q,
+                &labels,
+                &r,
+                m.volume_exponent,
+            )
+            .write_svg(&ctx.out(&format!("fig9_{key}.svg"))?)?;
+        }
+        std::fs::write(ctx.out("psd_fit.csv")?, fit_csv)?;
+        ctx.write_verify(&verify)
     }
 }

@@ -172,7 +172,7 @@ impl GaParams {
         if self.stall_generations == 0 {
             return Err("stall_generations must be >= 1".into());
         }
-        if !(self.function_tolerance >= 0.0) {
+        if self.function_tolerance.is_nan() || self.function_tolerance < 0.0 {
             return Err(format!(
                 "function_tolerance must be >= 0, got {}",
                 self.function_tolerance

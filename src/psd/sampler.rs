@@ -124,7 +124,7 @@ impl NumberSampler {
         } else {
             full_hi
         };
-        if !(lo < hi) {
+        if lo.is_nan() || hi.is_nan() || lo >= hi {
             return Err(format!(
                 "cut-offs leave an empty size range [{}, {}]",
                 lo.exp(),

@@ -297,7 +297,7 @@ fn figure(
     let lo = r.selected.quantile(1e-4).min(paper[0].1) * 0.7;
     let hi = r
         .selected
-        .quantile(1.0 - 1e-4)
+        .quantile(1.0 - 1e-3)
         .max(paper[paper.len() - 1].1)
         * 1.3;
     let grid: Vec<f64> = (0..=300)

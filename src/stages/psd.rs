@@ -298,8 +298,7 @@ fn figure(
     let hi = r
         .selected
         .quantile(1.0 - 1e-3)
-        .max(paper[paper.len() - 1].1)
-        * 1.3;
+        .max(paper[paper.len() - 1].1);
     let grid: Vec<f64> = (0..=300)
         .map(|i| lo * (hi / lo).powf(i as f64 / 300.0))
         .collect();

@@ -275,11 +275,17 @@ fn setup(p: &ImpactProblem, sp: &SolverParams) -> Setup {
     }
     let mut slaves = Vec::with_capacity(s.len());
     let mut dt_crit = dt_e;
-    let min_master_mass = mesh.plate_top.iter().map(|&i| mass[i]).fold(f64::INFINITY, f64::min);
+    let top = &mesh.plate_top;
     for (k, &node) in s.iter().enumerate() {
         let kp = sp.penalty_scale * m_min * trib[k] / p.element_size;
-        // the stiffest nodes: element frequency plus the penalty spring
-        let m = if mesh.plate_top.is_empty() { mass[node] } else { mass[node].min(min_master_mass) };
+        // the stiffest nodes: element frequency plus the penalty spring, on the
+        // slave and on the master nodes next to it (reference positions)
+        let mut m = mass[node];
+        if !top.is_empty() {
+            let r = mesh.nodes[node][0];
+            let j = top.partition_point(|&i| mesh.nodes[i][0] <= r).clamp(1, top.len() - 1);
+            m = m.min(mass[top[j - 1]].max(mass[top[j]]));
+        }
         let w2 = (2.0 / dt_e).powi(2) + kp / m;
         dt_crit = dt_crit.min(2.0 / w2.sqrt());
         slaves.push(Slave { node, k: kp });

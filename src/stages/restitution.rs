@@ -1,10 +1,217 @@
 //! `restitution` stage: Table 4 e, Fig. 6: axisymmetric explicit FEM drop test.
+//!
+//! For each pair of Table 4 a ball of the first material hits a deformable plate
+//! of the second at the paper's v_app; e = v_off / v_app (Eq. 22). Outputs:
+//! `restitution.csv` (pair,e,v_app,v_off,contact_duration,max_force,source) for
+//! the DEM stages, `table04_e.csv` (ours beside the paper's), `verify.json`,
+//! `fig06_<pair>.svg` (deformed meshes), `energy_<pair>.svg`, and per pair
+//! `pairs/<pair>/{history.csv,energy.csv,summary.json}`.
 
-use crate::error::InputError;
+use crate::error::{check_positive, FieldError, InputError, Validate};
+use crate::fem::{self, figures, theory, ImpactSpec, Material, PlateSpec, SolverParams};
+use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{Params, Stage, StageContext};
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::collections::BTreeMap;
 
 /// Table 4 e, Fig. 6: axisymmetric explicit FEM drop test.
 pub struct Restitution;
+
+/// Where the e values come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Source {
+    /// Run the FEM.
+    Fem,
+    /// Pass the paper's Table 4 through.
+    Paper,
+}
+
+/// One ball–plate pair.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairParams {
+    /// Table 4 label, e.g. `CF-PEEK`.
+    pub name: String,
+    /// Ball material (a key of `materials`).
+    pub ball: String,
+    /// Plate material.
+    pub plate: String,
+}
+
+/// Plasticity of one material.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plasticity {
+    /// Pa; absent: elastic.
+    pub yield_stress: Option<f64>,
+    /// Pa.
+    #[serde(default)]
+    pub hardening_modulus: f64,
+}
+
+/// Elastic constants from `pipeline.toml` `[materials]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Elastic {
+    /// Pa.
+    pub youngs_modulus: f64,
+    /// Poisson ratio.
+    pub poisson: f64,
+    /// kg/m³.
+    pub density: f64,
+}
+
+/// `stages/restitution.toml` plus the injected `materials` (see that file for meanings).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RestitutionParams {
+    /// `fem` or `paper`.
+    pub source: Source,
+    /// m/s.
+    pub impact_speed: f64,
+    /// m.
+    pub ball_radius: f64,
+    /// Elements across the Hertz contact radius.
+    pub contact_elements: f64,
+    /// Fine zone / Hertz contact radius.
+    pub fine_extent_factor: f64,
+    /// Element growth ratio.
+    pub growth: f64,
+    /// Plate radius / ball radius.
+    pub plate_radius_factor: f64,
+    /// Plate thickness / ball radius.
+    pub plate_thickness_factor: f64,
+    /// Time cap / Hertz duration.
+    pub end_time_factor: f64,
+    /// Fraction of the critical step.
+    pub cfl_safety: f64,
+    /// Hourglass coefficient.
+    pub hourglass: f64,
+    /// Penalty scale.
+    pub penalty_scale: f64,
+    /// Verify tolerance on e (relative).
+    pub tolerance: f64,
+    /// The pairs.
+    pub pair: Vec<PairParams>,
+    /// Plasticity per material.
+    #[serde(default)]
+    pub plasticity: BTreeMap<String, Plasticity>,
+    /// Elastic constants per material (from pipeline.toml).
+    pub materials: BTreeMap<String, Elastic>,
+}
+
+impl Validate for RestitutionParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_positive("impact_speed", self.impact_speed)?;
+        check_positive("ball_radius", self.ball_radius)?;
+        if !(self.contact_elements.is_finite() && (2.0..=64.0).contains(&self.contact_elements)) {
+            return Err(FieldError::new("contact_elements", format!("must be in [2, 64], got {}", self.contact_elements)));
+        }
+        check_positive("fine_extent_factor", self.fine_extent_factor)?;
+        if !(self.growth.is_finite() && (1.0..=2.0).contains(&self.growth)) {
+            return Err(FieldError::new("growth", format!("must be in [1, 2], got {}", self.growth)));
+        }
+        check_positive("plate_radius_factor", self.plate_radius_factor)?;
+        check_positive("plate_thickness_factor", self.plate_thickness_factor)?;
+        if !(self.end_time_factor.is_finite() && self.end_time_factor >= 1.5) {
+            return Err(FieldError::new("end_time_factor", format!("must be >= 1.5, got {}", self.end_time_factor)));
+        }
+        if !(self.cfl_safety > 0.0 && self.cfl_safety <= 1.0) {
+            return Err(FieldError::new("cfl_safety", format!("must be in (0, 1], got {}", self.cfl_safety)));
+        }
+        crate::error::check_non_negative("hourglass", self.hourglass)?;
+        check_positive("penalty_scale", self.penalty_scale)?;
+        check_positive("tolerance", self.tolerance)?;
+        if self.pair.is_empty() {
+            return Err(FieldError::new("pair", "at least one [[pair]] is required"));
+        }
+        let known: Vec<&str> = self.materials.keys().map(|s| s.as_str()).collect();
+        for (name, m) in &self.materials {
+            let k = format!("materials.{name}");
+            check_positive(&format!("{k}.youngs_modulus"), m.youngs_modulus)?;
+            crate::error::check_poisson(&format!("{k}.poisson"), m.poisson)?;
+            check_positive(&format!("{k}.density"), m.density)?;
+        }
+        for (name, p) in &self.plasticity {
+            if !self.materials.contains_key(name) {
+                return Err(FieldError::new(
+                    format!("plasticity.{name}"),
+                    format!("unknown material; known: [{}]", known.join(", ")),
+                ));
+            }
+            if let Some(y) = p.yield_stress {
+                check_positive(&format!("plasticity.{name}.yield_stress"), y)?;
+            }
+            crate::error::check_non_negative(&format!("plasticity.{name}.hardening_modulus"), p.hardening_modulus)?;
+        }
+        for (i, p) in self.pair.iter().enumerate() {
+            for (key, m) in [("ball", &p.ball), ("plate", &p.plate)] {
+                if !self.materials.contains_key(m) {
+                    return Err(FieldError::new(
+                        format!("pair[{i}].{key}"),
+                        format!("unknown material `{m}`; known: [{}]", known.join(", ")),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl RestitutionParams {
+    /// The solver material `name` (elastic constants + plasticity).
+    pub fn material(&self, name: &str) -> Material {
+        let e = &self.materials[name];
+        let p = self.plasticity.get(name).cloned().unwrap_or_default();
+        Material {
+            name: name.to_string(),
+            density: e.density,
+            youngs_modulus: e.youngs_modulus,
+            poisson: e.poisson,
+            yield_stress: p.yield_stress,
+            hardening_modulus: p.hardening_modulus,
+        }
+    }
+
+    /// The drop test of one pair and its solver parameters.
+    pub fn spec(&self, pair: &PairParams) -> (ImpactSpec, SolverParams) {
+        let mut spec = ImpactSpec {
+            ball: self.material(&pair.ball),
+            ball_radius: self.ball_radius,
+            plate: Some(PlateSpec {
+                material: self.material(&pair.plate),
+                radius: self.plate_radius_factor * self.ball_radius,
+                thickness: self.plate_thickness_factor * self.ball_radius,
+            }),
+            velocity: self.impact_speed,
+            element_size: 1.0,
+            fine_extent: None,
+            growth: self.growth,
+            max_element_size: None,
+        };
+        let h = spec.hertz();
+        spec.element_size = h.max_contact_radius / self.contact_elements;
+        spec.fine_extent = Some(self.fine_extent_factor * h.max_contact_radius);
+        let sp = SolverParams {
+            end_time: self.end_time_factor * h.duration,
+            cfl_safety: self.cfl_safety,
+            hourglass: self.hourglass,
+            penalty_scale: self.penalty_scale,
+            ..SolverParams::default()
+        };
+        (spec, sp)
+    }
+}
+
+#[derive(Debug, Deserialize)]
+struct PaperRow {
+    pair: String,
+    v_app_m_s: f64,
+    v_off_m_s: f64,
+    e: f64,
+}
 
 impl Stage for Restitution {
     fn name(&self) -> &'static str {
@@ -12,14 +219,118 @@ impl Stage for Restitution {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/restitution.rs"]
+        &["stages/restitution.rs", "fem"]
     }
 
-    fn check(&self, _params: &Params) -> Result<(), InputError> {
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<RestitutionParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let prm: RestitutionParams = ctx.params().parse()?;
+        let paper: Vec<PaperRow> = crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?;
+        let paper_of = |name: &str| {
+            paper.iter().find(|r| r.pair == name).ok_or_else(|| anyhow::anyhow!("pair `{name}` not in paper Table 4"))
+        };
+        let mut csv = String::from("pair,e,v_app,v_off,contact_duration,max_force,source\n");
+        if prm.source == Source::Paper {
+            for p in &prm.pair {
+                let r = paper_of(&p.name)?;
+                csv.push_str(&format!("{},{},{},{},,,paper\n", p.name, r.e, r.v_app_m_s, r.v_off_m_s));
+            }
+            std::fs::write(ctx.out("restitution.csv")?, csv)?;
+            // nothing reproduced: no verify records
+            ctx.write_verify(&[])?;
+            return Ok(());
+        }
+        let pb = ctx.progress(prm.pair.len() as u64, "restitution FEM drop tests");
+        let runs: Vec<anyhow::Result<(ImpactSpec, fem::ImpactProblem, fem::ImpactResult)>> = prm
+            .pair
+            .par_iter()
+            .map(|p| {
+                let (spec, sp) = prm.spec(p);
+                let problem = spec.problem();
+                let r = fem::simulate(&problem, &sp, &mut |_, _| {})
+                    .map_err(|e| anyhow::anyhow!("restitution {}: {e}", p.name))?;
+                anyhow::ensure!(
+                    r.separated,
+                    "restitution {}: the ball had not left the plate after {:.3e} s; raise end_time_factor",
+                    p.name,
+                    sp.end_time
+                );
+                pb.inc(1);
+                Ok((spec, problem, r))
+            })
+            .collect();
+        pb.finish_and_clear();
+        let mut verify = Vec::new();
+        let mut table = String::from(
+            "pair,ball,plate,e_fem,e_paper,v_off_fem,v_off_paper,contact_duration,max_force,hertz_duration,hertz_force,yield_velocity,e_thornton,plastic_fraction,vibration_fraction,plate_wave_fraction,max_energy_error,elements,steps\n",
+        );
+        for (p, run) in prm.pair.iter().zip(runs) {
+            let (spec, problem, r) = run?;
+            let pr = paper_of(&p.name)?;
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},fem\n",
+                p.name, r.e, r.v_app, r.v_off, r.contact_duration, r.max_contact_force
+            ));
+            verify.push(VerifyRecord::new(format!("Table 4 / {} / e", p.name), pr.e, r.e, prm.tolerance));
+            verify.push(VerifyRecord::new(format!("Table 4 / {} / v_off", p.name), pr.v_off_m_s, r.v_off, prm.tolerance));
+            let h = spec.hertz();
+            // Thornton's V_y for the yielding body (the ball if it yields, else the plate)
+            let (vy, eth) = match (&spec.ball.yield_stress, spec.plate.as_ref().and_then(|pl| pl.material.yield_stress)) {
+                (Some(y), _) => {
+                    let vy = theory::yield_velocity(*y, spec.ball.poisson, spec.e_star(), spec.ball.density);
+                    (vy, theory::thornton_restitution(spec.velocity, vy))
+                }
+                (None, Some(y)) => {
+                    let pm = &spec.plate.as_ref().unwrap().material;
+                    let vy = theory::yield_velocity(y, pm.poisson, spec.e_star(), spec.ball.density);
+                    (vy, theory::thornton_restitution(spec.velocity, vy))
+                }
+                _ => (f64::INFINITY, 1.0),
+            };
+            let last = r.history.last().unwrap();
+            table.push_str(&format!(
+                "{},{},{},{:.6},{},{:.6},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.3e},{},{}\n",
+                p.name,
+                p.ball,
+                p.plate,
+                r.e,
+                pr.e,
+                r.v_off,
+                pr.v_off_m_s,
+                r.contact_duration,
+                r.max_contact_force,
+                h.duration,
+                h.max_force,
+                vy,
+                eth,
+                last.plastic / r.initial_energy,
+                r.final_ball_vibration / r.initial_energy,
+                r.final_plate_energy / r.initial_energy,
+                r.max_energy_error,
+                r.n_elements,
+                r.steps
+            ));
+            fem::write_outputs(&r, ctx.out(&format!("pairs/{}/summary.json", p.name))?.parent().unwrap())?;
+            let snaps = &r.snapshots;
+            figures::deformed_meshes(
+                &ctx.out(&format!("fig06_{}.svg", p.name))?,
+                &format!("Fig. 6 — {} ball on {} plate at {} m/s, e = {:.3}", p.ball, p.plate, spec.velocity, r.e),
+                &problem.mesh,
+                snaps,
+                3.0 * h.max_contact_radius,
+            )?;
+            figures::energy_balance(
+                &ctx.out(&format!("energy_{}.svg", p.name))?,
+                &format!("Energy balance — {} (max error {:.1e})", p.name, r.max_energy_error),
+                &r.history,
+            )?;
+        }
+        std::fs::write(ctx.out("restitution.csv")?, csv)?;
+        std::fs::write(ctx.out("table04_e.csv")?, table)?;
+        ctx.write_verify(&verify)?;
         Ok(())
-    }
-
-    fn run(&self, _ctx: &StageContext) -> anyhow::Result<()> {
-        anyhow::bail!("stage `restitution` is not implemented yet")
     }
 }

@@ -1,11 +1,80 @@
-//! DEM scenes: the TOML scene format run by `repro scene` (documented in `docs/scene.md`) and the built-in experiments.
+//! DEM scenes: the TOML scene format run by `repro scene` (documented in
+//! `docs/scene.md`) and the built-in experiments.
+//!
+//! - [`format`]: the serde structures of a scene file (version 1);
+//! - [`assemble`]: validation and construction of the [`crate::dem::World`];
+//! - [`output`]: CSV, VTK and ParaView series writers.
 
+pub mod assemble;
+pub mod format;
+pub mod output;
+
+use crate::error::InputError;
 use std::path::Path;
 
+/// Parse and validate a scene file without running it.
+pub fn load_scene(path: &Path) -> anyhow::Result<assemble::Scene> {
+    let fname = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::new(&fname, "", format!("cannot read the scene file: {e}")))?;
+    let scene: format::SceneFile = toml::from_str(&text).map_err(|e: toml::de::Error| {
+        InputError::new(&fname, "", e.to_string().split_whitespace().collect::<Vec<_>>().join(" "))
+    })?;
+    Ok(assemble::assemble(&scene, path)?)
+}
+
 /// Run the scene file `path` and write `particles.csv` and `contacts.csv`
-/// (and VTK snapshots) into `out`. Bad input is returned as an
-/// [`crate::error::InputError`] inside the `anyhow::Error`.
+/// (and VTK snapshots, `thermo.csv`) into `out`. Bad input is returned as an
+/// [`crate::error::InputError`] inside the `anyhow::Error`, before anything is
+/// written. A blow-up stops the run, leaves what was written plus a file
+/// `INCOMPLETE` holding the reason, and returns the error.
 pub fn run_scene_file(path: &Path, out: &Path, quiet: bool) -> anyhow::Result<()> {
-    let _ = (path, out, quiet);
-    anyhow::bail!("repro scene: not implemented yet")
+    let mut scene = load_scene(path)?;
+    let o = scene.output.clone();
+    let mut w = output::SceneWriter::new(out, o.particles, o.contacts, o.thermo, o.vtk)?;
+    let steps = scene.steps;
+    let every = scene.output_every;
+    let world = &mut scene.world;
+    if !o.final_only {
+        w.write(world)?;
+    }
+    let pb = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(steps) };
+    for s in 1..=steps {
+        if let Err(e) = world.step() {
+            let msg = format!("{}: {e}", path.display());
+            w.mark_incomplete(&msg)?;
+            pb.abandon();
+            anyhow::bail!("{msg}; outputs in {} are INCOMPLETE", out.display());
+        }
+        if (!o.final_only && s.is_multiple_of(every)) || s == steps {
+            if s == steps {
+                if let Err(e) = world.check() {
+                    let msg = format!("{}: {e}", path.display());
+                    w.mark_incomplete(&msg)?;
+                    anyhow::bail!("{msg}; outputs in {} are INCOMPLETE", out.display());
+                }
+            }
+            w.write(world)?;
+        }
+        if s.is_multiple_of(1000) {
+            pb.set_position(s);
+        }
+    }
+    pb.finish_and_clear();
+    w.finish()?;
+    if !quiet {
+        let t = world.timings;
+        eprintln!(
+            "scene {}: {} particles, {} steps, {} rebuilds; time integrate {:.2?}, neighbour {:.2?}, pairs {:.2?}, gather {:.2?}",
+            path.display(),
+            world.particles.len(),
+            steps,
+            world.rebuilds(),
+            t.integrate,
+            t.neighbour,
+            t.pairs,
+            t.gather
+        );
+    }
+    Ok(())
 }

@@ -1,0 +1,382 @@
+//! Validate a parsed [`SceneFile`] and turn it into a [`World`]. Every failure is an
+//! [`InputError`] naming the file, the key and the allowed range, raised before any
+//! output is written.
+
+use super::format::{SceneFile, WallSpec};
+use crate::dem::material::PairCoefficients;
+use crate::dem::{
+    timestep, InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3,
+};
+use crate::error::{check_non_negative, check_poisson, check_positive, check_restitution, FieldError, InputError};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A scene ready to run.
+pub struct Scene {
+    /// The world at step 0.
+    pub world: World,
+    /// Steps to run.
+    pub steps: u64,
+    /// Output period in steps.
+    pub output_every: u64,
+    /// Output switches.
+    pub output: super::format::OutputSection,
+}
+
+fn v3(a: [f64; 3]) -> V3 {
+    V3::new(a[0], a[1], a[2])
+}
+
+fn finite3(key: &str, a: [f64; 3]) -> Result<(), FieldError> {
+    if a.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(FieldError::new(key, format!("must be finite, got {a:?}")))
+    }
+}
+
+fn unit(key: &str, a: Option<[f64; 3]>) -> Result<V3, FieldError> {
+    let a = a.ok_or_else(|| FieldError::new(key, "is required for this wall kind"))?;
+    finite3(key, a)?;
+    let v = v3(a);
+    let n = v.norm();
+    if n > 0.0 {
+        Ok(v / n)
+    } else {
+        Err(FieldError::new(key, "must be a non-zero vector"))
+    }
+}
+
+/// One particle row before it enters the store.
+struct Row {
+    material: u16,
+    radius: f64,
+    pos: V3,
+    vel: V3,
+    omega: V3,
+}
+
+/// Read the optional particle CSV.
+fn read_particles_csv(
+    path: &Path,
+    file: &str,
+    default_material: Option<&str>,
+    mats: &BTreeMap<String, usize>,
+) -> Result<Vec<Row>, InputError> {
+    let err = |k: &str, m: String| InputError::new(file, k, m);
+    let mut rdr = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| err("particles_csv", format!("cannot read {}: {e}", path.display())))?;
+    let headers = rdr.headers().map_err(|e| err("particles_csv", e.to_string()))?.clone();
+    let col = |name: &str| headers.iter().position(|h| h == name);
+    let need = |name: &str| {
+        col(name).ok_or_else(|| err("particles_csv", format!("{}: missing column `{name}`", path.display())))
+    };
+    let (cx, cy, cz, cr) = (need("x")?, need("y")?, need("z")?, need("radius")?);
+    let opt = ["vx", "vy", "vz", "wx", "wy", "wz"].map(col);
+    let cmat = col("material");
+    if cmat.is_none() && default_material.is_none() {
+        return Err(err("particles_csv_material", "is required when the particle CSV has no `material` column".into()));
+    }
+    let mut rows = Vec::new();
+    for (line, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| err("particles_csv", format!("{}: {e}", path.display())))?;
+        let key = format!("particles_csv row {}", line + 1);
+        let num = |c: usize| -> Result<f64, InputError> {
+            let s = rec.get(c).unwrap_or("");
+            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                err(&key, format!("column {}: not a finite number: `{s}`", headers.get(c).unwrap_or("?")))
+            })
+        };
+        let o = |k: usize| -> Result<f64, InputError> { opt[k].map(num).unwrap_or(Ok(0.0)) };
+        let mname = match cmat {
+            Some(c) => rec.get(c).unwrap_or("").to_string(),
+            None => default_material.unwrap_or("").to_string(),
+        };
+        let material = *mats
+            .get(&mname)
+            .ok_or_else(|| err(&key, format!("unknown material `{mname}` (declare it in [[material]])")))?
+            as u16;
+        let radius = num(cr)?;
+        if radius <= 0.0 {
+            return Err(err(&format!("{key}.radius"), format!("must be > 0, got {radius}")));
+        }
+        rows.push(Row {
+            material,
+            radius,
+            pos: V3::new(num(cx)?, num(cy)?, num(cz)?),
+            vel: V3::new(o(0)?, o(1)?, o(2)?),
+            omega: V3::new(o(3)?, o(4)?, o(5)?),
+        });
+    }
+    Ok(rows)
+}
+
+fn wall_shape(w: &WallSpec) -> Result<WallShape, FieldError> {
+    finite3("point", w.point)?;
+    match w.kind.as_str() {
+        "plane" => Ok(WallShape::Plane { point: v3(w.point), normal: unit("normal", w.normal)? }),
+        "cylinder" => {
+            let radius = w.radius.ok_or_else(|| FieldError::new("radius", "is required for a cylinder"))?;
+            check_positive("radius", radius)?;
+            Ok(WallShape::Cylinder { point: v3(w.point), axis: unit("axis", w.axis)?, radius })
+        }
+        k => Err(FieldError::new("kind", format!("must be \"plane\" or \"cylinder\", got \"{k}\""))),
+    }
+}
+
+/// Validate `scene` (read from `file`, whose directory resolves `particles_csv`) and build it.
+pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
+    let fname = file.display().to_string();
+    let ferr = |e: FieldError| InputError::from_field(&fname, e);
+    let ierr = |k: &str, m: String| InputError::new(&fname, k, m);
+    if let Some(v) = scene.format {
+        if v != 1 {
+            return Err(ierr("format", format!("must be 1, got {v}")));
+        }
+    }
+    // Materials.
+    if scene.material.is_empty() {
+        return Err(ierr("material", "at least one [[material]] is required".into()));
+    }
+    let mut mats = BTreeMap::new();
+    let mut materials = Vec::new();
+    for (k, m) in scene.material.iter().enumerate() {
+        let key = format!("material[{k}]");
+        (|| {
+            check_positive("density", m.density)?;
+            check_positive("youngs_modulus", m.youngs_modulus)?;
+            check_poisson("poisson", m.poisson)
+        })()
+        .map_err(|e| ferr(e.within(&key)))?;
+        if mats.insert(m.name.clone(), k).is_some() {
+            return Err(ierr(&format!("{key}.name"), format!("duplicate material name `{}`", m.name)));
+        }
+        materials.push(Material {
+            name: m.name.clone(),
+            density: m.density,
+            youngs_modulus: m.youngs_modulus,
+            poisson: m.poisson,
+        });
+    }
+    if materials.len() > u16::MAX as usize {
+        return Err(ierr("material", "too many materials".into()));
+    }
+    // Interactions.
+    let mut coeffs: BTreeMap<(usize, usize), PairCoefficients> = BTreeMap::new();
+    for (k, it) in scene.interaction.iter().enumerate() {
+        let key = format!("interaction[{k}]");
+        let idx = |n: &String, q: usize| {
+            mats.get(n).copied().ok_or_else(|| {
+                ierr(&format!("{key}.pair[{q}]"), format!("unknown material `{n}` (declare it in [[material]])"))
+            })
+        };
+        let (a, b) = (idx(&it.pair[0], 0)?, idx(&it.pair[1], 1)?);
+        (|| {
+            check_restitution("restitution", it.restitution)?;
+            check_non_negative("sliding_friction", it.sliding_friction)?;
+            check_non_negative("rolling_friction", it.rolling_friction)?;
+            check_non_negative("surface_energy", it.surface_energy)
+        })()
+        .map_err(|e| ferr(e.within(&key)))?;
+        let c = PairCoefficients {
+            restitution: it.restitution,
+            sliding_friction: it.sliding_friction,
+            rolling_friction: it.rolling_friction,
+            surface_energy: it.surface_energy,
+        };
+        if coeffs.insert((a.min(b), a.max(b)), c).is_some() {
+            return Err(ierr(&format!("{key}.pair"), format!("duplicate interaction {:?}", it.pair)));
+        }
+    }
+    // Particles.
+    let mut rows = Vec::new();
+    for (k, p) in scene.particle.iter().enumerate() {
+        let key = format!("particle[{k}]");
+        let material = *mats.get(&p.material).ok_or_else(|| {
+            ierr(&format!("{key}.material"), format!("unknown material `{}` (declare it in [[material]])", p.material))
+        })? as u16;
+        (|| {
+            check_positive("radius", p.radius)?;
+            finite3("position", p.position)?;
+            finite3("velocity", p.velocity)?;
+            finite3("angular_velocity", p.angular_velocity)
+        })()
+        .map_err(|e| ferr(e.within(&key)))?;
+        rows.push(Row {
+            material,
+            radius: p.radius,
+            pos: v3(p.position),
+            vel: v3(p.velocity),
+            omega: v3(p.angular_velocity),
+        });
+    }
+    if let Some(csv_rel) = &scene.particles_csv {
+        let path = file.parent().unwrap_or(Path::new(".")).join(csv_rel);
+        rows.extend(read_particles_csv(&path, &fname, scene.particles_csv_material.as_deref(), &mats)?);
+    }
+    if rows.is_empty() {
+        return Err(ierr("particle", "the scene has no particles ([[particle]] or particles_csv)".into()));
+    }
+    // Walls.
+    let mut walls = Vec::new();
+    for (k, w) in scene.wall.iter().enumerate() {
+        let key = format!("wall[{k}]");
+        let shape = wall_shape(w).map_err(|e| ferr(e.within(&key)))?;
+        let material = *mats.get(&w.material).ok_or_else(|| {
+            ierr(&format!("{key}.material"), format!("unknown material `{}` (declare it in [[material]])", w.material))
+        })? as u16;
+        walls.push(Wall { shape, material, until_step: w.until_step });
+    }
+    // Every pair of materials that can meet needs an interaction.
+    let mut used: Vec<bool> = vec![false; materials.len()];
+    for r in &rows {
+        used[r.material as usize] = true;
+    }
+    for a in 0..materials.len() {
+        for b in a..materials.len() {
+            if used[a] && used[b] && !coeffs.contains_key(&(a, b)) {
+                return Err(ierr(
+                    "interaction",
+                    format!("missing [[interaction]] for pair [\"{}\", \"{}\"]", materials[a].name, materials[b].name),
+                ));
+            }
+        }
+    }
+    for (k, w) in walls.iter().enumerate() {
+        let wm = w.material as usize;
+        for a in 0..materials.len() {
+            if used[a] && !coeffs.contains_key(&(a.min(wm), a.max(wm))) {
+                return Err(ierr(
+                    &format!("wall[{k}].material"),
+                    format!("missing [[interaction]] for pair [\"{}\", \"{}\"]", materials[a].name, materials[wm].name),
+                ));
+            }
+        }
+    }
+    // Sim section.
+    let s = &scene.sim;
+    let sk = |k: &str| format!("sim.{k}");
+    if s.steps == 0 {
+        return Err(ierr(&sk("steps"), "must be >= 1, got 0".into()));
+    }
+    if s.output_every == 0 {
+        return Err(ierr(&sk("output_every"), "must be >= 1, got 0".into()));
+    }
+    finite3("sim.gravity", s.gravity).map_err(ferr)?;
+    check_positive("sim.max_rayleigh_fraction", s.max_rayleigh_fraction).map_err(ferr)?;
+    check_non_negative("sim.overlap_tolerance", s.overlap_tolerance).map_err(ferr)?;
+    check_positive("sim.blowup_factor", s.blowup_factor).map_err(ferr)?;
+    if let Some(sk_) = s.skin {
+        check_positive("sim.skin", sk_).map_err(ferr)?;
+    }
+    let rolling = match s.rolling_model.as_str() {
+        "cdt" => RollingModel::Cdt,
+        "none" => RollingModel::None,
+        "epsd" => {
+            check_non_negative("sim.epsd_damping", s.epsd_damping).map_err(ferr)?;
+            RollingModel::Epsd { damping_ratio: s.epsd_damping }
+        }
+        o => return Err(ierr(&sk("rolling_model"), format!("must be \"cdt\", \"epsd\" or \"none\", got \"{o}\""))),
+    };
+    let t_r = rows
+        .iter()
+        .map(|r| {
+            let m = &materials[r.material as usize];
+            timestep::rayleigh_time(r.radius, m.density, m.youngs_modulus, m.poisson)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let limit = s.max_rayleigh_fraction * t_r;
+    let dt = match (s.dt, s.dt_rayleigh_fraction) {
+        (Some(_), Some(_)) => {
+            return Err(ierr("sim", "give either dt or dt_rayleigh_fraction, not both".into()));
+        }
+        (None, None) => return Err(ierr("sim", "dt or dt_rayleigh_fraction is required".into())),
+        (Some(dt), None) => {
+            if !(dt.is_finite() && dt > 0.0 && dt <= limit) {
+                return Err(ierr(
+                    &sk("dt"),
+                    format!(
+                        "must be in (0, {limit:.6e}] s ({} x the smallest Rayleigh time {t_r:.6e} s), got {dt}",
+                        s.max_rayleigh_fraction
+                    ),
+                ));
+            }
+            dt
+        }
+        (None, Some(f)) => {
+            if !(f.is_finite() && f > 0.0 && f <= s.max_rayleigh_fraction) {
+                return Err(ierr(
+                    &sk("dt_rayleigh_fraction"),
+                    format!("must be in (0, {}] (sim.max_rayleigh_fraction), got {f}", s.max_rayleigh_fraction),
+                ));
+            }
+            f * t_r
+        }
+    };
+    // Initial overlaps: particle pairs (sort and sweep along x), then walls active at step 1.
+    let tol = s.overlap_tolerance;
+    let mut ord: Vec<usize> = (0..rows.len()).collect();
+    ord.sort_by(|&a, &b| rows[a].pos.x.total_cmp(&rows[b].pos.x).then(a.cmp(&b)));
+    let r_max = rows.iter().map(|r| r.radius).fold(0.0, f64::max);
+    for (ka, &a) in ord.iter().enumerate() {
+        for &b in &ord[ka + 1..] {
+            if rows[b].pos.x - rows[a].pos.x > rows[a].radius + r_max {
+                break;
+            }
+            let d = (rows[a].pos - rows[b].pos).norm();
+            let ov = rows[a].radius + rows[b].radius - d;
+            let rmin = rows[a].radius.min(rows[b].radius);
+            if ov > tol * rmin {
+                let (i, j) = (a.min(b), a.max(b));
+                return Err(ierr(
+                    &format!("particle[{i}]"),
+                    format!(
+                        "initial overlap with particle {j} is {ov:.4e} m, above sim.overlap_tolerance x radius = {:.4e} m",
+                        tol * rmin
+                    ),
+                ));
+            }
+        }
+    }
+    for (k, w) in walls.iter().enumerate() {
+        if !w.active(1) {
+            continue;
+        }
+        for (i, r) in rows.iter().enumerate() {
+            if let Some((ov, _)) = w.overlap(&r.pos, r.radius, 0.0) {
+                if ov > tol * r.radius {
+                    return Err(ierr(
+                        &format!("particle[{i}]"),
+                        format!(
+                            "initial overlap with wall {k} is {ov:.4e} m, above sim.overlap_tolerance x radius = {:.4e} m",
+                            tol * r.radius
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    // Build.
+    let mut particles = Particles::default();
+    for r in &rows {
+        particles.push(r.material, r.radius, materials[r.material as usize].density, r.pos, r.vel, r.omega);
+    }
+    let default_c =
+        PairCoefficients { restitution: 1.0, sliding_friction: 0.0, rolling_friction: 0.0, surface_energy: 0.0 };
+    let table = InteractionTable::new(materials, |a, b| coeffs.get(&(a, b)).copied().unwrap_or(default_c));
+    let params = SimParams {
+        dt,
+        gravity: v3(s.gravity),
+        skin: s.skin,
+        clip_attractive_normal: s.clip_attractive_normal,
+        rolling,
+        max_rayleigh_fraction: s.max_rayleigh_fraction,
+        check_every: 50,
+        blowup_factor: s.blowup_factor,
+    };
+    let world = World::new(particles, walls, table, params).map_err(|e| ierr(&sk("dt"), e.to_string()))?;
+    Ok(Scene { world, steps: s.steps, output_every: s.output_every, output: scene.output.clone() })
+}

@@ -1,0 +1,191 @@
+//! The scene file format (version 1), deserialised with unknown keys rejected.
+//! Every key is documented in `docs/scene.md`.
+
+use serde::Deserialize;
+
+/// A whole scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Format version; only 1 exists. Optional.
+    pub format: Option<u32>,
+    /// Optional CSV of extra particles (path relative to the scene file), appended
+    /// after the `[[particle]]` tables. Columns (header required, any order):
+    /// `x,y,z,radius` required; `vx,vy,vz`, `wx,wy,wz`, `material`, `id` optional.
+    pub particles_csv: Option<String>,
+    /// Material for CSV rows without a `material` column.
+    pub particles_csv_material: Option<String>,
+    /// Simulation settings.
+    pub sim: SimSection,
+    /// What to write.
+    #[serde(default)]
+    pub output: OutputSection,
+    /// Materials.
+    #[serde(default)]
+    pub material: Vec<MaterialSpec>,
+    /// One per material pair that can meet (symmetric).
+    #[serde(default)]
+    pub interaction: Vec<InteractionSpec>,
+    /// Explicit particles.
+    #[serde(default)]
+    pub particle: Vec<ParticleSpec>,
+    /// Walls, in order (`w0`, `w1`, … in contacts.csv).
+    #[serde(default)]
+    pub wall: Vec<WallSpec>,
+}
+
+/// `[sim]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSection {
+    /// Time step, s (give this or `dt_rayleigh_fraction`).
+    pub dt: Option<f64>,
+    /// Time step as a fraction of the smallest Rayleigh time (standard form).
+    pub dt_rayleigh_fraction: Option<f64>,
+    /// Number of steps.
+    pub steps: u64,
+    /// Gravity, m/s². Default [0, 0, −9.81].
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
+    /// Write rows every this many steps (and at step 0 and the last step).
+    pub output_every: u64,
+    /// Verlet skin, m. Default 0.2 × the largest diameter.
+    pub skin: Option<f64>,
+    /// `"cdt"` (default), `"epsd"` or `"none"`.
+    #[serde(default = "default_rolling")]
+    pub rolling_model: String,
+    /// EPSD dashpot damping ratio η_r. Default 0.3.
+    #[serde(default = "default_epsd_damping")]
+    pub epsd_damping: f64,
+    /// Clip the normal force of non-adhesive contacts at ≥ 0. Default false.
+    #[serde(default)]
+    pub clip_attractive_normal: bool,
+    /// Largest dt as a fraction of the smallest Rayleigh time. Default 0.5.
+    #[serde(default = "default_max_fraction")]
+    pub max_rayleigh_fraction: f64,
+    /// Largest initial overlap allowed, as a fraction of the smaller radius. Default 0.01.
+    #[serde(default = "default_overlap_tol")]
+    pub overlap_tolerance: f64,
+    /// Speed limit of the blow-up detector, as a multiple of the reference speed. Default 10.
+    #[serde(default = "default_blowup")]
+    pub blowup_factor: f64,
+}
+
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+fn default_rolling() -> String {
+    "cdt".into()
+}
+fn default_epsd_damping() -> f64 {
+    0.3
+}
+fn default_max_fraction() -> f64 {
+    0.5
+}
+fn default_overlap_tol() -> f64 {
+    0.01
+}
+fn default_blowup() -> f64 {
+    10.0
+}
+fn yes() -> bool {
+    true
+}
+
+/// `[output]` (all optional).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Write only the final state (no rows at step 0 or every `output_every`). Default false.
+    #[serde(default)]
+    pub final_only: bool,
+    /// Write `particles.csv`. Default true.
+    #[serde(default = "yes")]
+    pub particles: bool,
+    /// Write `contacts.csv`. Default true.
+    #[serde(default = "yes")]
+    pub contacts: bool,
+    /// Write VTK snapshots (`vtk/*.vtu` + `particles.pvd`). Default true.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+    /// Write `thermo.csv` (energies, centre of mass, top). Default true.
+    #[serde(default = "yes")]
+    pub thermo: bool,
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self { final_only: false, particles: true, contacts: true, vtk: true, thermo: true }
+    }
+}
+
+/// `[[material]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Unique name.
+    pub name: String,
+    /// kg/m³.
+    pub density: f64,
+    /// Pa.
+    pub youngs_modulus: f64,
+    /// In (−1, 0.5).
+    pub poisson: f64,
+}
+
+/// `[[interaction]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InteractionSpec {
+    /// The two material names (order irrelevant).
+    pub pair: [String; 2],
+    /// In (0, 1].
+    pub restitution: f64,
+    /// ≥ 0.
+    pub sliding_friction: f64,
+    /// ≥ 0. Default 0.
+    #[serde(default)]
+    pub rolling_friction: f64,
+    /// J/m², ≥ 0. Default 0.
+    #[serde(default)]
+    pub surface_energy: f64,
+}
+
+/// `[[particle]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Material name.
+    pub material: String,
+    /// m, > 0.
+    pub radius: f64,
+    /// m.
+    pub position: [f64; 3],
+    /// m/s. Default 0.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// rad/s. Default 0.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+}
+
+/// `[[wall]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// `"plane"` or `"cylinder"`.
+    pub kind: String,
+    /// Plane: a point on it; cylinder: a point on the axis.
+    pub point: [f64; 3],
+    /// Plane: normal towards the particles.
+    pub normal: Option<[f64; 3]>,
+    /// Cylinder: axis direction.
+    pub axis: Option<[f64; 3]>,
+    /// Cylinder: radius, m.
+    pub radius: Option<f64>,
+    /// Material name.
+    pub material: String,
+    /// Last step in which the wall acts (optional).
+    pub until_step: Option<u64>,
+}

@@ -1,0 +1,96 @@
+//! `repro scene` end to end: the examples run, write the documented files, and bad
+//! input is rejected before anything is written.
+
+use repro::error::InputError;
+use repro::scenes::run_scene_file;
+use std::path::Path;
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap()
+}
+
+#[test]
+fn hertz_bounce_example_runs_and_rebounds_at_e() {
+    let out = tempfile::tempdir().unwrap();
+    run_scene_file(Path::new("examples/hertz_bounce.toml"), out.path(), true).unwrap();
+    let parts = read(&out.path().join("particles.csv"));
+    let mut lines = parts.lines();
+    assert_eq!(lines.next().unwrap(), "step,time,id,x,y,z,vx,vy,vz,wx,wy,wz");
+    let last: Vec<f64> = parts.lines().last().unwrap().split(',').map(|s| s.parse().unwrap()).collect();
+    assert_eq!(last[0], 40000.0);
+    // Rebound at e = 0.5 of 1 m/s (no gravity).
+    assert!((last[8] - 0.5).abs() < 1e-3, "vz = {}", last[8]);
+    assert_eq!(read(&out.path().join("contacts.csv")).lines().next().unwrap(), "step,time,i,j,overlap,fn,ft");
+    assert!(out.path().join("particles.pvd").is_file());
+    assert!(!out.path().join("INCOMPLETE").exists());
+}
+
+fn scene_error(toml_text: &str) -> (String, std::path::PathBuf, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, toml_text).unwrap();
+    let out = dir.path().join("out");
+    let e = run_scene_file(&f, &out, true).unwrap_err();
+    assert!(e.downcast_ref::<InputError>().is_some(), "not an InputError: {e}");
+    (e.to_string(), out, dir)
+}
+
+const BASE: &str = r#"
+[sim]
+dt = 1e-8
+steps = 10
+gravity = [0.0, 0.0, -9.81]
+output_every = 5
+[[material]]
+name = "glass"
+density = 2230.0
+youngs_modulus = 6.1e10
+poisson = 0.2
+[[interaction]]
+pair = ["glass", "glass"]
+restitution = 0.5
+sliding_friction = 0.3
+[[particle]]
+material = "glass"
+radius = 0.001
+position = [0.0, 0.0, 0.002]
+"#;
+
+#[test]
+fn base_scene_is_valid() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, BASE).unwrap();
+    run_scene_file(&f, &dir.path().join("out"), true).unwrap();
+}
+
+#[test]
+fn bad_inputs_are_one_line_input_errors_before_output() {
+    let cases: Vec<(String, &str)> = vec![
+        (BASE.replace("poisson = 0.2", "poisson = 0.5"), "material[0].poisson"),
+        (BASE.replace("restitution = 0.5", "restitution = 1.5"), "interaction[0].restitution"),
+        (BASE.replace("restitution = 0.5", "restitution = 0.0"), "interaction[0].restitution"),
+        (BASE.replace("radius = 0.001", "radius = -0.001"), "particle[0].radius"),
+        (BASE.replace("material = \"glass\"\nradius", "material = \"steel\"\nradius"), "particle[0].material"),
+        (BASE.replace("dt = 1e-8", "dt = 1e-4"), "sim.dt"),
+        (BASE.replace("steps = 10", "steps = 10\nbogus = 1"), "bogus"),
+        (BASE.replace("pair = [\"glass\", \"glass\"]", "pair = [\"glass\", \"ice\"]"), "interaction[0].pair[1]"),
+        (
+            BASE.to_string()
+                + "[[particle]]\nmaterial = \"glass\"\nradius = 0.001\nposition = [0.0, 0.0, 0.0035]\n",
+            "particle[0]",
+        ),
+        (
+            BASE.to_string()
+                + "[[material]]\nname = \"steel\"\ndensity = 7800.0\nyoungs_modulus = 2e11\npoisson = 0.3\n[[particle]]\nmaterial = \"steel\"\nradius = 0.001\nposition = [0.0, 0.0, 0.01]\n",
+            "missing [[interaction]]",
+        ),
+    ];
+    for (text, needle) in cases {
+        let (msg, out, _d) = scene_error(&text);
+        assert!(msg.contains(needle), "{msg:?} should mention {needle:?}");
+        assert!(!msg.contains('\n'), "multi-line message: {msg:?}");
+        assert!(msg.contains("s.toml"), "message must name the file: {msg}");
+        assert!(!out.exists(), "output written despite bad input");
+    }
+}

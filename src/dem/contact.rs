@@ -7,14 +7,15 @@
 //!
 //! Law (paper Eqs. 3–16, LIGGGHTS `hertz tangential history`):
 //! F_n = F_el − γ_n v_n with v_n = v_rel·n; F_el = (4/3)E*√R* δ^{3/2}, or Eq. 18 with JKR.
-//! Tangential: ξ += v_t dt, then ξ is projected onto the tangent plane, F_t = −k_t ξ − γ_t v_t;
-//! if k_t|ξ| > μ|F_n|: F_t = −μ|F_n| ξ/|ξ| (no damping) and ξ = −F_t/k_t.
+//! Tangential: ξ += v_t dt, then ξ is projected onto the tangent plane, F_t = −k_t ξ − γ_t v_t,
+//! limited by Coulomb as set by [`CoulombLimit`] (default: on the total tangential force;
+//! LIGGGHTS mode: on the spring part only).
 //! With `clip_attractive_normal` a non-adhesive contact has F_n clipped at ≥ 0.
 
 use super::hertz;
 use super::jkr;
 use super::material::InteractionProps;
-use super::params::RollingModel;
+use super::params::{CoulombLimit, RollingModel};
 use super::rolling;
 use super::V3;
 
@@ -72,6 +73,8 @@ pub struct ContactLaw {
     pub clip_attractive_normal: bool,
     /// Rolling model.
     pub rolling: RollingModel,
+    /// Coulomb limit mode.
+    pub coulomb: CoulombLimit,
     /// Time step, s.
     pub dt: f64,
 }
@@ -121,17 +124,33 @@ impl ContactLaw {
         let vt = v_rel - n * vn;
         let mut xi = hist.xi + vt * self.dt;
         xi -= n * xi.dot(&n);
-        let mut ft = -(xi * co.kt) - vt * co.gamma_t;
-        let f_max = props.coeff.sliding_friction * fn_.abs();
-        let xi_norm = xi.norm();
-        if co.kt * xi_norm > f_max {
-            if xi_norm > 0.0 {
-                ft = xi * (-f_max / xi_norm);
-                xi = -ft / co.kt;
-            } else {
-                ft = V3::zeros();
+        let ft = match self.coulomb {
+            CoulombLimit::Total => {
+                // Friction needs compression: a non-adhesive contact pulled by its damper
+                // (F_n < 0 at the end of a contact) carries no friction.
+                let f_max = props.coeff.sliding_friction * if adhesive { fn_.abs() } else { fn_.max(0.0) };
+                let trial = -(xi * co.kt) - vt * co.gamma_t;
+                let t = trial.norm();
+                if t > f_max {
+                    let ft = if t > 0.0 { trial * (f_max / t) } else { V3::zeros() };
+                    xi = -ft / co.kt;
+                    ft
+                } else {
+                    trial
+                }
             }
-        }
+            CoulombLimit::Spring => {
+                let f_max = props.coeff.sliding_friction * fn_.abs();
+                let xi_norm = xi.norm();
+                if co.kt * xi_norm > f_max {
+                    let ft = if xi_norm > 0.0 { xi * (-f_max / xi_norm) } else { V3::zeros() };
+                    xi = -ft / co.kt;
+                    ft
+                } else {
+                    -(xi * co.kt) - vt * co.gamma_t
+                }
+            }
+        };
         hist.xi = xi;
         // Rolling resistance.
         let mu_r = props.coeff.rolling_friction;

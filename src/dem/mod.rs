@@ -33,7 +33,7 @@ pub mod world;
 pub type V3 = nalgebra::Vector3<f64>;
 
 pub use material::{InteractionProps, InteractionTable, Material};
-pub use params::{RollingModel, SimParams};
+pub use params::{CoulombLimit, RollingModel, SimParams};
 pub use particles::Particles;
 pub use walls::{Wall, WallShape};
 pub use world::{BlowUp, World};

@@ -18,6 +18,24 @@ pub enum RollingModel {
     },
 }
 
+/// How the Coulomb limit applies to the tangential force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoulombLimit {
+    /// |F_t| ≤ μF_n⁺ for the total tangential force (spring + damper), as Coulomb's law
+    /// states (paper §2.1, EDEM), with F_n⁺ = max(F_n, 0) for non-adhesive contacts (no
+    /// friction while the damper pulls at the end of a contact) and |F_n| for JKR
+    /// contacts: when the trial force −k_t ξ − γ_t v_t exceeds the limit,
+    /// F_t is scaled onto the limit and the spring is reset to hold it, ξ = −F_t/k_t.
+    /// (Storing ξ = −(F_t + γ_t v_t)/k_t instead, as LAMMPS `granular` does, lets the
+    /// spring point against the slip and under-shoots μ∫F_n dt by ~10 % in a fast
+    /// oblique impact: see `tests/dem_friction.rs`.)
+    Total,
+    /// LIGGGHTS `tangential history`: only the spring part is compared with μ|F_n|; below it the
+    /// damper is added on top (so |F_t| may exceed μ|F_n| transiently); above it
+    /// F_t = −μ|F_n| ξ/|ξ| and ξ = −F_t/k_t.
+    Spring,
+}
+
 /// All numeric knobs of one simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimParams {
@@ -35,6 +53,8 @@ pub struct SimParams {
     pub clip_attractive_normal: bool,
     /// Rolling model. Default [`RollingModel::Cdt`].
     pub rolling: RollingModel,
+    /// Coulomb limit mode. Default [`CoulombLimit::Total`].
+    pub coulomb: CoulombLimit,
     /// Largest allowed dt as a fraction of the smallest Rayleigh time
     /// (standard form, see [`super::timestep`]). Default 0.5.
     pub max_rayleigh_fraction: f64,
@@ -55,6 +75,7 @@ impl Default for SimParams {
             skin: None,
             clip_attractive_normal: false,
             rolling: RollingModel::Cdt,
+            coulomb: CoulombLimit::Total,
             max_rayleigh_fraction: 0.5,
             check_every: 50,
             blowup_factor: 10.0,

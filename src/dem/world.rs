@@ -123,6 +123,7 @@ impl World {
         let law = ContactLaw {
             clip_attractive_normal: params.clip_attractive_normal,
             rolling: params.rolling,
+            coulomb: params.coulomb,
             dt: params.dt,
         };
         let mut w = Self {

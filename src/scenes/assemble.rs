@@ -4,6 +4,7 @@
 
 use super::format::{SceneFile, WallSpec};
 use crate::dem::material::PairCoefficients;
+use crate::dem::CoulombLimit;
 use crate::dem::{
     timestep, InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3,
 };
@@ -281,6 +282,11 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         }
         o => return Err(ierr(&sk("rolling_model"), format!("must be \"cdt\", \"epsd\" or \"none\", got \"{o}\""))),
     };
+    let coulomb = match s.coulomb_limit.as_str() {
+        "total" => CoulombLimit::Total,
+        "spring" => CoulombLimit::Spring,
+        o => return Err(ierr(&sk("coulomb_limit"), format!("must be \"total\" or \"spring\", got \"{o}\""))),
+    };
     let t_r = rows
         .iter()
         .map(|r| {
@@ -373,6 +379,7 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         skin: s.skin,
         clip_attractive_normal: s.clip_attractive_normal,
         rolling,
+        coulomb,
         max_rayleigh_fraction: s.max_rayleigh_fraction,
         check_every: 50,
         blowup_factor: s.blowup_factor,

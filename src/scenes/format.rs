@@ -57,6 +57,9 @@ pub struct SimSection {
     /// EPSD dashpot damping ratio η_r. Default 0.3.
     #[serde(default = "default_epsd_damping")]
     pub epsd_damping: f64,
+    /// Coulomb limit on `"total"` tangential force (default) or on the `"spring"` part only (LIGGGHTS).
+    #[serde(default = "default_coulomb")]
+    pub coulomb_limit: String,
     /// Clip the normal force of non-adhesive contacts at ≥ 0. Default false.
     #[serde(default)]
     pub clip_attractive_normal: bool,
@@ -76,6 +79,9 @@ fn default_gravity() -> [f64; 3] {
 }
 fn default_rolling() -> String {
     "cdt".into()
+}
+fn default_coulomb() -> String {
+    "total".into()
 }
 fn default_epsd_damping() -> f64 {
     0.3

@@ -9,10 +9,13 @@
 //!    into azimuthal sectors of arc length about `sector_arc`; the surface height of a
 //!    sector is the highest particle top in it (0, the floor, if the sector is empty);
 //!    h(r) is the mean over the bin's sectors.
-//! 3. **Fit window**: from the axis outwards, the contiguous run of bins that starts at
-//!    the first bin below the top-cap cut `cap_fraction·H` (H = max h) and ends before
+//! 3. **Fit window**: from the profile's maximum H outwards, the contiguous run of bins
+//!    that starts at the first bin below the top-cap cut `cap_fraction·H` and ends before
 //!    the first bin below the base cut `max(base_cut, base_fraction·H)`. A straight line
-//!    h = a + b r is fitted by least squares; the angle is atan(−b).
+//!    h = a + b r is fitted by least squares; the angle is atan(−b). (The Python script
+//!    starts the search at the axis bin instead of at the maximum: the same window
+//!    whenever the profile falls from the axis, which the heaps do; a central bin whose
+//!    few sectors are half empty would start its window at the apex.)
 //! 4. **Directions** (the paper's Table 12 reading x+, x−, y+, y−): the same profile
 //!    and fit restricted to a wedge of half-opening `direction_half_angle_deg` around
 //!    each direction; the reported average is the mean of the four directions, as the
@@ -397,7 +400,10 @@ fn window(
     let hmax = h.iter().copied().fold(0.0, f64::max);
     let h_lo = base.max(base_fraction * hmax);
     let h_hi = cap_fraction * hmax;
-    let i0 = h.iter().position(|&v| v < h_hi).unwrap_or(h.len());
+    // start at the maximum (not at the axis, as aor_from_dump.py does: the same bin for a
+    // profile that falls from the axis, but robust to a half-empty central bin)
+    let imax = h.iter().position(|&v| v == hmax).unwrap_or(0);
+    let i0 = (imax..h.len()).find(|&i| h[i] < h_hi).unwrap_or(h.len());
     let i1 = (i0..h.len()).find(|&i| h[i] < h_lo).unwrap_or(h.len());
     (i0, i1, hmax, h_lo, h_hi)
 }

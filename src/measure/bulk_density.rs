@@ -8,10 +8,13 @@
 //!   is above the rim is scraped off.
 //! - **Mass-based bulk density** (what the scale reads): Σ mᵢ of the kept particles /
 //!   cup volume. A kept particle that sticks out above the rim counts whole.
-//! - **Volume-based packing fraction**: Σ V(sphereᵢ ∩ cup) of the kept particles / cup
-//!   volume, with each sphere cut exactly by the bottom and rim planes and by the wall
-//!   (slice quadrature, see [`super::sphere_volume`]); the volume-based bulk density is
-//!   Σ ρᵢ V(sphereᵢ ∩ cup) / cup volume.
+//! - **Volume-based packing fraction**: Σ V(sphereᵢ ∩ cup) / cup volume over every particle
+//!   not struck off (centre below the rim), with each sphere cut exactly by the bottom and
+//!   rim planes and by the wall (slice quadrature, see [`super::sphere_volume`]). This is
+//!   the exact solid fraction of the region: spheres straddling its side count with the
+//!   part inside, whichever side their centre is on (in a real cup the wall keeps them
+//!   out; in a region drawn inside a larger bed they straddle it). The volume-based bulk
+//!   density is Σ ρᵢ V(sphereᵢ ∩ cup) / cup volume.
 
 use super::sphere_volume::sphere_cylinder_volume;
 use super::{check_len, MeasureError};
@@ -49,7 +52,9 @@ impl CylinderRegion {
 impl Validate for CylinderRegion {
     fn validate(&self) -> Result<(), FieldError> {
         check_positive("radius", self.radius)?;
-        if !(self.z_top > self.z_bottom) || !self.z_top.is_finite() || !self.z_bottom.is_finite() {
+        if self.z_top.partial_cmp(&self.z_bottom) != Some(std::cmp::Ordering::Greater)
+            || !self.z_top.is_finite()
+        {
             return Err(FieldError::new(
                 "z_top",
                 format!(
@@ -101,7 +106,7 @@ pub struct BulkDensityReading {
     pub kept: usize,
     /// Total mass of the kept particles [kg].
     pub kept_mass: f64,
-    /// Solid volume of the kept particles inside the cup [m³] (exact cuts).
+    /// Solid volume inside the cup of every particle not struck off [m³] (exact cuts).
     pub solid_volume: f64,
     /// solid_volume / region_volume.
     pub packing_fraction: f64,
@@ -127,11 +132,13 @@ pub fn bulk_density(
     let mut kept = 0usize;
     let (mut mass, mut solid, mut solid_mass) = (0.0, 0.0, 0.0);
     for ((p, &r), &rho) in positions.iter().zip(radii).zip(densities) {
-        if !region.contains(*p) {
-            continue;
+        if p[2] >= region.z_top {
+            continue; // struck off
         }
-        kept += 1;
-        mass += rho * 4.0 / 3.0 * PI * r * r * r;
+        if region.contains(*p) {
+            kept += 1;
+            mass += rho * 4.0 / 3.0 * PI * r * r * r;
+        }
         let v = sphere_cylinder_volume(
             *p,
             r,

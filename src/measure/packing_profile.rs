@@ -55,10 +55,10 @@ pub fn packing_profile_z(
     n_bins: usize,
 ) -> Result<PackingProfile, MeasureError> {
     check_len("radii", radii.len(), positions.len())?;
-    if !(window.x[1] > window.x[0] && window.y[1] > window.y[0]) {
+    if window.area().is_nan() || window.x[1] <= window.x[0] || window.y[1] <= window.y[0] {
         return Err(FieldError::new("window", "max must exceed min in x and y").into());
     }
-    if !(z1 > z0) || n_bins == 0 {
+    if z1.is_nan() || z0.is_nan() || z1 <= z0 || n_bins == 0 {
         return Err(FieldError::new(
             "z1",
             format!("need z1 > z0 and n_bins ≥ 1, got {z0}..{z1}, {n_bins}"),

@@ -4,7 +4,8 @@
 //! side of a vertical cylinder has no elementary closed form (it is an elliptic
 //! integral); it is integrated over horizontal slices, each slice being the exact
 //! intersection area of two circles (a lens), with composite Gauss–Legendre quadrature
-//! whose panels are split where the slice circle starts or stops being cut. With the
+//! in the polar angle θ (height u = r sin θ), its panels split where the slice circle
+//! starts or stops being cut. With the
 //! default 8 panels of 5 points between breakpoints the relative error is below 1e-6
 //! (see the tests against the closed forms that exist: centred spheres and half-spaces).
 
@@ -76,30 +77,36 @@ pub fn sphere_cylinder_volume(
         return 0.0;
     }
     // slice radius a(u) = sqrt(r² − u²); the lens changes form where a = |rc − rho|
-    // (slice disc starts to be cut) and a = rc + rho (never, as a ≤ r < rc + rho here).
+    // (one disc starts to stick out of the other) and where a = rc + rho (a slice disc
+    // wide enough to hold the whole cylinder section): split the quadrature there.
     let mut breaks = vec![lo, hi];
-    let t = (rc - rho).abs();
-    if t < r {
-        let u = (r * r - t * t).sqrt();
-        for v in [-u, u] {
-            if v > lo && v < hi {
-                breaks.push(v);
+    for t in [(rc - rho).abs(), rc + rho] {
+        if t < r {
+            let u = (r * r - t * t).sqrt();
+            for v in [-u, u] {
+                if v > lo && v < hi {
+                    breaks.push(v);
+                }
             }
         }
     }
     breaks.sort_by(f64::total_cmp);
+    // integrate in θ with u = r sin θ: the slice radius a = r cos θ is then smooth at the
+    // sphere's poles, where a(u) has a square-root end
     let panels = panels.max(1);
     let mut vol = 0.0;
     for w in breaks.windows(2) {
-        let (u0, u1) = (w[0], w[1]);
-        let hstep = (u1 - u0) / panels as f64;
+        let (t0, t1) = (
+            (w[0] / r).clamp(-1.0, 1.0).asin(),
+            (w[1] / r).clamp(-1.0, 1.0).asin(),
+        );
+        let hstep = (t1 - t0) / panels as f64;
         for p in 0..panels {
-            let a0 = u0 + p as f64 * hstep;
-            let mid = a0 + 0.5 * hstep;
+            let mid = t0 + (p as f64 + 0.5) * hstep;
             for &(x, wt) in &GL5 {
-                let u = mid + 0.5 * hstep * x;
-                let a = (r * r - u * u).max(0.0).sqrt();
-                vol += 0.5 * hstep * wt * circle_intersection_area(a, rc, rho);
+                let th = mid + 0.5 * hstep * x;
+                let a = r * th.cos();
+                vol += 0.5 * hstep * wt * a * circle_intersection_area(a, rc, rho);
             }
         }
     }

@@ -84,11 +84,13 @@ pub fn surface_profile(
     params.validate()?;
     check_len("radii", radii.len(), positions.len())?;
     let len = section.length();
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return Err(FieldError::new("section", "start and end must differ").into());
     }
     let ds = params.spacing;
-    let npts = (len / ds).floor() as usize + 1;
+    // points at i·ds ≤ length, with a relative slack of 1e-9 so that a length that is a
+    // whole number of spacings keeps its end point despite rounding
+    let npts = (len / ds * (1.0 + 1e-9)).floor() as usize + 1;
     let u = [
         (section.end[0] - section.start[0]) / len,
         (section.end[1] - section.start[1]) / len,
@@ -108,13 +110,14 @@ pub fn surface_profile(
         if i1 < i0 {
             continue;
         }
-        for i in (i0 as usize)..=(i1 as usize) {
-            let a = i as f64 * ds - t;
+        let i0 = i0 as usize;
+        for (k, hgt) in height[i0..=(i1 as usize)].iter_mut().enumerate() {
+            let a = (i0 + k) as f64 * ds - t;
             let q = r * r - w * w - a * a;
             if q >= 0.0 {
                 let z = p[2] + q.sqrt();
-                if z > height[i] {
-                    height[i] = z;
+                if z > *hgt {
+                    *hgt = z;
                 }
             }
         }

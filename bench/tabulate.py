@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""Turn compare.sh's raw records (runs.csv, heaps.csv) into results.csv and results.md.
+
+Usage: tabulate.py OUTDIR        (plain python3)
+
+results.csv columns:
+  code,case,N,steps,threads,wall_s,particle_steps_per_s,peak_rss_mb,rss_per_particle_kb,
+  speed_vs_liggghts
+speed_vs_liggghts = particle_steps_per_s / LIGGGHTS' serial particle_steps_per_s on the same
+scene in the same run (pour_pile rows only).
+"""
+import csv
+import os
+import sys
+
+
+def f(x, fmt):
+    try:
+        return fmt % float(x)
+    except (TypeError, ValueError):
+        return "-"
+
+
+def main():
+    out = sys.argv[1]
+    runs = list(csv.DictReader(open(os.path.join(out, "runs.csv"))))
+    heaps_path = os.path.join(out, "heaps.csv")
+    heaps = list(csv.DictReader(open(heaps_path))) if os.path.exists(heaps_path) else []
+    for r in runs:
+        n, s, w, k = int(r["N"]), int(r["steps"]), float(r["wall_s"]), float(r["peak_rss_kb"])
+        r["psps"] = n * s / w if w > 0 else float("nan")
+        r["rss_mb"] = k / 1024.0
+        r["rss_pp_kb"] = k / n
+    lig = [r for r in runs if r["code"] == "liggghts" and r["case"] == "pour_pile"]
+    lig_psps = lig[0]["psps"] if lig else None
+    with open(os.path.join(out, "results.csv"), "w") as fo:
+        fo.write("code,case,N,steps,threads,wall_s,particle_steps_per_s,peak_rss_mb,rss_per_particle_kb,speed_vs_liggghts\n")
+        for r in runs:
+            ratio = r["psps"] / lig_psps if (lig_psps and r["case"] == "pour_pile") else ""
+            fo.write("%s,%s,%s,%s,%s,%s,%.0f,%.1f,%.3f,%s\n" % (
+                r["code"], r["case"], r["N"], r["steps"], r["threads"], r["wall_s"], r["psps"], r["rss_mb"],
+                r["rss_pp_kb"], ("%.3f" % ratio) if ratio != "" else ""))
+
+    md = []
+    mt = open(os.path.join(out, "machine.txt")).read().strip() if os.path.exists(os.path.join(out, "machine.txt")) else ""
+    md.append("# repro vs LIGGGHTS: measured on this machine\n")
+    md.append("```\n" + mt + "\n```\n")
+    pp = [r for r in runs if r["case"] == "pour_pile"]
+    if pp:
+        md.append("## Same scene (pour_pile.in: settle in a cylinder, release at step RELEASE, heap)\n")
+        md.append("| code | threads | N | steps | wall s | particle-steps/s | vs LIGGGHTS serial | peak RSS MB | RSS/particle kB |")
+        md.append("|---|---|---|---|---|---|---|---|---|")
+        for r in pp:
+            ratio = r["psps"] / lig_psps if lig_psps else float("nan")
+            md.append("| %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
+                r["code"], r["threads"], r["N"], r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
+                f(ratio, "%.3f"), r["rss_mb"], r["rss_pp_kb"]))
+        idp = os.path.join(out, "thread_identity.txt")
+        if os.path.exists(idp):
+            md.append("\nrepro final particles.csv, 1 vs 2 threads: **%s**\n" % open(idp).read().strip())
+    if heaps:
+        md.append("## Final heaps (angle of repose, same reading for both codes)\n")
+        md.append("| code | threads | reader | AOR deg | R² | fit window r mm | H mm | max top mm | x+ | x− | y+ | y− | dir. mean ± std |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for h in heaps:
+            md.append("| %s | %s | %s | %s | %s | %s–%s | %s | %s | %s | %s | %s | %s | %s ± %s |" % (
+                h["code"], h["threads"], h["reader"], h["aor_deg"], h["r2"], h["fit_from_mm"], h["fit_to_mm"],
+                h["heap_H_mm"], h["max_top_mm"], h["x+"] or "-", h["x-"] or "-", h["y+"] or "-", h["y-"] or "-",
+                h["dir_mean"], h["dir_std"]))
+        md.append("\n(aor_from_dump.py's spread columns are its 4 quadrants [−π,−π/2)…; repro::measure's are the wedges "
+                  "centred on x+, x−, y+, y−.)\n")
+    pile = [r for r in runs if r["case"] == "pile"]
+    if pile:
+        md.append("## repro scaling: settling pile, N → 4N\n")
+        md.append("| N | threads | steps | wall s | particle-steps/s | throughput ratio to the previous N | peak RSS MB | RSS/particle kB |")
+        md.append("|---|---|---|---|---|---|---|---|")
+        prev = {}
+        for r in sorted(pile, key=lambda r: (int(r["threads"]), int(r["N"]))):
+            t = r["threads"]
+            ratio = r["psps"] / prev[t]["psps"] if t in prev else None
+            md.append("| %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
+                r["N"], t, r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
+                ("%.3f (N ×%.2f)" % (ratio, int(r["N"]) / int(prev[t]["N"]))) if ratio else "-",
+                r["rss_mb"], r["rss_pp_kb"]))
+            prev[t] = r
+        one = sorted([r for r in pile if r["threads"] == "1"], key=lambda r: int(r["N"]))
+        if len(one) >= 2:
+            a, b = one[0], one[-1]
+            marg = (float(b["peak_rss_kb"]) - float(a["peak_rss_kb"])) / (int(b["N"]) - int(a["N"]))
+            md.append("\nMarginal memory (peak RSS difference between N=%s and N=%s, 1 thread): **%.3f kB/particle** (%.0f bytes)\n"
+                      % (a["N"], b["N"], marg, marg * 1024))
+        big = {r["threads"]: r for r in pile if int(r["N"]) == max(int(x["N"]) for x in pile)}
+        if "1" in big and "2" in big:
+            md.append("Threads at N=%s: 2-thread wall / 1-thread wall = %.3f (speed-up %.2f)\n" % (
+                big["1"]["N"], float(big["2"]["wall_s"]) / float(big["1"]["wall_s"]),
+                float(big["1"]["wall_s"]) / float(big["2"]["wall_s"])))
+    ppt = {r["threads"]: r for r in pp if r["code"] == "repro"}
+    if "1" in ppt and "2" in ppt:
+        md.append("Threads on the pour_pile scene: speed-up %.2f with 2 threads\n" % (
+            float(ppt["1"]["wall_s"]) / float(ppt["2"]["wall_s"])))
+    md.append("particle-steps/s = N·steps / wall time of the whole process (/usr/bin/time -v), start-up, input "
+              "and output included; peak RSS from the same. Other jobs share the 2 cores: see the load averages above.\n")
+    open(os.path.join(out, "results.md"), "w").write("\n".join(md) + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -20,6 +20,7 @@
 #   THREADS ["1 2"]                repro thread counts on the comparison scene
 #   SCALING_NS ["2000 8000 25000 100000"]  SCALING_STEPS [4000]  SCALING_THREADS ["1"]
 #   SKIP_LIGGGHTS [0]  SKIP_SCALING [0]  NO_INSTALL [0]  NO_BUILD [0]
+#   SCENE_RUNNER [auto]  repro (the `repro scene` verb) | example (examples/bench_scene.rs)
 #   PYTHON [/usr/bin/python3]  (needs numpy for aor_from_dump.py; install_peer.sh installs it)
 #
 # Other jobs on the machine share its cores: the ratios of runs made back to back in the
@@ -42,10 +43,20 @@ TIME=/usr/bin/time
 mkdir -p "$OUTDIR"
 OUTDIR="$(cd "$OUTDIR" && pwd)"
 if [ "${NO_BUILD:-0}" != 1 ]; then
-  (cd "$ROOT" && cargo build --release --bin repro --example measure_heap)
+  (cd "$ROOT" && cargo build --release --bin repro --example measure_heap --example bench_scene)
 fi
-REPRO="$ROOT/target/release/repro"
 MEASURE="$ROOT/target/release/examples/measure_heap"
+# scene runner: `repro scene FILE --out DIR` when the binary has the verb, else the
+# example examples/bench_scene.rs (the same library call, run_scene_file)
+SCENE_RUNNER="${SCENE_RUNNER:-auto}"
+if [ "$SCENE_RUNNER" = auto ]; then
+  if "$ROOT/target/release/repro" scene --help > /dev/null 2>&1; then SCENE_RUNNER=repro; else SCENE_RUNNER=example; fi
+fi
+case "$SCENE_RUNNER" in
+  repro)   RUN_SCENE=("$ROOT/target/release/repro" scene) ;;
+  example) RUN_SCENE=("$ROOT/target/release/examples/bench_scene") ;;
+  *) echo "SCENE_RUNNER must be auto, repro or example"; exit 1 ;;
+esac
 RUNS="$OUTDIR/runs.csv"
 echo "code,case,N,steps,threads,wall_s,peak_rss_kb,dir" > "$RUNS"
 
@@ -56,6 +67,7 @@ echo "code,case,N,steps,threads,wall_s,peak_rss_kb,dir" > "$RUNS"
   echo "liggghts: $(dpkg-query -W -f='${Package} ${Version}' liggghts 2>/dev/null || echo '?')"
   echo "repro: $(cd "$ROOT" && git rev-parse --short HEAD 2>/dev/null || echo '?') $( (cd "$ROOT" && git status --porcelain | grep -q .) && echo '(dirty)' || true)"
   echo "rustc: $(rustc --version 2>/dev/null || echo '?')"
+  echo "scene runner: $SCENE_RUNNER"
   echo "N=$N STEPS=$STEPS RELEASE=$RELEASE THREADS=$THREADS SCALING_NS=$SCALING_NS SCALING_STEPS=$SCALING_STEPS"
 } > "$OUTDIR/machine.txt"
 
@@ -68,7 +80,7 @@ run_repro() {
   local case=$1 n=$2 steps=$3 t=$4 scene=$5 dir=$6
   rm -rf "$dir"; mkdir -p "$dir"
   echo "[$(date +%T)] repro $case N=$n steps=$steps threads=$t"
-  if ! RAYON_NUM_THREADS="$t" "$TIME" -v -o "$dir/time.txt" "$REPRO" scene "$scene" --out "$dir" \
+  if ! RAYON_NUM_THREADS="$t" "$TIME" -v -o "$dir/time.txt" "${RUN_SCENE[@]}" "$scene" --out "$dir" \
       > "$dir/stdout.txt" 2> "$dir/stderr.txt"; then
     echo "  FAILED: see $dir/stderr.txt"; tail -3 "$dir/stderr.txt" || true; return 1
   fi

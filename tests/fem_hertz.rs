@@ -1,5 +1,5 @@
 //! Elastic ball on a rigid flat at low speed against Hertz theory.
-use repro::fem::{simulate, theory, ImpactSpec, Material, SolverParams};
+use repro::fem::{simulate, ImpactSpec, Material, SolverParams};
 
 fn peek_elastic() -> Material {
     Material {
@@ -27,7 +27,10 @@ fn elastic_ball_on_rigid_flat_matches_hertz() {
     let h = spec.hertz();
     spec.element_size = h.max_contact_radius / 8.0;
     let p = spec.problem();
-    let sp = SolverParams { end_time: 1.5 * h.duration, ..SolverParams::default() };
+    let sp = SolverParams {
+        end_time: 1.5 * h.duration,
+        ..SolverParams::default()
+    };
     let t0 = std::time::Instant::now();
     let r = simulate(&p, &sp, &mut |_, _| {}).unwrap();
     println!(
@@ -45,7 +48,6 @@ fn elastic_ball_on_rigid_flat_matches_hertz() {
         r.final_ball_vibration,
         r.initial_energy
     );
-    let _ = theory::HERTZ_TIME_INTEGRAL;
     assert!(r.separated);
     assert!((r.contact_duration / h.duration - 1.0).abs() < 0.03);
     assert!((r.max_contact_force / h.max_force - 1.0).abs() < 0.03);

@@ -6,8 +6,11 @@ use std::path::Path;
 
 fn params(overrides: &[(&str, toml::Value)]) -> Params {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut t: toml::Table = toml::from_str(&std::fs::read_to_string(root.join("stages/restitution.toml")).unwrap()).unwrap();
-    let pipe: toml::Table = toml::from_str(&std::fs::read_to_string(root.join("pipeline.toml")).unwrap()).unwrap();
+    let mut t: toml::Table =
+        toml::from_str(&std::fs::read_to_string(root.join("stages/restitution.toml")).unwrap())
+            .unwrap();
+    let pipe: toml::Table =
+        toml::from_str(&std::fs::read_to_string(root.join("pipeline.toml")).unwrap()).unwrap();
     t.insert("materials".into(), pipe["materials"].clone());
     for (k, v) in overrides {
         t.insert(k.to_string(), v.clone());
@@ -18,7 +21,13 @@ fn params(overrides: &[(&str, toml::Value)]) -> Params {
 fn run(p: Params) -> tempfile::TempDir {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
-    let ctx = StageContext::new(p, dir.path().to_path_buf(), BTreeMap::new(), root.join("paper_tables"), true);
+    let ctx = StageContext::new(
+        p,
+        dir.path().to_path_buf(),
+        BTreeMap::new(),
+        root.join("paper_tables"),
+        true,
+    );
     Restitution.run(&ctx).unwrap();
     dir
 }
@@ -30,12 +39,24 @@ fn fem_source_writes_table4_pairs_figures_and_verify() {
     println!("stage wall {:.2?}", t0.elapsed());
     let csv = std::fs::read_to_string(dir.path().join("restitution.csv")).unwrap();
     println!("{csv}");
-    println!("{}", std::fs::read_to_string(dir.path().join("table04_e.csv")).unwrap());
+    println!(
+        "{}",
+        std::fs::read_to_string(dir.path().join("table04_e.csv")).unwrap()
+    );
     let mut lines = csv.lines();
-    assert_eq!(lines.next().unwrap(), "pair,e,v_app,v_off,contact_duration,max_force,source");
-    let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(String::from).collect()).collect();
+    assert_eq!(
+        lines.next().unwrap(),
+        "pair,e,v_app,v_off,contact_duration,max_force,source"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
     assert_eq!(rows.len(), 5);
-    let e = |name: &str| rows.iter().find(|r| r[0] == name).unwrap()[1].parse::<f64>().unwrap();
+    let e = |name: &str| {
+        rows.iter().find(|r| r[0] == name).unwrap()[1]
+            .parse::<f64>()
+            .unwrap()
+    };
     for r in &rows {
         let v: f64 = r[1].parse().unwrap();
         assert!(v > 0.0 && v <= 1.0, "{r:?}");
@@ -44,11 +65,17 @@ fn fem_source_writes_table4_pairs_figures_and_verify() {
     // elastic pairs keep nearly all their energy; PEEK (the only yielding material) loses some
     assert!(e("CF-CF") > 0.95 && e("CF-glass") > 0.95);
     assert!(e("PEEK-glass") < e("CF-glass"));
-    for f in ["fig06_PEEK-glass.svg", "energy_PEEK-glass.svg", "pairs/CF-PEEK/history.csv", "verify.json"] {
+    for f in [
+        "fig06_PEEK-glass.svg",
+        "energy_PEEK-glass.svg",
+        "pairs/CF-PEEK/history.csv",
+        "verify.json",
+    ] {
         assert!(dir.path().join(f).is_file(), "{f}");
     }
     let v: Vec<repro::pipeline::records::VerifyRecord> =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("verify.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("verify.json")).unwrap())
+            .unwrap();
     assert_eq!(v.len(), 10);
     assert!(v.iter().any(|r| r.location == "Table 4 / PEEK-glass / e"));
 }
@@ -57,7 +84,10 @@ fn fem_source_writes_table4_pairs_figures_and_verify() {
 fn paper_source_passes_table4_through_and_bad_params_are_input_errors() {
     let dir = run(params(&[("source", toml::Value::String("paper".into()))]));
     let csv = std::fs::read_to_string(dir.path().join("restitution.csv")).unwrap();
-    assert!(csv.contains("PEEK-glass,0.273,1.98,0.5405,,,paper"), "{csv}");
+    assert!(
+        csv.contains("PEEK-glass,0.273,1.98,0.5405,,,paper"),
+        "{csv}"
+    );
     let bad = params(&[("contact_elements", toml::Value::Float(0.5))]);
     let err = Restitution.check(&bad).unwrap_err();
     assert!(err.to_string().contains("contact_elements"), "{err}");

@@ -10,7 +10,11 @@ use std::f64::consts::PI;
 /// Effective modulus `E* = [(1-ν1²)/E1 + (1-ν2²)/E2]^-1` (Pa). Pass `e2 = f64::INFINITY`
 /// for a rigid flat.
 pub fn effective_modulus(e1: f64, nu1: f64, e2: f64, nu2: f64) -> f64 {
-    let c2 = if e2.is_infinite() { 0.0 } else { (1.0 - nu2 * nu2) / e2 };
+    let c2 = if e2.is_infinite() {
+        0.0
+    } else {
+        (1.0 - nu2 * nu2) / e2
+    };
     1.0 / ((1.0 - nu1 * nu1) / e1 + c2)
 }
 
@@ -39,7 +43,13 @@ pub fn hertz_impact(r: f64, m: f64, e_star: f64, v: f64) -> HertzImpact {
     let max_pressure = 3.0 * max_force / (2.0 * PI * a * a);
     // ∫0^1 dx/√(1-x^{5/2}) = 1.4716 ; t_c = 2 δ_max/v · 1.4716
     let duration = 2.0 * max_overlap / v * HERTZ_TIME_INTEGRAL;
-    HertzImpact { max_overlap, max_force, max_contact_radius: a, max_pressure, duration }
+    HertzImpact {
+        max_overlap,
+        max_force,
+        max_contact_radius: a,
+        max_pressure,
+        duration,
+    }
 }
 
 /// `∫_0^1 dx / √(1 - x^{5/2})`, the Hertz contact-duration integral (= 1.47164).
@@ -97,8 +107,8 @@ mod tests {
     #[test]
     fn thornton_is_continuous_at_yield_and_tends_to_its_asymptote() {
         assert!((thornton_restitution(1.0 + 1e-9, 1.0) - 1.0).abs() < 1e-6);
-        let v = 1e4;
-        let asym = 1.185 * (1.0 / v).powf(0.25);
+        let v: f64 = 1e4;
+        let asym = 1.185 * (1.0f64 / v).powf(0.25);
         assert!((thornton_restitution(v, 1.0) / asym - 1.0).abs() < 0.01);
     }
 

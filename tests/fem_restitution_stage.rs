@@ -95,3 +95,36 @@ fn paper_source_passes_table4_through_and_bad_params_are_input_errors() {
     t.insert("bogus".into(), toml::Value::Integer(1));
     assert!(Restitution.check(&Params::new(t, "x")).is_err());
 }
+
+#[test]
+fn symmetry_model_reports_relative_speeds_for_like_pairs() {
+    let pair: toml::Value = toml::from_str::<toml::Table>(
+        "[[pair]]\nname = \"PEEK-PEEK\"\nball = \"peek\"\nplate = \"peek\"\n",
+    )
+    .unwrap()["pair"]
+        .clone();
+    let dir = run(params(&[
+        ("contact_elements", toml::Value::Float(5.0)),
+        ("like_pair_model", toml::Value::String("symmetry".into())),
+        ("pair", pair),
+    ]));
+    let csv = std::fs::read_to_string(dir.path().join("restitution.csv")).unwrap();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let (e, v_app, v_off): (f64, f64, f64) = (
+        row[1].parse().unwrap(),
+        row[2].parse().unwrap(),
+        row[3].parse().unwrap(),
+    );
+    assert_eq!(v_app, 1.98);
+    assert!((v_off / v_app - e).abs() < 1e-12);
+    let table = std::fs::read_to_string(dir.path().join("table04_e.csv")).unwrap();
+    assert!(
+        table
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("PEEK-PEEK,peek,peek,symmetry_plane,"),
+        "{table}"
+    );
+    println!("{table}");
+}

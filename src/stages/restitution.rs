@@ -28,6 +28,17 @@ pub enum Source {
     Paper,
 }
 
+/// How a pair of like particles (same material) is represented.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LikePairModel {
+    /// The paper's procedure: a ball on a deformable plate of its own material at v_app.
+    Plate,
+    /// Two equal spheres colliding head-on at relative speed v_app: by symmetry,
+    /// one sphere on a rigid frictionless plane at v_app / 2 (same e).
+    Symmetry,
+}
+
 /// One ball–plate pair.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -93,6 +104,8 @@ pub struct RestitutionParams {
     pub penalty_scale: f64,
     /// Verify tolerance on e (relative).
     pub tolerance: f64,
+    /// Representation of like pairs (CF-CF, PEEK-PEEK).
+    pub like_pair_model: LikePairModel,
     /// The pairs.
     pub pair: Vec<PairParams>,
     /// Plasticity per material.
@@ -192,15 +205,20 @@ impl RestitutionParams {
 
     /// The drop test of one pair and its solver parameters.
     pub fn spec(&self, pair: &PairParams) -> (ImpactSpec, SolverParams) {
+        let symmetric = pair.ball == pair.plate && self.like_pair_model == LikePairModel::Symmetry;
         let mut spec = ImpactSpec {
             ball: self.material(&pair.ball),
             ball_radius: self.ball_radius,
-            plate: Some(PlateSpec {
+            plate: (!symmetric).then(|| PlateSpec {
                 material: self.material(&pair.plate),
                 radius: self.plate_radius_factor * self.ball_radius,
                 thickness: self.plate_thickness_factor * self.ball_radius,
             }),
-            velocity: self.impact_speed,
+            velocity: if symmetric {
+                0.5 * self.impact_speed
+            } else {
+                self.impact_speed
+            },
             element_size: 1.0,
             fine_extent: None,
             growth: self.growth,
@@ -287,14 +305,17 @@ impl Stage for Restitution {
         pb.finish_and_clear();
         let mut verify = Vec::new();
         let mut table = String::from(
-            "pair,ball,plate,e_fem,e_paper,v_off_fem,v_off_paper,contact_duration,max_force,hertz_duration,hertz_force,yield_velocity,e_thornton,plastic_fraction,vibration_fraction,plate_wave_fraction,max_energy_error,elements,steps\n",
+            "pair,ball,plate,model,e_fem,e_paper,v_off_fem,v_off_paper,contact_duration,max_force,hertz_duration,hertz_force,yield_velocity,e_thornton,plastic_fraction,vibration_fraction,plate_wave_fraction,max_energy_error,elements,steps\n",
         );
         for (p, run) in prm.pair.iter().zip(runs) {
             let (spec, problem, r) = run?;
             let pr = paper_of(&p.name)?;
+            // relative speeds: for the symmetry model each sphere moves at half of them
+            let scale = prm.impact_speed / spec.velocity;
+            let (v_app, v_off) = (r.v_app * scale, r.v_off * scale);
             csv.push_str(&format!(
                 "{},{},{},{},{},{},fem\n",
-                p.name, r.e, r.v_app, r.v_off, r.contact_duration, r.max_contact_force
+                p.name, r.e, v_app, v_off, r.contact_duration, r.max_contact_force
             ));
             verify.push(VerifyRecord::new(
                 format!("Table 4 / {} / e", p.name),
@@ -333,13 +354,14 @@ impl Stage for Restitution {
             };
             let last = r.history.last().unwrap();
             table.push_str(&format!(
-                "{},{},{},{:.6},{},{:.6},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.3e},{},{}\n",
+                "{},{},{},{},{:.6},{},{:.6},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.3e},{},{}\n",
                 p.name,
                 p.ball,
                 p.plate,
+                if spec.plate.is_some() { "ball_on_plate" } else { "symmetry_plane" },
                 r.e,
                 pr.e,
-                r.v_off,
+                v_off,
                 pr.v_off_m_s,
                 r.contact_duration,
                 r.max_contact_force,

@@ -128,3 +128,38 @@ fn symmetry_model_reports_relative_speeds_for_like_pairs() {
     );
     println!("{table}");
 }
+
+#[test]
+fn outputs_are_bit_identical_with_one_or_two_threads() {
+    let pairs: toml::Value = toml::from_str::<toml::Table>(
+        "[[pair]]\nname = \"PEEK-glass\"\nball = \"peek\"\nplate = \"glass\"\n[[pair]]\nname = \"CF-PEEK\"\nball = \"cf\"\nplate = \"peek\"\n",
+    )
+    .unwrap()["pair"]
+        .clone();
+    let files = [
+        "restitution.csv",
+        "table04_e.csv",
+        "fig06_PEEK-glass.svg",
+        "pairs/CF-PEEK/history.csv",
+    ];
+    let mut outs = Vec::new();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let dir = pool.install(|| {
+            run(params(&[
+                ("contact_elements", toml::Value::Float(3.0)),
+                ("pair", pairs.clone()),
+            ]))
+        });
+        outs.push(files.map(|f| std::fs::read(dir.path().join(f)).unwrap()));
+    }
+    for (i, f) in files.iter().enumerate() {
+        assert!(
+            outs[0][i] == outs[1][i],
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+}

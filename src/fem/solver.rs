@@ -401,7 +401,7 @@ pub fn simulate(
     let mut compressed = false;
     let mut separated = false;
     let mut steps = 0;
-    let mut last = HistoryRow {
+    let first = HistoryRow {
         time: 0.0,
         ball_velocity: p.velocity,
         contact_force: 0.0,
@@ -413,7 +413,7 @@ pub fn simulate(
         gravity_work: 0.0,
         total: initial,
     };
-    history.push(last);
+    history.push(first);
     let report_every = (nsteps / 100).max(1);
     let master = &mesh.plate_top;
 
@@ -583,13 +583,6 @@ pub fn simulate(
             }
             max_err = max_err.max(err);
             history.push(row);
-            last = row;
-            if done {
-                separated = true;
-                // split energies at the end
-                let ke_cm = 0.5 * ball_mass * vcm * vcm * two_pi;
-                let _ = (kin, ke_cm);
-            }
         }
         if step % report_every == 0 {
             progress(step, nsteps);
@@ -632,7 +625,6 @@ pub fn simulate(
     snapshots.push(snapshot("rebound", t_end, mesh, &u, &epsp));
     let v_off = vcm; // positive = away from the plate (+z)
     let contact_duration = contact_episode(&intervals, t_fmax);
-    let _ = last;
     Ok(ImpactResult {
         history,
         v_app: p.velocity,

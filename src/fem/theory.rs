@@ -102,7 +102,11 @@ mod tests {
         // Johnson 1985 §6.2: at ν = 0.3 the axis shear peaks at τ1 = 0.31 p0
         // (depth 0.48a), so yield starts at p0 ≈ 1.60 Y (both printed to 2 digits).
         let ratio = axis_max_shear_ratio(0.3);
-        assert!((ratio / 2.0 - 0.31).abs() < 0.005, "tau1/p0 = {}", ratio / 2.0);
+        assert!(
+            (ratio / 2.0 - 0.31).abs() < 0.005,
+            "tau1/p0 = {}",
+            ratio / 2.0
+        );
         assert!((1.0 / ratio - 1.60).abs() < 0.02, "p0/Y = {}", 1.0 / ratio);
     }
 

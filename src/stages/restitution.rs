@@ -28,6 +28,17 @@ pub enum Source {
     Paper,
 }
 
+/// How a pair of like particles (same material) is represented.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LikePairModel {
+    /// The paper's procedure: a ball on a deformable plate of its own material at v_app.
+    Plate,
+    /// Two equal spheres colliding head-on at relative speed v_app: by symmetry,
+    /// one sphere on a rigid frictionless plane at v_app / 2 (same e).
+    Symmetry,
+}
+
 /// One ball–plate pair.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -93,6 +104,8 @@ pub struct RestitutionParams {
     pub penalty_scale: f64,
     /// Verify tolerance on e (relative).
     pub tolerance: f64,
+    /// Representation of like pairs (CF-CF, PEEK-PEEK).
+    pub like_pair_model: LikePairModel,
     /// The pairs.
     pub pair: Vec<PairParams>,
     /// Plasticity per material.
@@ -107,19 +120,31 @@ impl Validate for RestitutionParams {
         check_positive("impact_speed", self.impact_speed)?;
         check_positive("ball_radius", self.ball_radius)?;
         if !(self.contact_elements.is_finite() && (2.0..=64.0).contains(&self.contact_elements)) {
-            return Err(FieldError::new("contact_elements", format!("must be in [2, 64], got {}", self.contact_elements)));
+            return Err(FieldError::new(
+                "contact_elements",
+                format!("must be in [2, 64], got {}", self.contact_elements),
+            ));
         }
         check_positive("fine_extent_factor", self.fine_extent_factor)?;
         if !(self.growth.is_finite() && (1.0..=2.0).contains(&self.growth)) {
-            return Err(FieldError::new("growth", format!("must be in [1, 2], got {}", self.growth)));
+            return Err(FieldError::new(
+                "growth",
+                format!("must be in [1, 2], got {}", self.growth),
+            ));
         }
         check_positive("plate_radius_factor", self.plate_radius_factor)?;
         check_positive("plate_thickness_factor", self.plate_thickness_factor)?;
         if !(self.end_time_factor.is_finite() && self.end_time_factor >= 1.5) {
-            return Err(FieldError::new("end_time_factor", format!("must be >= 1.5, got {}", self.end_time_factor)));
+            return Err(FieldError::new(
+                "end_time_factor",
+                format!("must be >= 1.5, got {}", self.end_time_factor),
+            ));
         }
         if !(self.cfl_safety > 0.0 && self.cfl_safety <= 1.0) {
-            return Err(FieldError::new("cfl_safety", format!("must be in (0, 1], got {}", self.cfl_safety)));
+            return Err(FieldError::new(
+                "cfl_safety",
+                format!("must be in (0, 1], got {}", self.cfl_safety),
+            ));
         }
         crate::error::check_non_negative("hourglass", self.hourglass)?;
         check_positive("penalty_scale", self.penalty_scale)?;
@@ -144,7 +169,10 @@ impl Validate for RestitutionParams {
             if let Some(y) = p.yield_stress {
                 check_positive(&format!("plasticity.{name}.yield_stress"), y)?;
             }
-            crate::error::check_non_negative(&format!("plasticity.{name}.hardening_modulus"), p.hardening_modulus)?;
+            crate::error::check_non_negative(
+                &format!("plasticity.{name}.hardening_modulus"),
+                p.hardening_modulus,
+            )?;
         }
         for (i, p) in self.pair.iter().enumerate() {
             for (key, m) in [("ball", &p.ball), ("plate", &p.plate)] {
@@ -177,15 +205,20 @@ impl RestitutionParams {
 
     /// The drop test of one pair and its solver parameters.
     pub fn spec(&self, pair: &PairParams) -> (ImpactSpec, SolverParams) {
+        let symmetric = pair.ball == pair.plate && self.like_pair_model == LikePairModel::Symmetry;
         let mut spec = ImpactSpec {
             ball: self.material(&pair.ball),
             ball_radius: self.ball_radius,
-            plate: Some(PlateSpec {
+            plate: (!symmetric).then(|| PlateSpec {
                 material: self.material(&pair.plate),
                 radius: self.plate_radius_factor * self.ball_radius,
                 thickness: self.plate_thickness_factor * self.ball_radius,
             }),
-            velocity: self.impact_speed,
+            velocity: if symmetric {
+                0.5 * self.impact_speed
+            } else {
+                self.impact_speed
+            },
             element_size: 1.0,
             fine_extent: None,
             growth: self.growth,
@@ -228,15 +261,22 @@ impl Stage for Restitution {
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         let prm: RestitutionParams = ctx.params().parse()?;
-        let paper: Vec<PaperRow> = crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?;
+        let paper: Vec<PaperRow> =
+            crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?;
         let paper_of = |name: &str| {
-            paper.iter().find(|r| r.pair == name).ok_or_else(|| anyhow::anyhow!("pair `{name}` not in paper Table 4"))
+            paper
+                .iter()
+                .find(|r| r.pair == name)
+                .ok_or_else(|| anyhow::anyhow!("pair `{name}` not in paper Table 4"))
         };
         let mut csv = String::from("pair,e,v_app,v_off,contact_duration,max_force,source\n");
         if prm.source == Source::Paper {
             for p in &prm.pair {
                 let r = paper_of(&p.name)?;
-                csv.push_str(&format!("{},{},{},{},,,paper\n", p.name, r.e, r.v_app_m_s, r.v_off_m_s));
+                csv.push_str(&format!(
+                    "{},{},{},{},,,paper\n",
+                    p.name, r.e, r.v_app_m_s, r.v_off_m_s
+                ));
             }
             std::fs::write(ctx.out("restitution.csv")?, csv)?;
             // nothing reproduced: no verify records
@@ -265,40 +305,63 @@ impl Stage for Restitution {
         pb.finish_and_clear();
         let mut verify = Vec::new();
         let mut table = String::from(
-            "pair,ball,plate,e_fem,e_paper,v_off_fem,v_off_paper,contact_duration,max_force,hertz_duration,hertz_force,yield_velocity,e_thornton,plastic_fraction,vibration_fraction,plate_wave_fraction,max_energy_error,elements,steps\n",
+            "pair,ball,plate,model,e_fem,e_paper,v_off_fem,v_off_paper,contact_duration,max_force,hertz_duration,hertz_force,yield_velocity,e_thornton,plastic_fraction,vibration_fraction,plate_wave_fraction,max_energy_error,elements,steps\n",
         );
         for (p, run) in prm.pair.iter().zip(runs) {
             let (spec, problem, r) = run?;
             let pr = paper_of(&p.name)?;
+            // relative speeds: for the symmetry model each sphere moves at half of them
+            let scale = prm.impact_speed / spec.velocity;
+            let (v_app, v_off) = (r.v_app * scale, r.v_off * scale);
             csv.push_str(&format!(
                 "{},{},{},{},{},{},fem\n",
-                p.name, r.e, r.v_app, r.v_off, r.contact_duration, r.max_contact_force
+                p.name, r.e, v_app, v_off, r.contact_duration, r.max_contact_force
             ));
-            verify.push(VerifyRecord::new(format!("Table 4 / {} / e", p.name), pr.e, r.e, prm.tolerance));
-            verify.push(VerifyRecord::new(format!("Table 4 / {} / v_off", p.name), pr.v_off_m_s, r.v_off, prm.tolerance));
+            verify.push(VerifyRecord::new(
+                format!("Table 4 / {} / e", p.name),
+                pr.e,
+                r.e,
+                prm.tolerance,
+            ));
+            verify.push(VerifyRecord::new(
+                format!("Table 4 / {} / v_off", p.name),
+                pr.v_off_m_s,
+                r.v_off,
+                prm.tolerance,
+            ));
             let h = spec.hertz();
             // Thornton's V_y for the yielding body (the ball if it yields, else the plate)
-            let (vy, eth) = match (&spec.ball.yield_stress, spec.plate.as_ref().and_then(|pl| pl.material.yield_stress)) {
+            let (vy, eth) = match (
+                &spec.ball.yield_stress,
+                spec.plate.as_ref().and_then(|pl| pl.material.yield_stress),
+            ) {
                 (Some(y), _) => {
-                    let vy = theory::yield_velocity(*y, spec.ball.poisson, spec.e_star(), spec.ball.density);
+                    let vy = theory::yield_velocity(
+                        *y,
+                        spec.ball.poisson,
+                        spec.e_star(),
+                        spec.ball.density,
+                    );
                     (vy, theory::thornton_restitution(spec.velocity, vy))
                 }
                 (None, Some(y)) => {
                     let pm = &spec.plate.as_ref().unwrap().material;
-                    let vy = theory::yield_velocity(y, pm.poisson, spec.e_star(), spec.ball.density);
+                    let vy =
+                        theory::yield_velocity(y, pm.poisson, spec.e_star(), spec.ball.density);
                     (vy, theory::thornton_restitution(spec.velocity, vy))
                 }
                 _ => (f64::INFINITY, 1.0),
             };
             let last = r.history.last().unwrap();
             table.push_str(&format!(
-                "{},{},{},{:.6},{},{:.6},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.3e},{},{}\n",
+                "{},{},{},{},{:.6},{},{:.6},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.3e},{},{}\n",
                 p.name,
                 p.ball,
                 p.plate,
+                if spec.plate.is_some() { "ball_on_plate" } else { "symmetry_plane" },
                 r.e,
                 pr.e,
-                r.v_off,
+                v_off,
                 pr.v_off_m_s,
                 r.contact_duration,
                 r.max_contact_force,
@@ -313,18 +376,29 @@ impl Stage for Restitution {
                 r.n_elements,
                 r.steps
             ));
-            fem::write_outputs(&r, ctx.out(&format!("pairs/{}/summary.json", p.name))?.parent().unwrap())?;
+            fem::write_outputs(
+                &r,
+                ctx.out(&format!("pairs/{}/summary.json", p.name))?
+                    .parent()
+                    .unwrap(),
+            )?;
             let snaps = &r.snapshots;
             figures::deformed_meshes(
                 &ctx.out(&format!("fig06_{}.svg", p.name))?,
-                &format!("Fig. 6 — {} ball on {} plate at {} m/s, e = {:.3}", p.ball, p.plate, spec.velocity, r.e),
+                &format!(
+                    "Fig. 6 — {} ball on {} plate at {} m/s, e = {:.3}",
+                    p.ball, p.plate, spec.velocity, r.e
+                ),
                 &problem.mesh,
                 snaps,
                 3.0 * h.max_contact_radius,
             )?;
             figures::energy_balance(
                 &ctx.out(&format!("energy_{}.svg", p.name))?,
-                &format!("Energy balance — {} (max error {:.1e})", p.name, r.max_energy_error),
+                &format!(
+                    "Energy balance — {} (max error {:.1e})",
+                    p.name, r.max_energy_error
+                ),
                 &r.history,
             )?;
         }

@@ -239,9 +239,75 @@ fn eq26_matches_the_fit_but_eq25_is_not_eq26_through_eq23() {
             + c("X1X5") * x[1] * x[2]
     };
     assert!((e25([0.105, 0.105, 0.0105]) - 34.95).abs() > 2.0);
+}
+
+#[test]
+fn eq25_and_table10_decode_eq26_with_x0_x1_over_0_01_to_0_30() {
+    let inp = inputs();
+    let c26 = |n: &str| {
+        inp.eq26
+            .iter()
+            .find(|r| r.term == n)
+            .unwrap()
+            .coefficient
+            .value
+    };
+    let c25 = |n: &str| {
+        inp.eq25
+            .iter()
+            .find(|r| r.term == n)
+            .unwrap()
+            .coefficient
+            .value
+    };
+    // Range [0.01, 0.30]: centre 0.155 (Table 8's off-level X1), step 0.145. X5: 0.0105, 0.0095.
+    let (c, d, c5, d5) = (0.155, 0.145, 0.0105, 0.0095);
+    // Interactions: AB/(d d), BC/(d d5); tolerance from the 2-decimal rounding of Eq. 26.
+    assert!(
+        (c26("AB") / (d * d) - c25("X0X1")).abs() <= 0.005 / (d * d),
+        "{}",
+        c26("AB") / (d * d)
+    );
+    assert!((c26("BC") / (d * d5) - c25("X1X5")).abs() <= 0.005 / (d * d5));
+    // Linear X0: A/d - AB c/(d d).
+    let x0 = c26("A") / d - c26("AB") * c / (d * d);
+    assert!(
+        (x0 - c25("X0")).abs() < 0.005 / d + 0.005 * c / (d * d),
+        "{x0}"
+    );
+    // Table 10 real values: x = 0.155 + 0.145 X.
+    for (coded, real) in [("A", "X0"), ("B", "X1")] {
+        let row = inp
+            .ga
+            .iter()
+            .find(|r| r.coded == coded && r.real == real)
+            .unwrap();
+        assert!(
+            (c + d * row.coded_optimal - row.real_value.value).abs() <= 0.5e-4 + 0.0005 * d,
+            "{real}"
+        );
+    }
+    let x5 = inp.ga.iter().find(|r| r.real == "X5").unwrap();
+    assert!((c5 + d5 * x5.coded_optimal - x5.real_value.value).abs() <= 0.5e-4);
+    let recs = records();
+    for t in ["1", "X0", "X1", "X5", "X0X1", "X1X5"] {
+        let r = rec(
+            &recs,
+            &format!(
+                "Eq. 25 / {t} / coefficient from Eq. 26 via Eq. 23 with X0, X1 in [0.01, 0.3]"
+            ),
+        );
+        assert_eq!(r.status, AuditStatus::Agrees, "{t}: {}", r.note);
+    }
+    let r = rec(
+        &recs,
+        "Eq. 25 / coding step of X1 implied by the interaction coefficients",
+    );
+    assert_eq!(r.status, AuditStatus::Disagrees);
+    assert!((r.recomputed.unwrap() - 0.145).abs() < 0.002);
     assert_eq!(
-        rec(&recs, "Eq. 25 / origin of the printed coefficients").status,
-        AuditStatus::CannotReproduce
+        rec(&recs, "Table 10 / X0 / real value from the coded optimum via Eq. 23 with X0, X1 in [0.01, 0.3]").status,
+        AuditStatus::Agrees
     );
 }
 

@@ -38,16 +38,12 @@ pub fn eq21(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<AuditRecor
         .find(|q| q.quantile == "D10")
         .ok_or_else(|| anyhow::anyhow!("table03 has no D10"))?;
     let mut parts = Vec::new();
-    let mut best = None;
     for (m, d10_um) in [(peek, d10.peek_um), (cf, d10.cf_um)] {
         let e = m.youngs_modulus_gpa * 1e9;
         let rho = m.density_kg_m3;
         let r21 = t.value / rayleigh_eq21(k.value, 1.0, rho, e);
         let rstd = t.value / rayleigh_standard(1.0, rho, e, m.poisson);
         let t_d10 = rayleigh_eq21(k.value, 0.5 * d10_um * 1e-6, rho, e);
-        if m.material == "CF" {
-            best = Some(r21);
-        }
         parts.push(format!(
             "{}: Eq. 21 implies R_min = {:.3} um, the standard form {:.3} um; with R = D10/2 = {:.2} um Eq. 21 gives {:.3e} s",
             m.material,
@@ -60,7 +56,7 @@ pub fn eq21(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<AuditRecor
     let mut out = vec![cannot(
         "Eq. 21 / Rayleigh time 6.4175e-9 s",
         t.value,
-        best.map(|r| rayleigh_eq21(k.value, r, cf.density_kg_m3, cf.youngs_modulus_gpa * 1e9)),
+        None,
         format!(
             "R_min and the material used are not printed. {}. A CF fibre radius of ~3.5 um (7 um diameter, typical of carbon fibre) fits the standard form with CF's rho and E; no printed size gives 6.4175e-9 s through Eq. 21.",
             parts.join("; ")

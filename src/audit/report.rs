@@ -92,17 +92,24 @@ pub fn records_csv(recs: &[AuditRecord]) -> String {
 /// A readable summary: counts, then every record grouped by its table/equation.
 pub fn markdown(out: &AuditOutput) -> String {
     let recs = &out.records;
-    let count = |st: AuditStatus| recs.iter().filter(|r| r.status == st).count();
+    let main: Vec<&AuditRecord> = recs
+        .iter()
+        .filter(|r| !r.location.contains("/ hypothesis "))
+        .collect();
+    let count = |st: AuditStatus| main.iter().filter(|r| r.status == st).count();
     let mut s = String::from("# Audit: the paper checked against itself\n\n");
     s.push_str(&format!(
-        "{} checks: {} agree, {} disagree, {} cannot be reproduced from what is printed.\n\n",
-        recs.len(),
+        "{} checks of the paper's numbers: {} agree, {} disagree, {} cannot be reproduced from what is printed. \
+         A further {} records test rejected alternative readings of Table 8 (location `... / hypothesis ...`); \
+         they disagree by design and show why the primary reading was chosen.\n\n",
+        main.len(),
         count(AuditStatus::Agrees),
         count(AuditStatus::Disagrees),
-        count(AuditStatus::CannotReproduce)
+        count(AuditStatus::CannotReproduce),
+        recs.len() - main.len()
     ));
     s.push_str("## Disagreements and open items\n\n| location | paper | recomputed | status | note |\n|---|---|---|---|---|\n");
-    for r in recs.iter().filter(|r| r.status != AuditStatus::Agrees) {
+    for r in main.iter().filter(|r| r.status != AuditStatus::Agrees) {
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",
             r.location,

@@ -7,7 +7,7 @@
 //! Table 9's p-values imply 11 residual df (17 runs) where Table 8 prints 13 runs (one centre
 //! point printed of five, the replicates of a deterministic DEM run being identical).
 
-use crate::audit::compare::{cannot, compare, decided, rounding_bound, sig};
+use crate::audit::compare::{compare, decided, rounding_bound, sig};
 use crate::audit::inputs::{CoefRow, PaperInputs};
 use crate::audit::params::AuditParams;
 use crate::audit::printed::Printed;
@@ -225,7 +225,8 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
             x1_centre,
             false,
             format!(
-                "A BBD has X1 at its centre {x1_centre} here (coded 0); the print says {} (coded {:.3}). Fitting Table 9's model with 0.105 gives SS(X0) = {:.2}, SS(X1) = {:.2} (Table 9: {}, {}); with 0.155 as printed SS(X0) = {:.2}, SS(X1) = {:.2}. The printed 0.155 is a typo for 0.105: the paper's own fit used 0.105.",
+                "A BBD has X1 at its centre {} here (coded 0); the print says {} (coded {:.3}). Fitting Table 9's model with 0.105 gives SS(X0) = {:.2}, SS(X1) = {:.2} (Table 9: {}, {}); with 0.155 as printed SS(X0) = {:.2}, SS(X1) = {:.2}. So the ANOVA treated these runs as coded B = 0. Note 0.155 is the centre of [0.01, 0.30], the range by which Eq. 25 and Table 10 decode X0 and X1 (see `Eq. 25 / coding step`): either Table 8 mislabels these runs, or the fit software was given X0, X1 in [0.01, 0.30] while Tables 2 and 8 print 0.2 as the high level.",
+                sig(x1_centre, 4),
                 r.X1,
                 f.0[1].to_coded(r.X1),
                 ss(a0, "X0"),
@@ -528,23 +529,105 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
                 / y13.len() as f64)
                 .sqrt()
         };
-        out.push(cannot(
-            "Eq. 25 / origin of the printed coefficients",
-            eq25.get(&Term::intercept(3)).copied().unwrap_or(f64::NAN),
-            Some(fitted_actual.get(&Term::intercept(3)).copied().unwrap_or(f64::NAN)),
-            format!(
-                "RMS residual on Table 8's 13 runs: Eq. 26 {:.3} deg, Eq. 25 {:.3} deg. Eq. 25 is neither the fit of Table 8 (any reading tested) nor Eq. 26 through Eq. 23 (either coding direction). Its interaction coefficients would need step products dX0*dX1 = {:.5} and dX1*dX5 = {:.3e} (Eq. 23 gives {:.5} and {:.3e}). Its source cannot be recovered from the paper.",
-                rms(&eq26, true),
-                rms(&eq25, false),
-                eq26.get(&term_of("AB", &CODED).unwrap()).copied().unwrap_or(0.0) / eq25.get(&term_of("X0X1", &ACTUAL).unwrap()).copied().unwrap_or(1.0),
-                eq26.get(&term_of("BC", &CODED).unwrap()).copied().unwrap_or(0.0) / eq25.get(&term_of("X1X5", &ACTUAL).unwrap()).copied().unwrap_or(1.0),
-                f.0[0].step() * f.0[1].step(),
-                f.0[1].step() * f.0[2].step(),
-            ),
-        ));
+        // Which coding would turn Eq. 26 into Eq. 25? The interaction terms give the step
+        // products: dX1 dX5 = BC / (X1X5), dX0 dX1 = AB / (X0X1); take dX5 from Table 2.
+        let g = |poly: &Polynomial, n: &str, names: &[&str]| {
+            poly.get(&term_of(n, names).unwrap())
+                .copied()
+                .unwrap_or(f64::NAN)
+        };
+        let d15 = g(&eq26, "BC", &CODED) / g(&eq25, "X1X5", &ACTUAL);
+        let d01 = g(&eq26, "AB", &CODED) / g(&eq25, "X0X1", &ACTUAL);
+        let d1 = d15 / f.0[2].step();
+        let d0 = d01 / d1;
+        for (name, d, fr) in [("X1", d1, &f.0[1]), ("X0", d0, &f.0[0])] {
+            out.push(decided(
+                format!("Eq. 25 / coding step of {name} implied by the interaction coefficients"),
+                fr.step(),
+                d,
+                (d - fr.step()).abs() <= 0.01 * fr.step(),
+                format!(
+                    "From Eq. 25 / Eq. 26: dX1 = (BC / X1X5) / dX5 = {d1:.4} with dX5 = {} (Table 2), then dX0 = (AB / X0X1) / dX1 = {d0:.4}. Table 2's range [{}, {}] has step {}; the implied step ~0.145 is the range [0.01, 0.30], whose centre 0.155 is the off-level X1 printed in Table 8 runs 5-8. RMS residual on Table 8's 13 runs: Eq. 26 {:.3} deg, Eq. 25 {:.3} deg.",
+                    sig(f.0[2].step(), 4),
+                    fr.low,
+                    fr.high,
+                    sig(fr.step(), 4),
+                    rms(&eq26, true),
+                    rms(&eq25, false)
+                ),
+            ));
+        }
     }
 
-    out.extend(table10(inp, p, &f, &eq26, &eq25)?);
+    // Hypothesis: X0 and X1 were coded over [low, 2 v - low] where v is Table 8's off-level X1
+    // (0.155 -> [0.01, 0.30]); X5 as in Table 2.
+    let alt = alt_factors(inp, &f);
+    if let Some(alt) = &alt {
+        let fit_alt = coded_to_actual(&fitted_coded, alt);
+        for row in &inp.eq25 {
+            let t = term_of(&row.term, &ACTUAL).expect("parsed above");
+            let b = rounding_bound(
+                &|yy: &[f64]| {
+                    fit_coded(&f, pts0, yy, &terms)
+                        .map(|a| {
+                            let c: Polynomial = a
+                                .terms
+                                .iter()
+                                .cloned()
+                                .zip(a.fit.coefficients.iter().cloned())
+                                .collect();
+                            coded_to_actual(&c, alt).get(&t).copied().unwrap_or(0.0)
+                        })
+                        .unwrap_or(f64::NAN)
+                },
+                y0,
+                half0,
+            );
+            out.push(compare(
+                format!("Eq. 25 / {} / coefficient from the Table 8 fit via Eq. 23 with X0, X1 in [{}, {}]", row.term, alt.0[0].low, short(alt.0[0].high)),
+                row.coefficient,
+                fit_alt.get(&t).copied().unwrap_or(0.0),
+                b,
+                p.ulp_slack,
+                format!("Table 9's model fitted in coded units (`{}`), decoded with X0, X1 over [{}, {}] and X5 over Table 2's range.", h0.label, alt.0[0].low, short(alt.0[0].high)),
+            ));
+        }
+        let eq26_alt = coded_to_actual(&eq26, alt);
+        let keys: Vec<Term> = inp
+            .eq26
+            .iter()
+            .map(|r| term_of(&r.term, &CODED).unwrap())
+            .collect();
+        let vals: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.value).collect();
+        let halfs: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.half_ulp()).collect();
+        for row in &inp.eq25 {
+            let t = term_of(&row.term, &ACTUAL).expect("parsed above");
+            let b = rounding_bound(
+                &|c: &[f64]| {
+                    let poly: Polynomial = keys.iter().cloned().zip(c.iter().cloned()).collect();
+                    coded_to_actual(&poly, alt).get(&t).copied().unwrap_or(0.0)
+                },
+                &vals,
+                &halfs,
+            );
+            out.push(compare(
+                format!("Eq. 25 / {} / coefficient from Eq. 26 via Eq. 23 with X0, X1 in [{}, {}]", row.term, alt.0[0].low, short(alt.0[0].high)),
+                row.coefficient,
+                eq26_alt.get(&t).copied().unwrap_or(0.0),
+                b,
+                p.ulp_slack,
+                format!(
+                    "Printed Eq. 26 decoded with A = (X0 - {c})/{d}, B = (X1 - {c})/{d}, C = (X5 - {c5})/{d5}: the coding whose centre is Table 8's off-level 0.155. Tolerance: the rounding of Eq. 26's printed coefficients.",
+                    c = sig(alt.0[0].centre(), 4),
+                    d = sig(alt.0[0].step(), 4),
+                    c5 = sig(alt.0[2].centre(), 4),
+                    d5 = sig(alt.0[2].step(), 4)
+                ),
+            ));
+        }
+    }
+
+    out.extend(table10(inp, p, &f, alt.as_ref(), &eq26, &eq25)?);
     Ok(RsmAudit {
         records: out,
         primary: a0.clone(),
@@ -553,11 +636,34 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     })
 }
 
+/// A value rounded to 9 decimals, printed shortest (0.30000000000000004 -> 0.3).
+fn short(v: f64) -> String {
+    format!("{}", (v * 1e9).round() / 1e9)
+}
+
+/// The alternative coding: X0 and X1 over `[low, 2 v - low]` with `v` Table 8's off-level X1
+/// value (0.155 gives [0.01, 0.30]), X5 as in Table 2. None if Table 8 has no off-level X1.
+pub fn alt_factors(inp: &PaperInputs, f: &Factors) -> Option<Factors> {
+    let x1 = &f.0[1];
+    let v = inp.bbd.iter().map(|r| r.X1).find(|&v| {
+        [x1.low, x1.centre(), x1.high]
+            .iter()
+            .all(|l| (v - l).abs() > 1e-9)
+    })?;
+    let hi = 2.0 * v - x1.low;
+    Some(Factors(vec![
+        FactorRange::new("X0", f.0[0].low, hi),
+        FactorRange::new("X1", x1.low, hi),
+        f.0[2].clone(),
+    ]))
+}
+
 /// Table 10: the GA optimum.
 fn table10(
     inp: &PaperInputs,
     p: &AuditParams,
     f: &Factors,
+    alt: Option<&Factors>,
     eq26: &Polynomial,
     eq25: &Polynomial,
 ) -> anyhow::Result<Vec<AuditRecord>> {
@@ -597,8 +703,8 @@ fn table10(
             0.0005 * fr.step(),
             p.ulp_slack,
             format!(
-                "x = x0 + X dx = {} + {} x {}; with the text's reversed coding (upper <-> -1) x = {}; the printed real value codes to X = {:.4}.",
-                fr.centre(),
+                "x = x0 + X dx = {} + {} x {} (Table 2's range); with the text's reversed coding (upper <-> -1) x = {}; the printed real value codes to X = {:.4}.",
+                sig(fr.centre(), 4),
                 coded[i],
                 fr.step(),
                 sig(rev, 4),
@@ -613,6 +719,17 @@ fn table10(
             p.ulp_slack,
             "The text: \"the upper (-1) and lower limits (1) of the value range of term A correlated with the upper (0.01) and lower limits (0.2) of factor X0\", i.e. x = x0 - X dx.",
         ));
+        if let Some(alt) = alt {
+            let fa = &alt.0[i];
+            out.push(compare(
+                format!("Table 10 / {name} / real value from the coded optimum via Eq. 23 with X0, X1 in [{}, {}]", alt.0[0].low, short(alt.0[0].high)),
+                rp,
+                fa.to_actual(coded[i]),
+                0.0005 * fa.step(),
+                p.ulp_slack,
+                format!("x = {} + X x {} (the coding that maps Eq. 26 onto Eq. 25).", sig(fa.centre(), 4), sig(fa.step(), 4)),
+            ));
+        }
     }
     let b25 = rounding_bound(
         &|x: &[f64]| eval(eq25, x),

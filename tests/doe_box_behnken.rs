@@ -194,3 +194,37 @@ fn factor_validation_names_the_key() {
     assert!(dup.validate().unwrap_err().message.contains("duplicate"));
     assert!(factors().validate().is_ok());
 }
+
+#[test]
+fn design_params_parse_and_validate() {
+    use repro::doe::{BoxBehnkenParams, PlackettBurmanParams};
+    let ok: BoxBehnkenParams = toml::from_str(
+        "centre_points = 5\n[[factors]]\nname = \"X0\"\nlow = 0.01\nhigh = 0.2\n[[factors]]\nname = \"X1\"\nlow = 0.01\nhigh = 0.2\n[[factors]]\nname = \"X5\"\nlow = 0.001\nhigh = 0.02\n",
+    )
+    .unwrap();
+    assert!(ok.validate().is_ok());
+    let mut bad = ok.clone();
+    bad.factors.0[2] = FactorRange::new("X5", 0.02, 0.001);
+    let e = bad.validate().unwrap_err();
+    assert!(e.key.starts_with("factors[2]"), "{e}");
+    let mut two = ok.clone();
+    two.factors.0.pop();
+    assert_eq!(two.validate().unwrap_err().key, "factors");
+    let mut c0 = ok.clone();
+    c0.centre_points = 0;
+    assert_eq!(c0.validate().unwrap_err().key, "centre_points");
+    assert!(toml::from_str::<BoxBehnkenParams>(
+        "centre_points = 5\ncenter_points = 1\nfactors = []"
+    )
+    .is_err());
+    let pb = PlackettBurmanParams {
+        runs: 10,
+        factors: ok.factors.clone(),
+    };
+    assert_eq!(pb.validate().unwrap_err().key, "runs");
+    let pb = PlackettBurmanParams {
+        runs: 12,
+        factors: ok.factors.clone(),
+    };
+    assert!(pb.validate().is_ok());
+}

@@ -20,7 +20,15 @@ use std::path::PathBuf;
 /// when its parameters, its code, the paper tables or an upstream stage's
 /// output bytes change.
 #[derive(Debug, Parser)]
-#[command(name = "repro", version, propagate_version = true)]
+#[command(
+    name = "repro",
+    version,
+    propagate_version = true,
+    after_help = "Exit status: 0 success; 1 a stage failed or `verify` found a number outside its \
+                  tolerance; 2 bad input (one line naming the file and key; results/ untouched); \
+                  3 --no-wait and another repro holds results/.lock.\n\
+                  More: docs/pipeline.md."
+)]
 struct Cli {
     /// Project root holding pipeline.toml, stages/, paper_tables/ and results/.
     #[arg(long, global = true, value_name = "DIR", default_value = ".")]

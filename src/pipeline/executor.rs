@@ -9,7 +9,7 @@ use crate::pipeline::dag;
 use crate::pipeline::key::{KeyParts, KEY_SCHEME};
 use crate::pipeline::lock::ResultsLock;
 use crate::pipeline::manifest::{
-    directory_hash, output_set_hash, scan_outputs, tool_version, Manifest,
+    directory_hash, output_set_hash, scan_outputs, tool_version, Manifest, MANIFEST,
 };
 use crate::pipeline::store::{Entry, Store};
 use crate::pipeline::{Params, Stage, StageContext};
@@ -474,6 +474,10 @@ impl Pipeline {
             return Err(e);
         }
         let finish = || -> anyhow::Result<Manifest> {
+            anyhow::ensure!(
+                !tmp.join(MANIFEST).exists(),
+                "the stage wrote `{MANIFEST}`, a name reserved for the store's manifest; rename that output"
+            );
             let outputs = scan_outputs(&tmp)?;
             let manifest = Manifest {
                 stage: name.to_string(),

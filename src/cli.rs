@@ -208,7 +208,11 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
             Ok(finish_run(&report))
         }
         Command::Status { json } => {
-            let st = load()?.status()?;
+            let p = load()?;
+            let st = p.status()?;
+            if !json && !cli.quiet {
+                eprintln!("profile: {}", p.profile().unwrap_or("(none)"));
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&st)?);
             } else {

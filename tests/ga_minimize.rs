@@ -205,3 +205,16 @@ fn invalid_parameters_are_reported() {
         (50, 300, 3)
     );
 }
+
+#[test]
+fn parameters_parse_from_toml_and_reject_unknown_keys() {
+    use repro::error::Validate;
+    let p: GaParams = toml::from_str("population = 80\ncrossover = { kind = \"blend\", alpha = 0.3 }\nmutation_adapt = [1.0, 1.0]").unwrap();
+    assert_eq!(p.population, Some(80));
+    assert_eq!(p.crossover, Crossover::Blend { alpha: 0.3 });
+    assert_eq!(p.crossover_fraction, 0.8);
+    assert!(p.validate().is_ok());
+    assert!(toml::from_str::<GaParams>("populaton = 80").is_err());
+    let bad: GaParams = toml::from_str("crossover_fraction = 2.0").unwrap();
+    assert_eq!(bad.validate().unwrap_err().key, "crossover_fraction");
+}

@@ -12,6 +12,7 @@
 //!   mutation with scale 1 and shrink 1 (relative to the bound range; MATLAB
 //!   switches to `mutationadaptfeasible` when there are bounds).
 
+use crate::error::{FieldError, Validate};
 use serde::{Deserialize, Serialize};
 
 /// How two parents make a child.
@@ -187,5 +188,16 @@ impl GaParams {
             }
             _ => Ok(()),
         }
+    }
+}
+
+impl Validate for GaParams {
+    /// [`GaParams::check`] for the smallest problem (n = 1, the smallest default
+    /// population), reported against the field named first in the message.
+    fn validate(&self) -> Result<(), FieldError> {
+        self.check(1).map_err(|m| {
+            let key = m.split_whitespace().next().unwrap_or("").to_string();
+            FieldError::new(key, m)
+        })
     }
 }

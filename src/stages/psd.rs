@@ -274,6 +274,23 @@ fn fit_rows(
     }
 }
 
+/// Read a `<material>_samples.csv` written by this stage (column `size_um`, µm),
+/// e.g. `read_samples(&ctx.input("psd", "peek_samples.csv")?)` in a downstream stage.
+pub fn read_samples(path: &std::path::Path) -> anyhow::Result<Vec<f64>> {
+    #[derive(Deserialize)]
+    struct Row {
+        size_um: f64,
+    }
+    let rows: Vec<Row> = crate::paper::read_csv(path)?;
+    let v: Vec<f64> = rows.into_iter().map(|r| r.size_um).collect();
+    anyhow::ensure!(
+        v.iter().all(|x| x.is_finite() && *x > 0.0),
+        "{}: non-positive size",
+        path.display()
+    );
+    Ok(v)
+}
+
 fn write_samples(path: &std::path::Path, sizes: &[f64]) -> anyhow::Result<()> {
     let mut s = String::with_capacity(sizes.len() * 20 + 8);
     s.push_str("size_um\n");

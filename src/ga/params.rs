@@ -1,16 +1,17 @@
 //! The genetic algorithm's knobs, in one struct, with MATLAB-`ga`-like defaults.
 //!
 //! Provenance of the defaults (MATLAB Global Optimization Toolbox `ga`, the
-//! tool the paper used; see docs/ga.md):
-//! - CHECKED against the NOTES summary of MATLAB's documentation: crossover
-//!   fraction 0.8, scattered crossover, at most 100 × (number of variables)
-//!   generations, stall-based stopping.
+//! tool the paper used; the table with sources is in docs/ga.md):
+//! - CHECKED (NOTES summary and MathWorks' options table): crossover fraction
+//!   0.8, scattered crossover, elite count ceil(0.05 × population), at most
+//!   100 × (number of variables) generations, stall-based stopping.
 //! - REMEMBERED (not re-checked): population 50 for ≤ 5 variables (200
-//!   otherwise), elite count ceil(0.05 × population), 50 stall generations,
-//!   function tolerance 1e-6, fitness limit −∞, tournament size 4 (MATLAB's
-//!   default selection is stochastic uniform, not tournament), Gaussian
-//!   mutation with scale 1 and shrink 1 (relative to the bound range; MATLAB
-//!   switches to `mutationadaptfeasible` when there are bounds).
+//!   otherwise), 50 stall generations, function tolerance 1e-6, fitness limit
+//!   −∞, tournament size 4 (MATLAB's default selection is stochastic uniform
+//!   after rank scaling, not tournament), Gaussian mutation with scale 1 and
+//!   shrink 1 relative to the bound range (MATLAB switches to
+//!   `mutationadaptfeasible` when there are bounds).
+//! - OURS: the 1/5-success-rule adaptation of the mutation scale.
 
 use crate::error::{FieldError, Validate};
 use serde::{Deserialize, Serialize};

@@ -119,7 +119,7 @@ pub fn energy_balance(path: &Path, title: &str, h: &[HistoryRow]) -> anyhow::Res
         ("plastic dissipation", |r| r.plastic, RED),
         ("contact (penalty)", |r| r.contact, MAGENTA),
         ("hourglass", |r| r.hourglass, CYAN),
-        ("total", |r| r.total - r.gravity_work * 0.0, BLACK),
+        ("total (incl. gravity work)", |r| r.total, BLACK),
     ];
     for (name, get, col) in series {
         chart

@@ -20,7 +20,15 @@ use std::path::PathBuf;
 /// when its parameters, its code, the paper tables or an upstream stage's
 /// output bytes change.
 #[derive(Debug, Parser)]
-#[command(name = "repro", version, propagate_version = true)]
+#[command(
+    name = "repro",
+    version,
+    propagate_version = true,
+    after_help = "Exit status: 0 success; 1 a stage failed or `verify` found a number outside its \
+                  tolerance; 2 bad input (one line naming the file and key; results/ untouched); \
+                  3 --no-wait and another repro holds results/.lock.\n\
+                  More: docs/pipeline.md."
+)]
 struct Cli {
     /// Project root holding pipeline.toml, stages/, paper_tables/ and results/.
     #[arg(long, global = true, value_name = "DIR", default_value = ".")]
@@ -200,7 +208,11 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
             Ok(finish_run(&report))
         }
         Command::Status { json } => {
-            let st = load()?.status()?;
+            let p = load()?;
+            let st = p.status()?;
+            if !json && !cli.quiet {
+                eprintln!("profile: {}", p.profile().unwrap_or("(none)"));
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&st)?);
             } else {

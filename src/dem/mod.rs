@@ -8,6 +8,7 @@
 //! - [`jkr`]: JKR adhesion (paper Eqs. 18–20), contact radius from overlap, pull-off.
 //! - [`rolling`]: CDT (paper Eq. 17) and EPSD rolling resistance.
 //! - [`contact`]: one contact evaluated from geometry + kinematics + history.
+//! - [`insertion`]: seeded random filling of a region with non-overlapping spheres.
 //! - [`particles`]: the structure-of-arrays particle store.
 //! - [`neighbour`]: cell grid, Verlet list with skin, history carried across rebuilds.
 //! - [`walls`]: analytic walls (plane, cylinder) with optional removal step.
@@ -19,6 +20,7 @@
 pub mod contact;
 pub mod diagnostics;
 pub mod hertz;
+pub mod insertion;
 pub mod jkr;
 pub mod material;
 pub mod neighbour;

@@ -332,15 +332,18 @@ impl World {
                 let (x, r, m) = (&pos[i], radius[i], mass[i]);
                 for (k, wall) in walls.iter().enumerate() {
                     let (h, o) = (&mut wh[k], &mut wo[k]);
-                    o.active = false;
-                    if !wall.active(step_next) {
-                        h.reset();
-                        continue;
-                    }
-                    let Some((delta, nrm)) = wall.overlap(x, r, reach) else {
-                        h.reset();
+                    // Touch the history slots only when they hold something (memory traffic).
+                    let contact = if wall.active(step_next) { wall.overlap(x, r, reach) } else { None };
+                    let Some((delta, nrm)) = contact else {
+                        if o.active {
+                            o.active = false;
+                        }
+                        if h.bonded {
+                            h.reset();
+                        }
                         continue;
                     };
+                    o.active = false;
                     let arm = r - delta;
                     let v_rel = *v - (*w * arm).cross(&nrm);
                     let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: inertia[i] + m * r * r };

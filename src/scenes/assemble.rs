@@ -115,6 +115,212 @@ fn read_particles_csv(
     Ok(rows)
 }
 
+/// Read a LIGGGHTS/LAMMPS `dump custom` snapshot (the first one in the file).
+fn read_dump(
+    path: &Path,
+    file: &str,
+    types: Option<&[String]>,
+    default_material: Option<&str>,
+    mats: &BTreeMap<String, usize>,
+) -> Result<Vec<Row>, InputError> {
+    let err = |k: &str, m: String| InputError::new(file, k, m);
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| err("particles_dump", format!("cannot read {}: {e}", path.display())))?;
+    let mut lines = text.lines();
+    let header = loop {
+        match lines.next() {
+            Some(l) if l.starts_with("ITEM: ATOMS") => {
+                break l["ITEM: ATOMS".len()..].split_whitespace().collect::<Vec<_>>()
+            }
+            Some(_) => continue,
+            None => return Err(err("particles_dump", format!("{}: no `ITEM: ATOMS` line", path.display()))),
+        }
+    };
+    let col = |n: &str| header.iter().position(|h| *h == n);
+    let need =
+        |n: &str| col(n).ok_or_else(|| err("particles_dump", format!("{}: missing column `{n}`", path.display())));
+    let (cx, cy, cz, cr) = (need("x")?, need("y")?, need("z")?, need("radius")?);
+    let opt = ["vx", "vy", "vz", "omegax", "omegay", "omegaz"].map(col);
+    let (cid, ctype) = (col("id"), col("type"));
+    let mut rows = Vec::new();
+    for (ln, l) in lines.enumerate() {
+        if l.starts_with("ITEM:") {
+            break;
+        }
+        let f: Vec<&str> = l.split_whitespace().collect();
+        if f.is_empty() {
+            continue;
+        }
+        let key = format!("particles_dump row {}", ln + 1);
+        let num = |c: usize| -> Result<f64, InputError> {
+            f.get(c)
+                .and_then(|s| s.parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| err(&key, format!("column {}: not a finite number", header[c])))
+        };
+        let o = |k: usize| opt[k].map(num).unwrap_or(Ok(0.0));
+        let mname = match (ctype, types) {
+            (Some(c), Some(t)) => {
+                let ty = num(c)? as usize;
+                t.get(ty.wrapping_sub(1))
+                    .cloned()
+                    .ok_or_else(|| err("particles_dump_types", format!("has no entry for atom type {ty}")))?
+            }
+            _ => default_material
+                .ok_or_else(|| {
+                    err("particles_csv_material", "is required for particles_dump without particles_dump_types".into())
+                })?
+                .to_string(),
+        };
+        let material = *mats
+            .get(&mname)
+            .ok_or_else(|| err(&key, format!("unknown material `{mname}` (declare it in [[material]])")))?
+            as u16;
+        let radius = num(cr)?;
+        if radius <= 0.0 {
+            return Err(err(&format!("{key}.radius"), format!("must be > 0, got {radius}")));
+        }
+        let id = match cid {
+            Some(c) => num(c)?,
+            None => rows.len() as f64,
+        };
+        rows.push((
+            id,
+            Row {
+                material,
+                radius,
+                pos: V3::new(num(cx)?, num(cy)?, num(cz)?),
+                vel: V3::new(o(0)?, o(1)?, o(2)?),
+                omega: V3::new(o(3)?, o(4)?, o(5)?),
+            },
+        ));
+    }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(rows.into_iter().map(|r| r.1).collect())
+}
+
+/// Expand one `[[insert]]` into rows, avoiding the rows already present.
+fn insert_rows(
+    ins: &super::format::InsertSpec,
+    key: &str,
+    file: &Path,
+    fname: &str,
+    mats: &BTreeMap<String, usize>,
+    materials: &[Material],
+    existing: &[Row],
+) -> Result<Vec<Row>, InputError> {
+    use crate::dem::insertion::{place, sample_sizes, Component, Region};
+    use rand::SeedableRng;
+    let err = |k: &str, m: String| InputError::new(fname, format!("{key}.{k}"), m);
+    let fe = |e: FieldError| InputError::from_field(fname, e.within(key));
+    let region = match ins.region.as_str() {
+        "cylinder" => {
+            let (Some(c), Some(r), Some(z0), Some(z1)) = (ins.center, ins.radius, ins.z_min, ins.z_max) else {
+                return Err(err("region", "a cylinder needs center, radius, z_min, z_max".into()));
+            };
+            finite3("center", c).map_err(fe)?;
+            check_positive("radius", r).map_err(fe)?;
+            if !(z1 > z0) {
+                return Err(err("z_max", format!("must be > z_min = {z0}, got {z1}")));
+            }
+            Region::Cylinder { center: v3(c), radius: r, z_min: z0, z_max: z1 }
+        }
+        "box" => {
+            let (Some(a), Some(b)) = (ins.min, ins.max) else {
+                return Err(err("region", "a box needs min and max".into()));
+            };
+            finite3("min", a).map_err(fe)?;
+            finite3("max", b).map_err(fe)?;
+            if (0..3).any(|k| b[k] <= a[k]) {
+                return Err(err("max", format!("must exceed min componentwise, got min {a:?} max {b:?}")));
+            }
+            Region::Box { min: v3(a), max: v3(b) }
+        }
+        o => return Err(err("region", format!("must be \"cylinder\" or \"box\", got \"{o}\""))),
+    };
+    if ins.component.is_empty() {
+        return Err(err("component", "at least one [[insert.component]] is required".into()));
+    }
+    let mut comps = Vec::new();
+    for (k, c) in ins.component.iter().enumerate() {
+        let ck = format!("component[{k}]");
+        let m = *mats
+            .get(&c.material)
+            .ok_or_else(|| err(&format!("{ck}.material"), format!("unknown material `{}`", c.material)))?;
+        check_positive("mass_fraction", c.mass_fraction).map_err(|e| fe(e.within(&ck)))?;
+        let radii = match (&c.radius, &c.sizes_csv) {
+            (Some(r), None) => {
+                check_positive("radius", *r).map_err(|e| fe(e.within(&ck)))?;
+                vec![*r]
+            }
+            (None, Some(csv_rel)) => {
+                let path = file.parent().unwrap_or(Path::new(".")).join(csv_rel);
+                let mut rdr = csv::ReaderBuilder::new()
+                    .comment(Some(b'#'))
+                    .trim(csv::Trim::All)
+                    .from_path(&path)
+                    .map_err(|e| err(&format!("{ck}.sizes_csv"), format!("cannot read {}: {e}", path.display())))?;
+                let h = rdr.headers().map_err(|e| err(&format!("{ck}.sizes_csv"), e.to_string()))?.clone();
+                let col = h.iter().position(|x| x == c.sizes_column).ok_or_else(|| {
+                    err(&format!("{ck}.sizes_column"), format!("no column `{}` in {}", c.sizes_column, path.display()))
+                })?;
+                let mut v = Vec::new();
+                for rec in rdr.records() {
+                    let rec = rec.map_err(|e| err(&format!("{ck}.sizes_csv"), e.to_string()))?;
+                    let s: f64 = rec
+                        .get(col)
+                        .and_then(|x| x.parse().ok())
+                        .filter(|x: &f64| x.is_finite() && *x > 0.0)
+                        .ok_or_else(|| {
+                            err(&format!("{ck}.sizes_csv"), format!("bad size `{}`", rec.get(col).unwrap_or("")))
+                        })?;
+                    let r = s * c.size_to_radius;
+                    if r >= c.min_radius {
+                        v.push(r);
+                    }
+                }
+                if v.is_empty() {
+                    return Err(err(&format!("{ck}.sizes_csv"), "no sizes left after min_radius".into()));
+                }
+                v
+            }
+            _ => return Err(err(&ck, "give exactly one of radius or sizes_csv".into())),
+        };
+        comps.push(Component {
+            material: m as u16,
+            density: materials[m].density,
+            mass_fraction: c.mass_fraction,
+            radii,
+        });
+    }
+    let sizes: Vec<(u16, f64)> = match (ins.count, ins.solid_fraction) {
+        (Some(n), None) => {
+            if comps.len() != 1 || comps[0].radii.len() != 1 {
+                return Err(err("count", "count needs a single monodisperse component; use solid_fraction".into()));
+            }
+            vec![(comps[0].material, comps[0].radii[0]); n]
+        }
+        (None, Some(phi)) => {
+            if !(phi > 0.0 && phi <= 0.5) {
+                return Err(err("solid_fraction", format!("must be in (0, 0.5], got {phi}")));
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(ins.seed ^ 0x5EED_5EED);
+            sample_sizes(&comps, phi * region.volume(), &mut rng)
+        }
+        _ => return Err(err("count", "give exactly one of count or solid_fraction".into())),
+    };
+    let obstacles: Vec<(V3, f64)> = existing.iter().map(|r| (r.pos, r.radius)).collect();
+    let radii: Vec<f64> = sizes.iter().map(|s| s.1).collect();
+    let pos =
+        place(&region, &radii, &obstacles, ins.seed, ins.attempts).map_err(|e| err("solid_fraction", e.to_string()))?;
+    finite3("velocity", ins.velocity).map_err(fe)?;
+    Ok(sizes
+        .iter()
+        .zip(pos)
+        .map(|(&(material, radius), pos)| Row { material, radius, pos, vel: v3(ins.velocity), omega: V3::zeros() })
+        .collect())
+}
+
 fn wall_shape(w: &WallSpec) -> Result<WallShape, FieldError> {
     finite3("point", w.point)?;
     match w.kind.as_str() {
@@ -218,8 +424,25 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         let path = file.parent().unwrap_or(Path::new(".")).join(csv_rel);
         rows.extend(read_particles_csv(&path, &fname, scene.particles_csv_material.as_deref(), &mats)?);
     }
+    if let Some(dump_rel) = &scene.particles_dump {
+        let path = file.parent().unwrap_or(Path::new(".")).join(dump_rel);
+        rows.extend(read_dump(
+            &path,
+            &fname,
+            scene.particles_dump_types.as_deref(),
+            scene.particles_csv_material.as_deref(),
+            &mats,
+        )?);
+    }
+    for (k, ins) in scene.insert.iter().enumerate() {
+        let key = format!("insert[{k}]");
+        rows.extend(insert_rows(ins, &key, file, &fname, &mats, &materials, &rows)?);
+    }
     if rows.is_empty() {
-        return Err(ierr("particle", "the scene has no particles ([[particle]] or particles_csv)".into()));
+        return Err(ierr(
+            "particle",
+            "the scene has no particles ([[particle]], particles_csv, particles_dump or [[insert]])".into(),
+        ));
     }
     // Walls.
     let mut walls = Vec::new();

@@ -15,6 +15,13 @@ pub struct SceneFile {
     pub particles_csv: Option<String>,
     /// Material for CSV rows without a `material` column.
     pub particles_csv_material: Option<String>,
+    /// Optional LIGGGHTS/LAMMPS `dump custom` text file (path relative to the scene file)
+    /// whose `ITEM: ATOMS` columns include `x y z radius` (and optionally `vx vy vz`,
+    /// `omegax omegay omegaz`, `type`, `id`). Rows are taken sorted by `id` when present.
+    pub particles_dump: Option<String>,
+    /// Material name of each LIGGGHTS atom type (`type` 1 → first name). Without it,
+    /// `particles_csv_material` is used for every row.
+    pub particles_dump_types: Option<Vec<String>>,
     /// Simulation settings.
     pub sim: SimSection,
     /// What to write.
@@ -32,6 +39,81 @@ pub struct SceneFile {
     /// Walls, in order (`w0`, `w1`, … in contacts.csv).
     #[serde(default)]
     pub wall: Vec<WallSpec>,
+    /// Random fills, after all explicit and file particles.
+    #[serde(default)]
+    pub insert: Vec<InsertSpec>,
+}
+
+/// `[[insert]]`: fill a region with non-overlapping spheres (seeded).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InsertSpec {
+    /// `"cylinder"` (vertical, z axis) or `"box"`.
+    pub region: String,
+    /// Cylinder: a point on the axis (its z is ignored).
+    pub center: Option<[f64; 3]>,
+    /// Cylinder: radius, m.
+    pub radius: Option<f64>,
+    /// Cylinder: lower z, m.
+    pub z_min: Option<f64>,
+    /// Cylinder: upper z, m.
+    pub z_max: Option<f64>,
+    /// Box: lower corner, m.
+    pub min: Option<[f64; 3]>,
+    /// Box: upper corner, m.
+    pub max: Option<[f64; 3]>,
+    /// Number of spheres (single component only); or give `solid_fraction`.
+    pub count: Option<usize>,
+    /// Solid volume fraction of the region to fill, in (0, 0.5].
+    pub solid_fraction: Option<f64>,
+    /// Seed of the ChaCha8 generator.
+    pub seed: u64,
+    /// Initial velocity of every inserted sphere, m/s. Default 0.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Random trials per sphere before giving up. Default 10000.
+    #[serde(default = "default_attempts")]
+    pub attempts: usize,
+    /// The size populations.
+    pub component: Vec<ComponentSpec>,
+}
+
+fn default_attempts() -> usize {
+    10000
+}
+
+/// `[[insert.component]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComponentSpec {
+    /// Material name.
+    pub material: String,
+    /// Mass fraction (normalised over the components). Default 1.
+    #[serde(default = "one")]
+    pub mass_fraction: f64,
+    /// Monodisperse radius, m; or give `sizes_csv`.
+    pub radius: Option<f64>,
+    /// CSV of sizes (path relative to the scene file), e.g. `results/psd/peek_samples.csv`.
+    pub sizes_csv: Option<String>,
+    /// Column of `sizes_csv`. Default `size_um`.
+    #[serde(default = "default_size_col")]
+    pub sizes_column: String,
+    /// Radius = size × `size_to_radius` (`size_um` diameters: 0.5e-6). Default 0.5e-6.
+    #[serde(default = "default_size_scale")]
+    pub size_to_radius: f64,
+    /// Sizes below this radius are dropped (truncating the fine tail), m. Default 0.
+    #[serde(default)]
+    pub min_radius: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_size_col() -> String {
+    "size_um".into()
+}
+fn default_size_scale() -> f64 {
+    0.5e-6
 }
 
 /// `[sim]`.

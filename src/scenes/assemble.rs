@@ -220,7 +220,7 @@ fn insert_rows(
             };
             finite3("center", c).map_err(fe)?;
             check_positive("radius", r).map_err(fe)?;
-            if !(z1 > z0) {
+            if z1.partial_cmp(&z0) != Some(std::cmp::Ordering::Greater) {
                 return Err(err("z_max", format!("must be > z_min = {z0}, got {z1}")));
             }
             Region::Cylinder { center: v3(c), radius: r, z_min: z0, z_max: z1 }

@@ -7,6 +7,7 @@
 //! - [`hertz`]: the Hertz–Mindlin normal/tangential law (paper Eqs. 3–16).
 //! - [`jkr`]: JKR adhesion (paper Eqs. 18–20), contact radius from overlap, pull-off.
 //! - [`rolling`]: CDT (paper Eq. 17) and EPSD rolling resistance.
+//! - [`clump`]: rigid multi-sphere clumps (mass properties, quaternion integration).
 //! - [`contact`]: one contact evaluated from geometry + kinematics + history.
 //! - [`insertion`]: seeded random filling of a region with non-overlapping spheres.
 //! - [`particles`]: the structure-of-arrays particle store.
@@ -17,6 +18,7 @@
 //! - [`diagnostics`]: energies, momenta and the blow-up detector.
 //! - [`world`]: the integrator (velocity Verlet) and the parallel deterministic time loop.
 
+pub mod clump;
 pub mod contact;
 pub mod diagnostics;
 pub mod hertz;

@@ -164,7 +164,8 @@ impl PairList {
 
     /// Rebuild the pairs of particles already sorted into `grid` order, listing pairs
     /// with surface gap < `margin`, then restore saved history and the CSR gather list.
-    pub fn build(&mut self, grid: &CellGrid, pos: &[V3], radius: &[f64], id: &[u32], margin: f64) {
+    /// Members of the same rigid body (`body`, equal and not [`super::particles::FREE`]) are never paired.
+    pub fn build(&mut self, grid: &CellGrid, pos: &[V3], radius: &[f64], id: &[u32], body: &[u32], margin: f64) {
         let n = pos.len();
         self.counts.clear();
         self.counts.resize(n + 1, 0);
@@ -178,7 +179,9 @@ impl PairList {
                         let (s, e) = (grid.cell_start[cell] as usize, grid.cell_start[cell + 1] as usize);
                         for j in s.max(i + 1)..e {
                             let cut = radius[i] + radius[j] + margin;
-                            if (pos[i] - pos[j]).norm_squared() < cut * cut {
+                            if (pos[i] - pos[j]).norm_squared() < cut * cut
+                                && (body[i] == super::particles::FREE || body[i] != body[j])
+                            {
                                 f(j);
                             }
                         }

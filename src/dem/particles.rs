@@ -5,6 +5,9 @@
 
 use super::V3;
 
+/// `body` value of a free sphere (not a clump member).
+pub const FREE: u32 = u32::MAX;
+
 /// Spheres as structure-of-arrays.
 #[derive(Debug, Clone, Default)]
 pub struct Particles {
@@ -12,6 +15,8 @@ pub struct Particles {
     pub id: Vec<u32>,
     /// Material index into the [`super::InteractionTable`].
     pub material: Vec<u16>,
+    /// Rigid body (clump) this sphere belongs to, or [`FREE`] for a free sphere.
+    pub body: Vec<u32>,
     /// Radius, m.
     pub radius: Vec<f64>,
     /// Mass, kg.
@@ -46,6 +51,7 @@ impl Particles {
         let m = density * 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
         self.id.push(self.id.len() as u32);
         self.material.push(material);
+        self.body.push(FREE);
         self.radius.push(radius);
         self.mass.push(m);
         self.inertia.push(0.4 * m * radius * radius);
@@ -66,6 +72,7 @@ impl Particles {
         }
         perm(&mut self.id, &mut scratch.id, order);
         perm(&mut self.material, &mut scratch.material, order);
+        perm(&mut self.body, &mut scratch.body, order);
         perm(&mut self.radius, &mut scratch.radius, order);
         perm(&mut self.mass, &mut scratch.mass, order);
         perm(&mut self.inertia, &mut scratch.inertia, order);

@@ -13,6 +13,7 @@
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
+use super::clump::Bodies;
 use super::contact::{ContactGeom, ContactHistory, ContactLaw};
 pub use super::diagnostics::BlowUp;
 use super::diagnostics::{self, Energy};
@@ -21,7 +22,7 @@ use super::jkr;
 use super::material::InteractionTable;
 use super::neighbour::{CellGrid, PairList, PairOut};
 use super::params::SimParams;
-use super::particles::Particles;
+use super::particles::{Particles, FREE};
 use super::timestep;
 use super::walls::Wall;
 use super::V3;
@@ -79,6 +80,9 @@ pub struct World {
     pub params: SimParams,
     /// Phase timings.
     pub timings: Timings,
+    /// Rigid clumps (their member spheres are in `particles`).
+    pub bodies: Bodies,
+    slot_of_id: Vec<u32>,
     pairs: PairList,
     grid: CellGrid,
     scratch: Particles,
@@ -101,6 +105,17 @@ impl World {
     /// the initial forces.
     pub fn new(
         particles: Particles,
+        walls: Vec<Wall>,
+        table: InteractionTable,
+        params: SimParams,
+    ) -> Result<Self, BlowUp> {
+        Self::with_bodies(particles, Bodies::default(), walls, table, params)
+    }
+
+    /// As [`World::new`], with rigid clumps whose members are already in `particles`.
+    pub fn with_bodies(
+        particles: Particles,
+        bodies: Bodies,
         walls: Vec<Wall>,
         table: InteractionTable,
         params: SimParams,
@@ -131,6 +146,8 @@ impl World {
             walls,
             table,
             timings: Timings::default(),
+            bodies,
+            slot_of_id: Vec::with_capacity(n),
             pairs: PairList::default(),
             grid: CellGrid::default(),
             scratch: Particles::default(),
@@ -229,9 +246,14 @@ impl World {
         std::mem::swap(&mut self.wall_hist, &mut self.wall_scratch_h);
         std::mem::swap(&mut self.wall_out, &mut self.wall_scratch_o);
         self.grid.order = order;
+        self.slot_of_id.clear();
+        self.slot_of_id.resize(self.particles.len(), 0);
+        for (s, &id) in self.particles.id.iter().enumerate() {
+            self.slot_of_id[id as usize] = s as u32;
+        }
         // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
         let p = &self.particles;
-        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, margin);
+        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, &p.body, margin);
         self.x_build.clear();
         self.x_build.extend_from_slice(&self.particles.pos);
         self.timings.neighbour += t0.elapsed();
@@ -300,8 +322,9 @@ impl World {
         let out = &self.pairs.out;
         let offsets = &self.pairs.offsets;
         let entries = &self.pairs.entries;
-        let Particles { material, radius, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
-        let (material, radius, mass, inertia, pos) = (&*material, &*radius, &*mass, &*inertia, &*pos);
+        let Particles { material, body, radius, mass, inertia, pos, vel, omega, force, torque, .. } =
+            &mut self.particles;
+        let (material, body, radius, mass, inertia, pos) = (&*material, &*body, &*radius, &*mass, &*inertia, &*pos);
         (
             force.par_iter_mut(),
             torque.par_iter_mut(),
@@ -314,7 +337,8 @@ impl World {
             .enumerate()
             .with_min_len(128)
             .for_each(|(i, (f, t, v, w, wh, wo))| {
-                let mut fi = g * mass[i];
+                let free = body[i] == FREE;
+                let mut fi = if free { g * mass[i] } else { V3::zeros() };
                 let mut ti = V3::zeros();
                 for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
                     let o = &out[(e >> 1) as usize];
@@ -365,11 +389,18 @@ impl World {
                 }
                 *f = fi;
                 *t = ti;
-                if kick {
+                if kick && free {
                     *v += fi * (half_dt / m);
                     *w += ti * (half_dt / inertia[i]);
                 }
             });
+        if !self.bodies.is_empty() {
+            self.bodies.gather(&self.particles, &self.slot_of_id, g);
+            if kick {
+                self.bodies.kick(half_dt);
+                self.bodies.place_members(&mut self.particles, &self.slot_of_id, false);
+            }
+        }
         self.timings.gather += t1.elapsed();
     }
 
@@ -378,20 +409,33 @@ impl World {
         let t0 = Instant::now();
         let dt = self.params.dt;
         let half_dt = 0.5 * dt;
-        let Particles { mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
-        let (mass, inertia, force, torque) = (&*mass, &*inertia, &*force, &*torque);
+        let Particles { body, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
+        let (body, mass, inertia, force, torque) = (&*body, &*mass, &*inertia, &*force, &*torque);
         let xb = &self.x_build;
         let max_d2 = (pos.par_iter_mut(), vel.par_iter_mut(), omega.par_iter_mut())
             .into_par_iter()
             .enumerate()
             .with_min_len(256)
             .map(|(i, (x, v, w))| {
+                if body[i] != FREE {
+                    return 0.0;
+                }
                 *v += force[i] * (half_dt / mass[i]);
                 *w += torque[i] * (half_dt / inertia[i]);
                 *x += *v * dt;
                 (*x - xb[i]).norm_squared()
             })
             .reduce(|| 0.0, f64::max);
+        let mut max_d2 = max_d2;
+        if !self.bodies.is_empty() {
+            self.bodies.kick(half_dt);
+            self.bodies.drift(dt);
+            self.bodies.place_members(&mut self.particles, &self.slot_of_id, true);
+            for &id in &self.bodies.member_id {
+                let s = self.slot_of_id[id as usize] as usize;
+                max_d2 = max_d2.max((self.particles.pos[s] - self.x_build[s]).norm_squared());
+            }
+        }
         self.timings.integrate += t0.elapsed();
         // NaN positions make max_d2 NaN-free (max ignores NaN); the check below catches them.
         if max_d2 > 0.25 * self.skin * self.skin {
@@ -451,9 +495,32 @@ impl World {
     /// Energy budget (deterministic sums).
     pub fn energy(&self) -> Energy {
         let p = &self.particles;
-        let (kt, kr) = diagnostics::kinetic_energy(p);
+        let kt = diagnostics::det_sum(p.len(), 0.0, |i| {
+            if p.body[i] == FREE {
+                0.5 * p.mass[i] * p.vel[i].norm_squared()
+            } else {
+                0.0
+            }
+        });
+        let kr = diagnostics::det_sum(p.len(), 0.0, |i| {
+            if p.body[i] == FREE {
+                0.5 * p.inertia[i] * p.omega[i].norm_squared()
+            } else {
+                0.0
+            }
+        });
+        let (mut kt, mut kr) = (kt, kr);
+        for b in 0..self.bodies.len() {
+            let (t, r) = self.bodies.kinetic_energy(b);
+            kt += t;
+            kr += r;
+        }
+        let pe_bodies: f64 =
+            (0..self.bodies.len()).map(|b| -self.bodies.mass[b] * self.params.gravity.dot(&self.bodies.pos[b])).sum();
         let g = self.params.gravity;
-        let pe = diagnostics::det_sum(p.len(), 0.0, |i| -p.mass[i] * g.dot(&p.pos[i]));
+        let pe =
+            diagnostics::det_sum(p.len(), 0.0, |i| if p.body[i] == FREE { -p.mass[i] * g.dot(&p.pos[i]) } else { 0.0 })
+                + pe_bodies;
         let mut en = 0.0;
         let mut et = 0.0;
         let mut add = |props: &super::InteractionProps, r_eff: f64, o: &PairOut, h: &ContactHistory| {

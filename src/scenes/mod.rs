@@ -3,11 +3,13 @@
 //!
 //! - [`format`]: the serde structures of a scene file (version 1);
 //! - [`assemble`]: validation and construction of the [`crate::dem::World`];
-//! - [`output`]: CSV, VTK and ParaView series writers.
+//! - [`output`]: CSV, VTK and ParaView series writers;
+//! - [`tilting_plane`]: the built-in tilting-plane friction experiment.
 
 pub mod assemble;
 pub mod format;
 pub mod output;
+pub mod tilting_plane;
 
 use crate::error::InputError;
 use std::path::Path;

@@ -1,9 +1,77 @@
-//! `incline` stage: Table 4 mu: mu = tan(mean tilt) and a DEM tilting-plane check.
+//! `incline` stage: Table 4 μ = tan(mean of the three tilt angles), and a DEM
+//! tilting-plane check (a rigid clump on a slowly tilting plane starts to slide at
+//! tan θ = μ of the pair), reported beside Table 4's mean tilt.
+//!
+//! Outputs: `incline.csv`
+//! (`pair,alpha1_deg,alpha2_deg,alpha3_deg,mean_alpha_deg,mu,mu_paper,dem_onset_deg,dem_mu`)
+//! and `verify.json` (`Table 4 / <pair> / mu`, and `Table 4 / <pair> / mean tilt (DEM onset)`
+//! when the DEM check runs).
 
-use crate::error::InputError;
+use crate::error::{check_closed, check_positive, FieldError, InputError, Validate};
+use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{Params, Stage, StageContext};
+use crate::scenes::tilting_plane::{self, TiltingPlane};
+use serde::Deserialize;
+use std::io::Write;
 
-/// Table 4 mu: mu = tan(mean tilt) and a DEM tilting-plane check.
+/// Parameters (`stages/incline.toml`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InclineParams {
+    /// Relative tolerance of `Table 4 / <pair> / mu` (the paper prints 4 decimals). Default 1e-3.
+    #[serde(default = "d_tol")]
+    pub mu_tolerance: f64,
+    /// Run the DEM tilting-plane check. Default true.
+    #[serde(default = "yes")]
+    pub dem: bool,
+    /// Relative tolerance of the DEM onset angle against the mean tilt. Default 0.01.
+    #[serde(default = "d_dem_tol")]
+    pub dem_tolerance: f64,
+    /// The DEM experiment's knobs.
+    #[serde(default)]
+    pub tilting_plane: TiltingPlane,
+}
+
+fn d_tol() -> f64 {
+    1e-3
+}
+fn d_dem_tol() -> f64 {
+    0.01
+}
+fn yes() -> bool {
+    true
+}
+
+impl Validate for InclineParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_positive("mu_tolerance", self.mu_tolerance)?;
+        check_positive("dem_tolerance", self.dem_tolerance)?;
+        let t = &self.tilting_plane;
+        let k = |e: FieldError| e.within("tilting_plane");
+        check_positive("sphere_radius", t.sphere_radius).map_err(k)?;
+        check_positive("youngs_modulus", t.youngs_modulus).map_err(k)?;
+        crate::error::check_poisson("poisson", t.poisson).map_err(k)?;
+        check_positive("density", t.density).map_err(k)?;
+        crate::error::check_restitution("restitution", t.restitution).map_err(k)?;
+        check_positive("tilt_rate_deg_s", t.tilt_rate_deg_s).map_err(k)?;
+        check_closed("dt_rayleigh_fraction", t.dt_rayleigh_fraction, 1e-6, 0.5).map_err(k)?;
+        crate::error::check_non_negative("settle_time", t.settle_time).map_err(k)?;
+        check_positive("threshold_radii", t.threshold_radii).map_err(k)?;
+        check_closed("max_angle_deg", t.max_angle_deg, 1.0, 80.0).map_err(k)
+    }
+}
+
+/// One row of `paper_tables/table04_friction_restitution.csv`.
+#[derive(Debug, Clone, Deserialize)]
+struct Table4Row {
+    pair: String,
+    alpha1_deg: f64,
+    alpha2_deg: f64,
+    alpha3_deg: f64,
+    mu: f64,
+}
+
+/// Table 4 μ: μ = tan(mean tilt) and a DEM tilting-plane check.
 pub struct Incline;
 
 impl Stage for Incline {
@@ -12,14 +80,44 @@ impl Stage for Incline {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/incline.rs"]
+        &["stages/incline.rs", "scenes/tilting_plane.rs", "dem", "paper"]
     }
 
-    fn check(&self, _params: &Params) -> Result<(), InputError> {
-        Ok(())
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<InclineParams>().map(|_| ())
     }
 
-    fn run(&self, _ctx: &StageContext) -> anyhow::Result<()> {
-        anyhow::bail!("stage `incline` is not implemented yet")
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let p: InclineParams = ctx.params().parse()?;
+        let rows: Vec<Table4Row> = crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?;
+        let mut csv = std::fs::File::create(ctx.out("incline.csv")?)?;
+        writeln!(csv, "pair,alpha1_deg,alpha2_deg,alpha3_deg,mean_alpha_deg,mu,mu_paper,dem_onset_deg,dem_mu")?;
+        let mut records = Vec::new();
+        let pb = ctx.progress(rows.len() as u64, "incline: tilting plane");
+        for row in &rows {
+            let mean = (row.alpha1_deg + row.alpha2_deg + row.alpha3_deg) / 3.0;
+            let mu = mean.to_radians().tan();
+            records.push(VerifyRecord::new(format!("Table 4 / {} / mu", row.pair), row.mu, mu, p.mu_tolerance));
+            let (onset, dem_mu) = if p.dem {
+                let r = tilting_plane::run(&p.tilting_plane, mu, &mut |_, _| {})?;
+                records.push(VerifyRecord::new(
+                    format!("Table 4 / {} / mean tilt (DEM onset)", row.pair),
+                    mean,
+                    r.onset_deg,
+                    p.dem_tolerance,
+                ));
+                (r.onset_deg, r.onset_deg.to_radians().tan())
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            writeln!(
+                csv,
+                "{},{},{},{},{mean},{mu},{},{onset},{dem_mu}",
+                row.pair, row.alpha1_deg, row.alpha2_deg, row.alpha3_deg, row.mu
+            )?;
+            pb.inc(1);
+        }
+        pb.finish_and_clear();
+        ctx.write_verify(&records)
     }
 }

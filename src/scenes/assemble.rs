@@ -438,10 +438,46 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         let key = format!("insert[{k}]");
         rows.extend(insert_rows(ins, &key, file, &fname, &mats, &materials, &rows)?);
     }
+    let mut clumps = Vec::new();
+    for (k, c) in scene.clump.iter().enumerate() {
+        let key = format!("clump[{k}]");
+        let material = *mats.get(&c.material).ok_or_else(|| {
+            ierr(&format!("{key}.material"), format!("unknown material `{}` (declare it in [[material]])", c.material))
+        })? as u16;
+        (|| {
+            finite3("position", c.position)?;
+            finite3("rotation", c.rotation)?;
+            finite3("velocity", c.velocity)?;
+            finite3("angular_velocity", c.angular_velocity)?;
+            if c.sphere.is_empty() {
+                return Err(FieldError::new("sphere", "at least one member sphere is required"));
+            }
+            if !(1..=200).contains(&c.voxels_per_radius) {
+                return Err(FieldError::new(
+                    "voxels_per_radius",
+                    format!("must be in [1, 200], got {}", c.voxels_per_radius),
+                ));
+            }
+            for (m, sp) in c.sphere.iter().enumerate() {
+                finite3(&format!("sphere[{m}].offset"), sp.offset)?;
+                check_positive(&format!("sphere[{m}].radius"), sp.radius)?;
+            }
+            Ok(())
+        })()
+        .map_err(|e| ferr(e.within(&key)))?;
+        let q = nalgebra::UnitQuaternion::from_scaled_axis(v3(c.rotation));
+        let members: Vec<(V3, f64)> = c.sphere.iter().map(|s| (v3(s.offset), s.radius)).collect();
+        // Member rows for the overlap and Rayleigh checks (positions in the world frame).
+        for (x, r) in &members {
+            rows.push(Row { material, radius: *r, pos: v3(c.position) + q * x, vel: V3::zeros(), omega: V3::zeros() });
+        }
+        clumps.push((material, members, q, c));
+    }
+    let n_clump_members: usize = clumps.iter().map(|c| c.1.len()).sum();
     if rows.is_empty() {
         return Err(ierr(
             "particle",
-            "the scene has no particles ([[particle]], particles_csv, particles_dump or [[insert]])".into(),
+            "the scene has no particles ([[particle]], particles_csv, particles_dump, [[insert]] or [[clump]])".into(),
         ));
     }
     // Walls.
@@ -550,10 +586,22 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
     let mut ord: Vec<usize> = (0..rows.len()).collect();
     ord.sort_by(|&a, &b| rows[a].pos.x.total_cmp(&rows[b].pos.x).then(a.cmp(&b)));
     let r_max = rows.iter().map(|r| r.radius).fold(0.0, f64::max);
+    let first_member = rows.len() - n_clump_members;
+    let mut clump_of = vec![usize::MAX; rows.len()];
+    let mut at = first_member;
+    for (ci, c) in clumps.iter().enumerate() {
+        for _ in 0..c.1.len() {
+            clump_of[at] = ci;
+            at += 1;
+        }
+    }
     for (ka, &a) in ord.iter().enumerate() {
         for &b in &ord[ka + 1..] {
             if rows[b].pos.x - rows[a].pos.x > rows[a].radius + r_max {
                 break;
+            }
+            if clump_of[a] != usize::MAX && clump_of[a] == clump_of[b] {
+                continue;
             }
             let d = (rows[a].pos - rows[b].pos).norm();
             let ov = rows[a].radius + rows[b].radius - d;
@@ -590,8 +638,22 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
     }
     // Build.
     let mut particles = Particles::default();
-    for r in &rows {
+    for r in &rows[..first_member] {
         particles.push(r.material, r.radius, materials[r.material as usize].density, r.pos, r.vel, r.omega);
+    }
+    let mut bodies = crate::dem::clump::Bodies::default();
+    for (material, members, q, c) in &clumps {
+        bodies.add(
+            &mut particles,
+            *material,
+            materials[*material as usize].density,
+            members,
+            v3(c.position),
+            *q,
+            v3(c.velocity),
+            v3(c.angular_velocity),
+            c.voxels_per_radius,
+        );
     }
     let default_c =
         PairCoefficients { restitution: 1.0, sliding_friction: 0.0, rolling_friction: 0.0, surface_energy: 0.0 };
@@ -607,6 +669,7 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         check_every: 50,
         blowup_factor: s.blowup_factor,
     };
-    let world = World::new(particles, walls, table, params).map_err(|e| ierr(&sk("dt"), e.to_string()))?;
+    let world =
+        World::with_bodies(particles, bodies, walls, table, params).map_err(|e| ierr(&sk("dt"), e.to_string()))?;
     Ok(Scene { world, steps: s.steps, output_every: s.output_every, output: scene.output.clone() })
 }

@@ -42,6 +42,47 @@ pub struct SceneFile {
     /// Random fills, after all explicit and file particles.
     #[serde(default)]
     pub insert: Vec<InsertSpec>,
+    /// Rigid multi-sphere clumps; their member spheres get ids after every other particle.
+    #[serde(default)]
+    pub clump: Vec<ClumpSpec>,
+}
+
+/// `[[clump]]`: a rigid body made of (possibly overlapping) spheres.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpSpec {
+    /// Material name (all members).
+    pub material: String,
+    /// Where the template origin goes, m.
+    pub position: [f64; 3],
+    /// Rotation of the template as a rotation vector (axis × angle, rad). Default 0.
+    #[serde(default)]
+    pub rotation: [f64; 3],
+    /// Velocity of the centre of mass, m/s. Default 0.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s. Default 0.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Voxels across the smallest member radius for overlapping members. Default 20.
+    #[serde(default = "d_voxels")]
+    pub voxels_per_radius: usize,
+    /// Member spheres `{ offset = [x, y, z], radius = r }` in the template frame.
+    pub sphere: Vec<ClumpSphere>,
+}
+
+fn d_voxels() -> usize {
+    20
+}
+
+/// One member sphere of a clump.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpSphere {
+    /// Centre in the template frame, m.
+    pub offset: [f64; 3],
+    /// Radius, m.
+    pub radius: f64,
 }
 
 /// `[[insert]]`: fill a region with non-overlapping spheres (seeded).

@@ -24,7 +24,7 @@ use super::neighbour::{CellGrid, PairList, PairOut};
 use super::params::SimParams;
 use super::particles::{Particles, FREE};
 use super::timestep;
-use super::walls::Wall;
+use super::walls::{MovingWall, Wall};
 use super::V3;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -82,6 +82,11 @@ pub struct World {
     pub timings: Timings,
     /// Rigid clumps (their member spheres are in `particles`).
     pub bodies: Bodies,
+    /// Prescribed motion per wall (`None`: fixed), index-aligned with `walls`; use
+    /// [`World::set_wall_motion`].
+    wall_motion: Vec<Option<MovingWall>>,
+    /// Current (velocity, angular velocity, pivot) of each wall.
+    wall_kin: Vec<(V3, V3, V3)>,
     slot_of_id: Vec<u32>,
     pairs: PairList,
     grid: CellGrid,
@@ -135,6 +140,7 @@ impl World {
             }
         }
         let nw1 = walls.len().max(1);
+        let nwalls = walls.len();
         let law = ContactLaw {
             clip_attractive_normal: params.clip_attractive_normal,
             rolling: params.rolling,
@@ -147,6 +153,8 @@ impl World {
             table,
             timings: Timings::default(),
             bodies,
+            wall_motion: vec![None; nwalls],
+            wall_kin: vec![(V3::zeros(), V3::zeros(), V3::zeros()); nwalls],
             slot_of_id: Vec::with_capacity(n),
             pairs: PairList::default(),
             grid: CellGrid::default(),
@@ -190,6 +198,29 @@ impl World {
         let v_el = if n > 0 { (2.0 * e_el / m_min).sqrt() } else { 0.0 };
         w.v_ref = v0 + (2.0 * w.params.gravity.norm() * h).sqrt() + v_el + 1e-3;
         Ok(w)
+    }
+
+    /// Give wall `k` a prescribed motion from its current (reference) pose.
+    pub fn set_wall_motion(&mut self, k: usize, motion: super::walls::Motion) {
+        let speed = motion.velocity.norm() + motion.angular_velocity.norm() * 1.0;
+        self.wall_motion[k] = Some(MovingWall { reference: self.walls[k].shape.clone(), motion });
+        // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
+        self.v_ref += speed;
+    }
+
+    /// Move the walls to their pose at the end of step `step`.
+    fn update_walls(&mut self, step: u64) {
+        for (k, m) in self.wall_motion.iter().enumerate() {
+            if let Some(m) = m {
+                let (shape, pivot) = m.pose(m.elapsed(step, self.params.dt));
+                self.walls[k].shape = shape;
+                self.wall_kin[k] = if m.moving(step) {
+                    (m.motion.velocity, m.motion.angular_velocity, pivot)
+                } else {
+                    (V3::zeros(), V3::zeros(), pivot)
+                };
+            }
+        }
     }
 
     /// The smallest Rayleigh time over the particles and the dt limit
@@ -315,6 +346,7 @@ impl World {
         // Gather pass.
         let step_next = self.step + 1;
         let walls = &self.walls;
+        let wall_kin = &self.wall_kin;
         let nw1 = self.nw1;
         let reach = self.reach;
         let g = self.params.gravity;
@@ -369,7 +401,9 @@ impl World {
                     };
                     o.active = false;
                     let arm = r - delta;
-                    let v_rel = *v - (*w * arm).cross(&nrm);
+                    let (wv, ww, wp) = &wall_kin[k];
+                    let v_wall = wv + ww.cross(&(x - nrm * arm - wp));
+                    let v_rel = *v - (*w * arm).cross(&nrm) - v_wall;
                     let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: inertia[i] + m * r * r };
                     let props = table.get(material[i] as usize, wall.material as usize);
                     if let Some(cf) = law.evaluate(props, &geom, &v_rel, w, h) {
@@ -441,6 +475,7 @@ impl World {
         if max_d2 > 0.25 * self.skin * self.skin {
             self.rebuild();
         }
+        self.update_walls(self.step + 1);
         self.compute_forces(true);
         self.step += 1;
         self.time = self.step as f64 * dt;

@@ -321,17 +321,104 @@ fn insert_rows(
         .collect())
 }
 
-fn wall_shape(w: &WallSpec) -> Result<WallShape, FieldError> {
+/// The shapes of one `[[wall]]` (a groove expands into five rectangles).
+fn wall_shapes(w: &WallSpec) -> Result<Vec<WallShape>, FieldError> {
     finite3("point", w.point)?;
+    let p = v3(w.point);
+    let pos = |k: &str, v: Option<f64>| -> Result<f64, FieldError> {
+        let v = v.ok_or_else(|| FieldError::new(k, format!("is required for a {}", w.kind)))?;
+        check_positive(k, v)?;
+        Ok(v)
+    };
     match w.kind.as_str() {
-        "plane" => Ok(WallShape::Plane { point: v3(w.point), normal: unit("normal", w.normal)? }),
+        "plane" => Ok(vec![WallShape::Plane { point: p, normal: unit("normal", w.normal)? }]),
         "cylinder" => {
-            let radius = w.radius.ok_or_else(|| FieldError::new("radius", "is required for a cylinder"))?;
-            check_positive("radius", radius)?;
-            Ok(WallShape::Cylinder { point: v3(w.point), axis: unit("axis", w.axis)?, radius })
+            Ok(vec![WallShape::Cylinder { point: p, axis: unit("axis", w.axis)?, radius: pos("radius", w.radius)? }])
         }
-        k => Err(FieldError::new("kind", format!("must be \"plane\" or \"cylinder\", got \"{k}\""))),
+        "rectangle" => {
+            let normal = unit("normal", w.normal)?;
+            let e = unit("edge", w.edge)?;
+            let u = e - normal * e.dot(&normal);
+            if u.norm() < 1e-9 {
+                return Err(FieldError::new("edge", "must not be parallel to normal"));
+            }
+            let h = w.half_lengths.ok_or_else(|| FieldError::new("half_lengths", "is required for a rectangle"))?;
+            check_positive("half_lengths[0]", h[0])?;
+            check_positive("half_lengths[1]", h[1])?;
+            Ok(vec![WallShape::Rectangle { center: p, normal, u: u.normalize(), half_u: h[0], half_v: h[1] }])
+        }
+        "cone" => {
+            let axis = unit("axis", w.axis)?;
+            let a = w.axial.ok_or_else(|| FieldError::new("axial", "is required for a cone"))?;
+            let r = w.radii.ok_or_else(|| FieldError::new("radii", "is required for a cone"))?;
+            if !(a[0].is_finite() && a[1].is_finite() && a[1] > a[0]) {
+                return Err(FieldError::new("axial", format!("must be finite with s1 > s0, got {a:?}")));
+            }
+            check_non_negative("radii[0]", r[0])?;
+            check_non_negative("radii[1]", r[1])?;
+            Ok(vec![WallShape::Cone { point: p, axis, s0: a[0], r0: r[0], s1: a[1], r1: r[1] }])
+        }
+        "groove" => {
+            let up = unit("normal", w.normal)?;
+            let e = unit("edge", w.edge)?;
+            let el = (e - up * e.dot(&up)).normalize();
+            let ew = el.cross(&up);
+            let (width, depth, length, margin) =
+                (pos("width", w.width)?, pos("depth", w.depth)?, pos("length", w.length)?, pos("margin", w.margin)?);
+            let (hl, hw) = (0.5 * length, 0.5 * width);
+            let flat = |side: f64| WallShape::Rectangle {
+                center: p + ew * (side * (hw + 0.5 * margin)),
+                normal: up,
+                u: ew,
+                half_u: 0.5 * margin,
+                half_v: hl,
+            };
+            let wall = |side: f64| WallShape::Rectangle {
+                center: p + ew * (side * hw) - up * (0.5 * depth),
+                normal: ew * (-side),
+                u: up,
+                half_u: 0.5 * depth,
+                half_v: hl,
+            };
+            Ok(vec![
+                flat(-1.0),
+                flat(1.0),
+                WallShape::Rectangle { center: p - up * depth, normal: up, u: ew, half_u: hw, half_v: hl },
+                wall(-1.0),
+                wall(1.0),
+            ])
+        }
+        k => Err(FieldError::new(
+            "kind",
+            format!("must be \"plane\", \"cylinder\", \"rectangle\", \"cone\" or \"groove\", got \"{k}\""),
+        )),
     }
+}
+
+/// The prescribed motion of a `[[wall]]`, if any.
+fn wall_motion(w: &WallSpec) -> Result<Option<crate::dem::walls::Motion>, FieldError> {
+    if w.velocity.is_none() && w.angular_velocity.is_none() {
+        return Ok(None);
+    }
+    let v = w.velocity.unwrap_or([0.0; 3]);
+    let om = w.angular_velocity.unwrap_or([0.0; 3]);
+    finite3("velocity", v)?;
+    finite3("angular_velocity", om)?;
+    let pivot = w.pivot.unwrap_or(w.point);
+    finite3("pivot", pivot)?;
+    let start = w.move_from_step.unwrap_or(1).max(1);
+    if let Some(e) = w.move_until_step {
+        if e < start {
+            return Err(FieldError::new("move_until_step", format!("must be >= move_from_step = {start}, got {e}")));
+        }
+    }
+    Ok(Some(crate::dem::walls::Motion {
+        velocity: v3(v),
+        angular_velocity: v3(om),
+        pivot: v3(pivot),
+        start_step: start,
+        end_step: w.move_until_step,
+    }))
 }
 
 /// Validate `scene` (read from `file`, whose directory resolves `particles_csv`) and build it.
@@ -480,15 +567,20 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
             "the scene has no particles ([[particle]], particles_csv, particles_dump, [[insert]] or [[clump]])".into(),
         ));
     }
-    // Walls.
+    // Walls (a groove expands into several; `wall_file` maps them back to the file's index).
     let mut walls = Vec::new();
+    let mut motions = Vec::new();
     for (k, w) in scene.wall.iter().enumerate() {
         let key = format!("wall[{k}]");
-        let shape = wall_shape(w).map_err(|e| ferr(e.within(&key)))?;
+        let shapes = wall_shapes(w).map_err(|e| ferr(e.within(&key)))?;
+        let motion = wall_motion(w).map_err(|e| ferr(e.within(&key)))?;
         let material = *mats.get(&w.material).ok_or_else(|| {
             ierr(&format!("{key}.material"), format!("unknown material `{}` (declare it in [[material]])", w.material))
         })? as u16;
-        walls.push(Wall { shape, material, until_step: w.until_step });
+        for shape in shapes {
+            walls.push(Wall { shape, material, until_step: w.until_step });
+            motions.push(motion.clone());
+        }
     }
     // Every pair of materials that can meet needs an interaction.
     let mut used: Vec<bool> = vec![false; materials.len()];
@@ -669,7 +761,12 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         check_every: 50,
         blowup_factor: s.blowup_factor,
     };
-    let world =
+    let mut world =
         World::with_bodies(particles, bodies, walls, table, params).map_err(|e| ierr(&sk("dt"), e.to_string()))?;
+    for (k, m) in motions.into_iter().enumerate() {
+        if let Some(m) = m {
+            world.set_wall_motion(k, m);
+        }
+    }
     Ok(Scene { world, steps: s.steps, output_every: s.output_every, output: scene.output.clone() })
 }

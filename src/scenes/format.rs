@@ -303,18 +303,45 @@ pub struct ParticleSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
-    /// `"plane"` or `"cylinder"`.
+    /// `"plane"`, `"cylinder"`, `"rectangle"`, `"cone"` or `"groove"`.
     pub kind: String,
-    /// Plane: a point on it; cylinder: a point on the axis.
+    /// Plane: a point on it; cylinder/cone: a point on the axis; rectangle: its centre;
+    /// groove: the centre of the groove's mouth on the top surface.
     pub point: [f64; 3],
-    /// Plane: normal towards the particles.
+    /// Plane: normal towards the particles; rectangle: its normal; groove: the up direction.
     pub normal: Option<[f64; 3]>,
-    /// Cylinder: axis direction.
+    /// Cylinder/cone: axis direction.
     pub axis: Option<[f64; 3]>,
     /// Cylinder: radius, m.
     pub radius: Option<f64>,
+    /// Rectangle: in-plane direction of the first side; groove: direction along the groove.
+    pub edge: Option<[f64; 3]>,
+    /// Rectangle: half side lengths [along edge, across], m.
+    pub half_lengths: Option<[f64; 2]>,
+    /// Cone: axial coordinates [s0, s1] of the two rims along `axis` from `point`, m.
+    pub axial: Option<[f64; 2]>,
+    /// Cone: radii [r0, r1] at s0 and s1, m (r = 0 allowed: a closed tip).
+    pub radii: Option<[f64; 2]>,
+    /// Groove: width, m.
+    pub width: Option<f64>,
+    /// Groove: depth, m.
+    pub depth: Option<f64>,
+    /// Groove: length along `edge`, m.
+    pub length: Option<f64>,
+    /// Groove: width of the flat surface on each side of the groove, m.
+    pub margin: Option<f64>,
     /// Material name.
     pub material: String,
     /// Last step in which the wall acts (optional).
     pub until_step: Option<u64>,
+    /// Prescribed translation velocity, m/s (moving wall). Default 0.
+    pub velocity: Option<[f64; 3]>,
+    /// Prescribed angular velocity about `pivot`, rad/s (moving wall). Default 0.
+    pub angular_velocity: Option<[f64; 3]>,
+    /// Pivot of the rotation, m. Default `point`.
+    pub pivot: Option<[f64; 3]>,
+    /// First step of the motion. Default 1.
+    pub move_from_step: Option<u64>,
+    /// Last step of the motion (then the wall stays where it is). Default: forever.
+    pub move_until_step: Option<u64>,
 }

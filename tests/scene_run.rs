@@ -94,3 +94,50 @@ fn bad_inputs_are_one_line_input_errors_before_output() {
         assert!(!out.exists(), "output written despite bad input");
     }
 }
+
+#[test]
+fn blow_up_stops_the_run_and_marks_outputs_incomplete() {
+    // A sphere squeezed between two planes, with the dt guard relaxed on purpose.
+    let text = r#"
+[sim]
+dt = 2.0e-4
+max_rayleigh_fraction = 1000.0
+steps = 5000
+gravity = [0.0, 0.0, 0.0]
+output_every = 10
+[[material]]
+name = "soft"
+density = 2500.0
+youngs_modulus = 5e6
+poisson = 0.3
+[[interaction]]
+pair = ["soft", "soft"]
+restitution = 1.0
+sliding_friction = 0.0
+[[particle]]
+material = "soft"
+radius = 5e-4
+position = [0.0, 0.0, 4.98e-4]
+[[wall]]
+kind = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "soft"
+[[wall]]
+kind = "plane"
+point = [0.0, 0.0, 9.99e-4]
+normal = [0.0, 0.0, -1.0]
+material = "soft"
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, text).unwrap();
+    let out = dir.path().join("out");
+    let e = run_scene_file(&f, &out, true).unwrap_err();
+    let msg = e.to_string();
+    assert!(e.downcast_ref::<InputError>().is_none(), "a blow-up is not bad input");
+    assert!(msg.contains("blow-up at step") && msg.contains("particle 0") && msg.contains("INCOMPLETE"), "{msg}");
+    let marker = read(&out.join("INCOMPLETE"));
+    assert!(marker.contains("blow-up at step"), "{marker}");
+    assert!(read(&out.join("particles.csv")).lines().count() > 1, "rows before the blow-up are kept");
+}

@@ -114,7 +114,7 @@ impl ContactLaw {
             let f = (4.0 / 3.0) * props.e_star * a * delta;
             (a, f, f)
         };
-        let co = hertz::coefficients(a, props.e_star, props.g_star, props.beta, g.m_eff);
+        let co = hertz::coefficients_fast(a, props.e_star, props.g_star, props.damp_n, props.damp_t, g.m_eff);
         let vn = v_rel.dot(&n);
         let mut fn_ = f_el - co.gamma_n * vn;
         if self.clip_attractive_normal && !adhesive && fn_ < 0.0 {

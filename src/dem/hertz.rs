@@ -37,6 +37,14 @@ pub fn coefficients(a: f64, e_star: f64, g_star: f64, beta: f64, m_eff: f64) -> 
     }
 }
 
+/// As [`coefficients`], with the damping prefactors of [`super::InteractionProps`]
+/// (`damp_n` = −2√(5/6)β√(2E*), `damp_t` = −2√(5/6)β√(8G*)): one square root, same values.
+#[inline]
+pub fn coefficients_fast(a: f64, e_star: f64, g_star: f64, damp_n: f64, damp_t: f64, m_eff: f64) -> HertzCoefficients {
+    let s = (a * m_eff).sqrt();
+    HertzCoefficients { kn: (4.0 / 3.0) * e_star * a, kt: 8.0 * g_star * a, gamma_n: damp_n * s, gamma_t: damp_t * s }
+}
+
 /// Elastic Hertz normal force (4/3)E*√R* δ^{3/2}, N (0 for δ ≤ 0).
 pub fn elastic_force(e_star: f64, r_eff: f64, delta: f64) -> f64 {
     if delta <= 0.0 {

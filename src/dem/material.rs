@@ -49,6 +49,10 @@ pub struct InteractionProps {
     pub beta: f64,
     /// The coefficients these were derived from.
     pub coeff: PairCoefficients,
+    /// −2√(5/6) β √(2E*): γ_n = `damp_n` √(a m*) (precomputed, saves a square root per contact).
+    pub damp_n: f64,
+    /// −2√(5/6) β √(8G*): γ_t = `damp_t` √(a m*).
+    pub damp_t: f64,
 }
 
 impl InteractionProps {
@@ -59,7 +63,9 @@ impl InteractionProps {
         let g_star = 1.0
             / (2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.youngs_modulus
                 + 2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.youngs_modulus);
-        Self { e_star, g_star, beta: damping_ratio(c.restitution), coeff: c }
+        let beta = damping_ratio(c.restitution);
+        let k = -super::hertz::DAMP_PREFACTOR * beta;
+        Self { e_star, g_star, beta, coeff: c, damp_n: k * (2.0 * e_star).sqrt(), damp_t: k * (8.0 * g_star).sqrt() }
     }
 }
 

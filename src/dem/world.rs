@@ -44,6 +44,19 @@ pub struct Timings {
     pub check: Duration,
 }
 
+/// Output slot of one (particle, wall) contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WallOut {
+    /// Overlap, m.
+    pub delta: f64,
+    /// Signed normal force, N.
+    pub fn_signed: f64,
+    /// Tangential force magnitude, N.
+    pub ft: f64,
+    /// Whether the contact is active this step.
+    pub active: bool,
+}
+
 /// Who particle i touches in a [`ContactRow`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Partner {
@@ -93,9 +106,13 @@ pub struct World {
     scratch: Particles,
     nw1: usize,
     wall_hist: Vec<ContactHistory>,
-    wall_out: Vec<PairOut>,
+    wall_out: Vec<WallOut>,
     wall_scratch_h: Vec<ContactHistory>,
-    wall_scratch_o: Vec<PairOut>,
+    wall_scratch_o: Vec<WallOut>,
+    /// Per particle: bit k set when the slot of wall k holds a contact (so that the
+    /// gather touches wall slots only when they matter).
+    wall_mask: Vec<u64>,
+    wall_mask_scratch: Vec<u64>,
     x_build: Vec<V3>,
     skin: f64,
     reach: f64,
@@ -141,6 +158,7 @@ impl World {
         }
         let nw1 = walls.len().max(1);
         let nwalls = walls.len();
+        assert!(nwalls <= 64, "at most 64 walls are supported, got {nwalls}");
         let law = ContactLaw {
             clip_attractive_normal: params.clip_attractive_normal,
             rolling: params.rolling,
@@ -161,9 +179,11 @@ impl World {
             scratch: Particles::default(),
             nw1,
             wall_hist: vec![ContactHistory::default(); n * nw1],
-            wall_out: vec![PairOut::default(); n * nw1],
+            wall_out: vec![WallOut::default(); n * nw1],
             wall_scratch_h: Vec::with_capacity(n * nw1),
             wall_scratch_o: Vec::with_capacity(n * nw1),
+            wall_mask: vec![0; n],
+            wall_mask_scratch: Vec::with_capacity(n),
             x_build: Vec::with_capacity(n),
             skin,
             reach,
@@ -274,6 +294,9 @@ impl World {
             self.wall_scratch_h.extend_from_slice(&self.wall_hist[o * nw1..(o + 1) * nw1]);
             self.wall_scratch_o.extend_from_slice(&self.wall_out[o * nw1..(o + 1) * nw1]);
         }
+        self.wall_mask_scratch.clear();
+        self.wall_mask_scratch.extend(order.iter().map(|&o| self.wall_mask[o as usize]));
+        std::mem::swap(&mut self.wall_mask, &mut self.wall_mask_scratch);
         std::mem::swap(&mut self.wall_hist, &mut self.wall_scratch_h);
         std::mem::swap(&mut self.wall_out, &mut self.wall_scratch_o);
         self.grid.order = order;
@@ -310,7 +333,7 @@ impl World {
             }
             let dist = dist2.sqrt();
             let delta = sum_r - dist;
-            let nrm = d / dist;
+            let nrm = d * (1.0 / dist);
             let (arm_i, arm_j) = (ri - 0.5 * delta, rj - 0.5 * delta);
             let (wi, wj) = (p.omega[i], p.omega[j]);
             let v_rel = p.vel[i] - p.vel[j] - (wi * arm_i + wj * arm_j).cross(&nrm);
@@ -364,11 +387,12 @@ impl World {
             omega.par_iter_mut(),
             self.wall_hist.par_chunks_mut(nw1),
             self.wall_out.par_chunks_mut(nw1),
+            self.wall_mask.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
             .with_min_len(128)
-            .for_each(|(i, (f, t, v, w, wh, wo))| {
+            .for_each(|(i, (f, t, v, w, wh, wo, mask))| {
                 let free = body[i] == FREE;
                 let mut fi = if free { g * mass[i] } else { V3::zeros() };
                 let mut ti = V3::zeros();
@@ -387,19 +411,20 @@ impl World {
                 }
                 let (x, r, m) = (&pos[i], radius[i], mass[i]);
                 for (k, wall) in walls.iter().enumerate() {
-                    let (h, o) = (&mut wh[k], &mut wo[k]);
-                    // Touch the history slots only when they hold something (memory traffic).
+                    // Touch the wall slots only when they hold something (memory traffic).
+                    let bit = 1u64 << k;
                     let contact = if wall.active(step_next) { wall.overlap(x, r, reach) } else { None };
                     let Some((delta, nrm)) = contact else {
-                        if o.active {
-                            o.active = false;
-                        }
-                        if h.bonded {
-                            h.reset();
+                        if *mask & bit != 0 {
+                            wo[k].active = false;
+                            wh[k].reset();
+                            *mask &= !bit;
                         }
                         continue;
                     };
+                    let (h, o) = (&mut wh[k], &mut wo[k]);
                     o.active = false;
+                    *mask |= bit;
                     let arm = r - delta;
                     let (wv, ww, wp) = &wall_kin[k];
                     let v_wall = wv + ww.cross(&(x - nrm * arm - wp));
@@ -410,15 +435,7 @@ impl World {
                         let tw = -nrm.cross(&cf.ft) * arm + cf.roll_torque;
                         fi += cf.force;
                         ti += tw;
-                        *o = PairOut {
-                            force: cf.force,
-                            torque_i: tw,
-                            torque_j: V3::zeros(),
-                            delta,
-                            fn_signed: cf.fn_signed,
-                            ft: cf.ft.norm(),
-                            active: true,
-                        };
+                        *o = WallOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
                     }
                 }
                 *f = fi;
@@ -558,10 +575,10 @@ impl World {
                 + pe_bodies;
         let mut en = 0.0;
         let mut et = 0.0;
-        let mut add = |props: &super::InteractionProps, r_eff: f64, o: &PairOut, h: &ContactHistory| {
-            if o.active && props.coeff.surface_energy == 0.0 && o.delta > 0.0 {
-                en += hertz::elastic_energy(props.e_star, r_eff, o.delta);
-                let kt = 8.0 * props.g_star * (r_eff * o.delta).sqrt();
+        let mut add = |props: &super::InteractionProps, r_eff: f64, active: bool, delta: f64, h: &ContactHistory| {
+            if active && props.coeff.surface_energy == 0.0 && delta > 0.0 {
+                en += hertz::elastic_energy(props.e_star, r_eff, delta);
+                let kt = 8.0 * props.g_star * (r_eff * delta).sqrt();
                 et += 0.5 * kt * h.xi.norm_squared();
             }
         };
@@ -569,12 +586,14 @@ impl World {
             let (i, j) = (self.pairs.pi[k] as usize, self.pairs.pj[k] as usize);
             let props = self.table.get(p.material[i] as usize, p.material[j] as usize);
             let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-            add(props, r_eff, &self.pairs.out[k], &self.pairs.hist[k]);
+            let o = &self.pairs.out[k];
+            add(props, r_eff, o.active, o.delta, &self.pairs.hist[k]);
         }
         for i in 0..p.len() {
             for (k, wall) in self.walls.iter().enumerate() {
                 let props = self.table.get(p.material[i] as usize, wall.material as usize);
-                add(props, p.radius[i], &self.wall_out[i * self.nw1 + k], &self.wall_hist[i * self.nw1 + k]);
+                let o = &self.wall_out[i * self.nw1 + k];
+                add(props, p.radius[i], o.active, o.delta, &self.wall_hist[i * self.nw1 + k]);
             }
         }
         Energy {

@@ -113,6 +113,9 @@ pub struct World {
     /// gather touches wall slots only when they matter).
     wall_mask: Vec<u64>,
     wall_mask_scratch: Vec<u64>,
+    /// Per particle: bit k set when wall k may touch it before the next rebuild (within
+    /// skin + JKR reach at the last rebuild, or moving). Only these walls are checked.
+    wall_near: Vec<u64>,
     x_build: Vec<V3>,
     skin: f64,
     reach: f64,
@@ -184,6 +187,7 @@ impl World {
             wall_scratch_o: Vec::with_capacity(n * nw1),
             wall_mask: vec![0; n],
             wall_mask_scratch: Vec::with_capacity(n),
+            wall_near: vec![0; n],
             x_build: Vec::with_capacity(n),
             skin,
             reach,
@@ -224,6 +228,9 @@ impl World {
     pub fn set_wall_motion(&mut self, k: usize, motion: super::walls::Motion) {
         let speed = motion.velocity.norm() + motion.angular_velocity.norm() * 1.0;
         self.wall_motion[k] = Some(MovingWall { reference: self.walls[k].shape.clone(), motion });
+        for near in self.wall_near.iter_mut() {
+            *near |= 1 << k;
+        }
         // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
         self.v_ref += speed;
     }
@@ -305,8 +312,21 @@ impl World {
         for (s, &id) in self.particles.id.iter().enumerate() {
             self.slot_of_id[id as usize] = s as u32;
         }
-        // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
+        // Walls that can reach each particle before the next rebuild (it moves < skin/2;
+        // moving walls are always candidates).
+        let (walls, moving) = (&self.walls, &self.wall_motion);
+        let wall_reach = self.skin + self.reach;
         let p = &self.particles;
+        self.wall_near.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, near)| {
+            let mut m = 0u64;
+            for (k, w) in walls.iter().enumerate() {
+                if moving[k].is_some() || w.overlap(&p.pos[i], p.radius[i], wall_reach).is_some() {
+                    m |= 1 << k;
+                }
+            }
+            *near = m;
+        });
+        // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
         self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, &p.body, margin);
         self.x_build.clear();
         self.x_build.extend_from_slice(&self.particles.pos);
@@ -388,11 +408,12 @@ impl World {
             self.wall_hist.par_chunks_mut(nw1),
             self.wall_out.par_chunks_mut(nw1),
             self.wall_mask.par_iter_mut(),
+            self.wall_near.par_iter(),
         )
             .into_par_iter()
             .enumerate()
             .with_min_len(128)
-            .for_each(|(i, (f, t, v, w, wh, wo, mask))| {
+            .for_each(|(i, (f, t, v, w, wh, wo, mask, near))| {
                 let free = body[i] == FREE;
                 let mut fi = if free { g * mass[i] } else { V3::zeros() };
                 let mut ti = V3::zeros();
@@ -410,7 +431,11 @@ impl World {
                     }
                 }
                 let (x, r, m) = (&pos[i], radius[i], mass[i]);
-                for (k, wall) in walls.iter().enumerate() {
+                let mut todo = *near | *mask;
+                while todo != 0 {
+                    let k = todo.trailing_zeros() as usize;
+                    todo &= todo - 1;
+                    let wall = &walls[k];
                     // Touch the wall slots only when they hold something (memory traffic).
                     let bit = 1u64 << k;
                     let contact = if wall.active(step_next) { wall.overlap(x, r, reach) } else { None };

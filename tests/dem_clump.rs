@@ -48,7 +48,13 @@ fn two_sphere_union_reference(r: f64, c: f64, rho: f64) -> (f64, f64, f64) {
 fn overlapping_members_by_voxels_match_the_solid_of_revolution() {
     let (r, rho) = (1e-3, 2000.0);
     let c = 0.6 * r; // centres 1.2 r apart: strongly overlapping
-    let mp = mass_properties(&[(V3::new(-c, 0.0, 0.0), r), (V3::new(c, 0.0, 0.0), r)], rho, 20);
+                     // A third, far-off-axis sphere would make the set non-collinear; instead force the voxel
+                     // path with a tiny off-line member fully inside the union (it changes nothing).
+    let mp = mass_properties(
+        &[(V3::new(-c, 0.0, 0.0), r), (V3::new(0.0, 0.1 * r, 0.0), 0.2 * r), (V3::new(c, 0.0, 0.0), r)],
+        rho,
+        20,
+    );
     assert!(!mp.exact);
     let (m, ixx, iyy) = two_sphere_union_reference(r, c, rho);
     // Analytic volume: two spheres minus the lens, π(4r + d)(2r − d)²/12 with d = 2c.
@@ -66,6 +72,23 @@ fn overlapping_members_by_voxels_match_the_solid_of_revolution() {
     assert!((mp.inertia[(1, 1)] / iyy - 1.0).abs() < 0.005);
     assert!((mp.inertia[(2, 2)] / iyy - 1.0).abs() < 0.005);
     assert!(mp.com.norm() < 1e-3 * r);
+}
+
+#[test]
+fn collinear_fibre_members_by_quadrature_match_the_solid_of_revolution() {
+    let (r, rho) = (1e-3, 2000.0);
+    let c = 0.6 * r;
+    // The same two-sphere union as above, but along a tilted axis: the collinear path.
+    let ax = V3::new(1.0, 2.0, -0.5).normalize();
+    let mp = mass_properties(&[(-ax * c, r), (ax * c, r)], rho, 20);
+    let (m, ixx, iyy) = two_sphere_union_reference(r, c, rho);
+    assert!((mp.mass / m - 1.0).abs() < 1e-6, "mass {} vs {m}", mp.mass);
+    let i_axis = (mp.inertia * ax).dot(&ax);
+    let perp = ax.cross(&V3::z()).normalize();
+    let i_perp = (mp.inertia * perp).dot(&perp);
+    assert!((i_axis / ixx - 1.0).abs() < 1e-6, "I_axis {i_axis} vs {ixx}");
+    assert!((i_perp / iyy - 1.0).abs() < 1e-6, "I_perp {i_perp} vs {iyy}");
+    assert!(mp.com.norm() < 1e-12);
 }
 
 #[test]

@@ -7,7 +7,8 @@
 //! parallel-axis theorem. When members overlap, the union is integrated on a voxel
 //! grid (cell centres inside any member count), `voxels_per_radius` cells across the
 //! smallest radius; the error is O(1/voxels_per_radius²) for these smooth bodies
-//! (0.1–0.3 % at 20, see `tests/dem_clump.rs`).
+//! (0.1–0.3 % at 20, see `tests/dem_clump.rs`). Collinear members (fibres) are a solid
+//! of revolution: a 1-D quadrature along the axis gives them to ~1e-7.
 //!
 //! Integration (velocity Verlet for translation; for rotation the angular momentum L
 //! in the world frame is kicked by the torque, and the orientation drifts with a
@@ -31,7 +32,45 @@ pub struct MassProperties {
     pub exact: bool,
 }
 
-/// Mass properties of the union of `spheres` (centre, radius) at `density`.
+/// Mass properties of overlapping spheres whose centres lie on one line (a fibre):
+/// the union is a solid of revolution, integrated along the axis with the midpoint
+/// rule on 4000 slices per member (cross-section radius ρ(x) = max_k √(r_k² − (x−c_k)²)).
+fn collinear_union(spheres: &[(V3, f64)], axis: V3, origin: V3, density: f64) -> MassProperties {
+    let mut cs: Vec<(f64, f64)> = spheres.iter().map(|(x, r)| ((x - origin).dot(&axis), *r)).collect();
+    cs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let r_max = cs.iter().map(|c| c.1).fold(0.0, f64::max);
+    let mut start = 0;
+    let lo = cs.iter().map(|(c, r)| c - r).fold(f64::INFINITY, f64::min);
+    let hi = cs.iter().map(|(c, r)| c + r).fold(f64::NEG_INFINITY, f64::max);
+    let n = 4000 * spheres.len();
+    let h = (hi - lo) / n as f64;
+    let (mut m, mut mx, mut mxx, mut q4) = (0.0, 0.0, 0.0, 0.0);
+    for k in 0..n {
+        let x = lo + (k as f64 + 0.5) * h;
+        // Only members with |x − c| ≤ r_max can cover this slice (cs sorted by c).
+        while start < cs.len() && cs[start].0 + r_max < x {
+            start += 1;
+        }
+        let y2 = cs[start..]
+            .iter()
+            .take_while(|(c, _)| c - r_max <= x)
+            .map(|(c, r)| r * r - (x - c) * (x - c))
+            .fold(0.0, f64::max);
+        let dm = density * std::f64::consts::PI * y2 * h;
+        m += dm;
+        mx += dm * x;
+        mxx += dm * x * x;
+        q4 += dm * y2; // ∫ ρ π y⁴ dx
+    }
+    let xc = mx / m;
+    let i_axial = 0.5 * q4;
+    let i_perp = 0.25 * q4 + (mxx - m * xc * xc);
+    let inertia = Matrix3::identity() * i_perp + axis * axis.transpose() * (i_axial - i_perp);
+    MassProperties { mass: m, com: origin + axis * xc, inertia, exact: false }
+}
+
+/// Mass properties of the union of `spheres` (centre, radius) at `density`: exact for
+/// disjoint members, a 1-D quadrature for collinear (fibre) members, voxels otherwise.
 pub fn mass_properties(spheres: &[(V3, f64)], density: f64, voxels_per_radius: usize) -> MassProperties {
     let overlapping = spheres
         .iter()
@@ -56,6 +95,17 @@ pub fn mass_properties(spheres: &[(V3, f64)], density: f64, voxels_per_radius: u
         return MassProperties { mass: m, com, inertia, exact: true };
     }
     let r_min = spheres.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
+    let (first, last) = (spheres[0].0, spheres[spheres.len() - 1].0);
+    if (last - first).norm() > 0.0 {
+        let axis = (last - first).normalize();
+        let on_line = spheres.iter().all(|(x, _)| {
+            let d = x - first;
+            (d - axis * d.dot(&axis)).norm() <= 1e-9 * r_min
+        });
+        if on_line {
+            return collinear_union(spheres, axis, first, density);
+        }
+    }
     let h = r_min / voxels_per_radius as f64;
     let mut lo = V3::repeat(f64::INFINITY);
     let mut hi = V3::repeat(f64::NEG_INFINITY);

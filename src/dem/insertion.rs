@@ -83,6 +83,9 @@ impl Region {
 /// One size population.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Component {
+    /// `Some(r_f)`: the drawn sizes are fibre half-lengths and each particle is a rigid
+    /// line of overlapping spheres of radius r_f ([`fibre_template`]); `None`: spheres.
+    pub fibre_radius: Option<f64>,
     /// Material index.
     pub material: u16,
     /// Density, kg/m³ (for the mass → volume split).
@@ -93,23 +96,116 @@ pub struct Component {
     pub radii: Vec<f64>,
 }
 
-/// Draw (material, radius) until each component holds its share of `solid_volume` (m³).
-/// The last particle of a component may overshoot its share by one particle.
-pub fn sample_sizes(components: &[Component], solid_volume: f64, rng: &mut ChaCha8Rng) -> Vec<(u16, f64)> {
+/// Draw (component index, size radius) until each component holds its share of
+/// `solid_volume` (m³). The last particle of a component may overshoot its share by one.
+pub fn sample_sizes(components: &[Component], solid_volume: f64, rng: &mut ChaCha8Rng) -> Vec<(usize, f64)> {
     let wsum: f64 = components.iter().map(|c| c.mass_fraction).sum();
     let denom: f64 = components.iter().map(|c| c.mass_fraction / wsum / c.density).sum();
     let total_mass = solid_volume / denom;
     let mut out = Vec::new();
-    for c in components {
+    for (ci, c) in components.iter().enumerate() {
         let target = c.mass_fraction / wsum * total_mass / c.density;
         let mut v = 0.0;
         while v < target && !c.radii.is_empty() {
             let r = c.radii[rng.random_range(0..c.radii.len())];
-            v += 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-            out.push((c.material, r));
+            v += match c.fibre_radius {
+                None => 4.0 / 3.0 * std::f64::consts::PI * r * r * r,
+                Some(rf) => fibre_volume(2.0 * r, rf),
+            };
+            out.push((ci, r));
         }
     }
     out
+}
+
+/// Volume of a fibre of length `len` and radius `rf` (a capsule; the sphere line of
+/// [`fibre_template`] differs from it by its shallow waists), m³.
+pub fn fibre_volume(len: f64, rf: f64) -> f64 {
+    let core = (len - 2.0 * rf).max(0.0);
+    std::f64::consts::PI * rf * rf * core + 4.0 / 3.0 * std::f64::consts::PI * rf * rf * rf
+}
+
+/// A fibre of length `len` as spheres of radius `rf` along x, centred at the origin, with
+/// centre spacing at most `spacing × rf` (ends at ±(len/2 − rf)); one sphere if len ≤ 2rf.
+pub fn fibre_template(len: f64, rf: f64, spacing: f64) -> Vec<(V3, f64)> {
+    let core = (len - 2.0 * rf).max(0.0);
+    let n = ((core / (spacing * rf)).ceil() as usize).max(1) + 1;
+    if core == 0.0 {
+        return vec![(V3::zeros(), rf)];
+    }
+    (0..n).map(|k| (V3::new(-0.5 * core + core * k as f64 / (n - 1) as f64, 0.0, 0.0), rf)).collect()
+}
+
+/// Place rigid bodies (`templates`: spheres about the template origin) in `region` by
+/// random sequential addition with uniformly random orientations, largest bounding
+/// radius first, avoiding `existing` spheres and each other. Returns (origin,
+/// orientation) per template, in input order.
+pub fn place_bodies(
+    region: &Region,
+    templates: &[Vec<(V3, f64)>],
+    existing: &[(V3, f64)],
+    seed: u64,
+    attempts: usize,
+) -> Result<Vec<(V3, nalgebra::UnitQuaternion<f64>)>, InsertError> {
+    use nalgebra::{Quaternion, UnitQuaternion};
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = templates.len();
+    let bound: Vec<f64> = templates.iter().map(|t| t.iter().map(|(x, r)| x.norm() + r).fold(0.0, f64::max)).collect();
+    let r_max = templates.iter().flatten().map(|s| s.1).chain(existing.iter().map(|e| e.1)).fold(0.0, f64::max);
+    let (lo, hi) = region.bounds();
+    let h = (2.0 * r_max).max(1e-12);
+    let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / h).floor() as usize + 1).clamp(1, 1 << 20));
+    let ncell = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
+    assert!(ncell < 1 << 28, "insertion grid too large");
+    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); ncell];
+    let cell_of = |x: &V3| -> [usize; 3] {
+        [0, 1, 2].map(|k| ((((x[k] - lo[k]) / h).floor()).max(0.0) as usize).min(dims[k] - 1))
+    };
+    let lin = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+    let mut placed: Vec<(V3, f64)> = Vec::new();
+    for e in existing {
+        cells[lin(cell_of(&e.0))].push(placed.len() as u32);
+        placed.push(*e);
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| bound[b].total_cmp(&bound[a]).then(a.cmp(&b)));
+    let mut out = vec![(V3::zeros(), UnitQuaternion::identity()); n];
+    for (done, &k) in order.iter().enumerate() {
+        let mut ok = None;
+        'try_: for _ in 0..attempts {
+            let Some(x0) = region.sample(bound[k], &mut rng) else { break };
+            // Uniform random rotation (normalised Gaussian quaternion).
+            let g: [f64; 4] =
+                std::array::from_fn(|_| rand_distr::Distribution::sample(&rand_distr::StandardNormal, &mut rng));
+            let q = UnitQuaternion::from_quaternion(Quaternion::new(g[0], g[1], g[2], g[3]));
+            for (m, rm) in &templates[k] {
+                let x = x0 + q * m;
+                let c = cell_of(&x);
+                for cz in c[2].saturating_sub(1)..=(c[2] + 1).min(dims[2] - 1) {
+                    for cy in c[1].saturating_sub(1)..=(c[1] + 1).min(dims[1] - 1) {
+                        for cx in c[0].saturating_sub(1)..=(c[0] + 1).min(dims[0] - 1) {
+                            for &o in &cells[lin([cx, cy, cz])] {
+                                let (y, ro) = placed[o as usize];
+                                if (x - y).norm_squared() < (rm + ro) * (rm + ro) {
+                                    continue 'try_;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            ok = Some((x0, q));
+            break;
+        }
+        let Some((x0, q)) = ok else { return Err(InsertError { placed: done, wanted: n }) };
+        for (m, rm) in &templates[k] {
+            let x = x0 + q * m;
+            cells[lin(cell_of(&x))].push(placed.len() as u32);
+            placed.push((x, *rm));
+        }
+        out[k] = (x0, q);
+    }
+    Ok(out)
 }
 
 /// Failure to place every sphere.

@@ -8,7 +8,9 @@ use crate::dem::CoulombLimit;
 use crate::dem::{
     timestep, InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3,
 };
-use crate::error::{check_non_negative, check_poisson, check_positive, check_restitution, FieldError, InputError};
+use crate::error::{
+    check_closed, check_non_negative, check_poisson, check_positive, check_restitution, FieldError, InputError,
+};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -46,6 +48,18 @@ fn unit(key: &str, a: Option<[f64; 3]>) -> Result<V3, FieldError> {
     } else {
         Err(FieldError::new(key, "must be a non-zero vector"))
     }
+}
+
+/// A clump to build: material, member spheres (template frame), template origin,
+/// orientation, velocity, angular velocity, voxels per radius.
+struct ClumpBuild {
+    material: u16,
+    members: Vec<(V3, f64)>,
+    origin: V3,
+    q: nalgebra::UnitQuaternion<f64>,
+    velocity: V3,
+    omega: V3,
+    voxels: usize,
 }
 
 /// One particle row before it enters the store.
@@ -208,8 +222,8 @@ fn insert_rows(
     mats: &BTreeMap<String, usize>,
     materials: &[Material],
     existing: &[Row],
-) -> Result<Vec<Row>, InputError> {
-    use crate::dem::insertion::{place, sample_sizes, Component, Region};
+) -> Result<(Vec<Row>, Vec<ClumpBuild>), InputError> {
+    use crate::dem::insertion::{fibre_template, place, place_bodies, sample_sizes, Component, Region};
     use rand::SeedableRng;
     let err = |k: &str, m: String| InputError::new(fname, format!("{key}.{k}"), m);
     let fe = |e: FieldError| InputError::from_field(fname, e.within(key));
@@ -286,19 +300,28 @@ fn insert_rows(
             }
             _ => return Err(err(&ck, "give exactly one of radius or sizes_csv".into())),
         };
+        let fibre_radius = match c.fibre_diameter {
+            Some(d) => {
+                check_positive("fibre_diameter", d).map_err(|e| fe(e.within(&ck)))?;
+                check_closed("fibre_spacing", c.fibre_spacing, 0.05, 2.0).map_err(|e| fe(e.within(&ck)))?;
+                Some(0.5 * d)
+            }
+            None => None,
+        };
         comps.push(Component {
+            fibre_radius,
             material: m as u16,
             density: materials[m].density,
             mass_fraction: c.mass_fraction,
             radii,
         });
     }
-    let sizes: Vec<(u16, f64)> = match (ins.count, ins.solid_fraction) {
+    let sizes: Vec<(usize, f64)> = match (ins.count, ins.solid_fraction) {
         (Some(n), None) => {
             if comps.len() != 1 || comps[0].radii.len() != 1 {
                 return Err(err("count", "count needs a single monodisperse component; use solid_fraction".into()));
             }
-            vec![(comps[0].material, comps[0].radii[0]); n]
+            vec![(0, comps[0].radii[0]); n]
         }
         (None, Some(phi)) => {
             if !(phi > 0.0 && phi <= 0.5) {
@@ -310,15 +333,48 @@ fn insert_rows(
         _ => return Err(err("count", "give exactly one of count or solid_fraction".into())),
     };
     let obstacles: Vec<(V3, f64)> = existing.iter().map(|r| (r.pos, r.radius)).collect();
-    let radii: Vec<f64> = sizes.iter().map(|s| s.1).collect();
-    let pos =
-        place(&region, &radii, &obstacles, ins.seed, ins.attempts).map_err(|e| err("solid_fraction", e.to_string()))?;
     finite3("velocity", ins.velocity).map_err(fe)?;
-    Ok(sizes
+    let vel = v3(ins.velocity);
+    let spacing: Vec<f64> = ins.component.iter().map(|c| c.fibre_spacing).collect();
+    if comps.iter().all(|c| c.fibre_radius.is_none()) {
+        let radii: Vec<f64> = sizes.iter().map(|s| s.1).collect();
+        let pos = place(&region, &radii, &obstacles, ins.seed, ins.attempts)
+            .map_err(|e| err("solid_fraction", e.to_string()))?;
+        let rows = sizes
+            .iter()
+            .zip(pos)
+            .map(|(&(ci, radius), pos)| Row { material: comps[ci].material, radius, pos, vel, omega: V3::zeros() })
+            .collect();
+        return Ok((rows, Vec::new()));
+    }
+    // Mixed spheres and fibres: every particle is a body template (a sphere is a one-member template).
+    let templates: Vec<Vec<(V3, f64)>> = sizes
         .iter()
-        .zip(pos)
-        .map(|(&(material, radius), pos)| Row { material, radius, pos, vel: v3(ins.velocity), omega: V3::zeros() })
-        .collect())
+        .map(|&(ci, r)| match comps[ci].fibre_radius {
+            None => vec![(V3::zeros(), r)],
+            Some(rf) => fibre_template(2.0 * r, rf, spacing[ci]),
+        })
+        .collect();
+    let poses = place_bodies(&region, &templates, &obstacles, ins.seed, ins.attempts)
+        .map_err(|e| err("solid_fraction", e.to_string()))?;
+    let (mut rows, mut clumps) = (Vec::new(), Vec::new());
+    for ((&(ci, _), t), (x0, q)) in sizes.iter().zip(templates).zip(poses) {
+        let material = comps[ci].material;
+        if t.len() == 1 {
+            rows.push(Row { material, radius: t[0].1, pos: x0 + q * t[0].0, vel, omega: V3::zeros() });
+        } else {
+            clumps.push(ClumpBuild {
+                material,
+                members: t,
+                origin: x0,
+                q,
+                velocity: vel,
+                omega: V3::zeros(),
+                voxels: 20,
+            });
+        }
+    }
+    Ok((rows, clumps))
 }
 
 /// The shapes of one `[[wall]]` (a groove expands into five rectangles).
@@ -521,11 +577,13 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
             &mats,
         )?);
     }
+    let mut clumps: Vec<ClumpBuild> = Vec::new();
     for (k, ins) in scene.insert.iter().enumerate() {
         let key = format!("insert[{k}]");
-        rows.extend(insert_rows(ins, &key, file, &fname, &mats, &materials, &rows)?);
+        let (r, c) = insert_rows(ins, &key, file, &fname, &mats, &materials, &rows)?;
+        rows.extend(r);
+        clumps.extend(c);
     }
-    let mut clumps = Vec::new();
     for (k, c) in scene.clump.iter().enumerate() {
         let key = format!("clump[{k}]");
         let material = *mats.get(&c.material).ok_or_else(|| {
@@ -554,13 +612,29 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         .map_err(|e| ferr(e.within(&key)))?;
         let q = nalgebra::UnitQuaternion::from_scaled_axis(v3(c.rotation));
         let members: Vec<(V3, f64)> = c.sphere.iter().map(|s| (v3(s.offset), s.radius)).collect();
-        // Member rows for the overlap and Rayleigh checks (positions in the world frame).
-        for (x, r) in &members {
-            rows.push(Row { material, radius: *r, pos: v3(c.position) + q * x, vel: V3::zeros(), omega: V3::zeros() });
-        }
-        clumps.push((material, members, q, c));
+        clumps.push(ClumpBuild {
+            material,
+            members,
+            origin: v3(c.position),
+            q,
+            velocity: v3(c.velocity),
+            omega: v3(c.angular_velocity),
+            voxels: c.voxels_per_radius,
+        });
     }
-    let n_clump_members: usize = clumps.iter().map(|c| c.1.len()).sum();
+    // Member rows for the overlap and Rayleigh checks (positions in the world frame).
+    for c in &clumps {
+        for (x, r) in &c.members {
+            rows.push(Row {
+                material: c.material,
+                radius: *r,
+                pos: c.origin + c.q * x,
+                vel: V3::zeros(),
+                omega: V3::zeros(),
+            });
+        }
+    }
+    let n_clump_members: usize = clumps.iter().map(|c| c.members.len()).sum();
     if rows.is_empty() {
         return Err(ierr(
             "particle",
@@ -682,7 +756,7 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
     let mut clump_of = vec![usize::MAX; rows.len()];
     let mut at = first_member;
     for (ci, c) in clumps.iter().enumerate() {
-        for _ in 0..c.1.len() {
+        for _ in 0..c.members.len() {
             clump_of[at] = ci;
             at += 1;
         }
@@ -734,17 +808,17 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         particles.push(r.material, r.radius, materials[r.material as usize].density, r.pos, r.vel, r.omega);
     }
     let mut bodies = crate::dem::clump::Bodies::default();
-    for (material, members, q, c) in &clumps {
+    for c in &clumps {
         bodies.add(
             &mut particles,
-            *material,
-            materials[*material as usize].density,
-            members,
-            v3(c.position),
-            *q,
-            v3(c.velocity),
-            v3(c.angular_velocity),
-            c.voxels_per_radius,
+            c.material,
+            materials[c.material as usize].density,
+            &c.members,
+            c.origin,
+            c.q,
+            c.velocity,
+            c.omega,
+            c.voxels,
         );
     }
     let default_c =

@@ -145,6 +145,13 @@ pub struct ComponentSpec {
     /// Sizes below this radius are dropped (truncating the fine tail), m. Default 0.
     #[serde(default)]
     pub min_radius: f64,
+    /// Fibres: the drawn size is a half-length (length = 2 × size × size_to_radius; with
+    /// `size_um` lengths keep the default 0.5e-6) and each particle is a rigid line of
+    /// overlapping spheres of this diameter (m). Absent: spheres.
+    pub fibre_diameter: Option<f64>,
+    /// Fibres: largest centre spacing of the member spheres, in member radii. Default 1.
+    #[serde(default = "one")]
+    pub fibre_spacing: f64,
 }
 
 fn one() -> f64 {

@@ -141,3 +141,25 @@ material = "soft"
     assert!(marker.contains("blow-up at step"), "{marker}");
     assert!(read(&out.join("particles.csv")).lines().count() > 1, "rows before the blow-up are kept");
 }
+
+#[test]
+fn liggghts_dump_and_csv_particles_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    // The header layout of LIGGGHTS' `dump custom ... id type x y z vx vy vz radius`.
+    let dump = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n-0.05 0.05\n-0.05 0.05\n0 0.05\n\
+ITEM: ATOMS id type x y z vx vy vz radius\n2 1 0.003 0.01 0.002 0 0 -5.886e-05 0.0005\n1 1 0 0.01 0.002 0 0 -5.886e-05 0.0005\n";
+    std::fs::write(dir.path().join("init.dump"), dump).unwrap();
+    std::fs::write(dir.path().join("more.csv"), "x,y,z,radius,vz\n0.006,0,0.002,0.0005,-0.1\n").unwrap();
+    let text = BASE.replace("[sim]", "particles_dump = \"init.dump\"\nparticles_dump_types = [\"glass\"]\nparticles_csv = \"more.csv\"\nparticles_csv_material = \"glass\"\n[sim]");
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, text).unwrap();
+    let s = repro::scenes::load_scene(&f).unwrap();
+    let p = &s.world.particles;
+    assert_eq!(p.len(), 4, "1 [[particle]] + 1 csv row + 2 dump rows");
+    let mut slots = Vec::new();
+    s.world.slots_by_id(&mut slots);
+    // Ids: [[particle]] (0), csv (1), dump sorted by LIGGGHTS id (2 = id 1, 3 = id 2).
+    assert!((p.pos[slots[1]].x - 0.006).abs() < 1e-15 && (p.vel[slots[1]].z + 0.1).abs() < 1e-15);
+    assert!(p.pos[slots[2]].x.abs() < 1e-15 && (p.pos[slots[3]].x - 0.003).abs() < 1e-15);
+    assert!((p.vel[slots[3]].z + 5.886e-05).abs() < 1e-15);
+}

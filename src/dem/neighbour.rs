@@ -17,15 +17,21 @@ use super::contact::ContactHistory;
 use super::V3;
 use rayon::prelude::*;
 
-/// Output slot of one pair, written by the pair-force pass.
+/// Force slot of one pair, written by the pair-force pass and read by the gather
+/// (kept apart from [`PairOut`] so the gather reads 72 bytes per active pair).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct PairOut {
+pub struct PairForce {
     /// Force on i (j gets −force), N.
     pub force: V3,
     /// Torque on i, N m.
     pub torque_i: V3,
     /// Torque on j, N m.
     pub torque_j: V3,
+}
+
+/// Output slot of one pair: state for the gather (`active`) and for contact output.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairOut {
     /// Overlap δ, m (negative: adhesive neck not yet broken).
     pub delta: f64,
     /// Signed normal force, positive repulsive, N.
@@ -133,6 +139,8 @@ pub struct PairList {
     pub hist: Vec<ContactHistory>,
     /// Output slot per pair.
     pub out: Vec<PairOut>,
+    /// Force slot per pair (valid when `out[p].active`).
+    pub force: Vec<PairForce>,
     /// CSR offsets per particle into `entries` (length N + 1).
     pub offsets: Vec<u32>,
     /// Pair slot × 2 + side (0: the particle is i, 1: it is j).
@@ -225,6 +233,8 @@ impl PairList {
         self.hist.resize(np, ContactHistory::default());
         self.out.clear();
         self.out.resize(np, PairOut::default());
+        self.force.clear();
+        self.force.resize(np, PairForce::default());
         let carry = &self.carry;
         let (pi, pj) = (&self.pi, &self.pj);
         self.hist.par_iter_mut().enumerate().with_min_len(256).for_each(|(p, h)| {

@@ -20,7 +20,7 @@ use super::diagnostics::{self, Energy};
 use super::hertz;
 use super::jkr;
 use super::material::InteractionTable;
-use super::neighbour::{CellGrid, PairList, PairOut};
+use super::neighbour::{CellGrid, PairForce, PairList, PairOut};
 use super::params::SimParams;
 use super::particles::{Particles, FREE};
 use super::timestep;
@@ -339,50 +339,51 @@ impl World {
         let law = self.law;
         let table = &self.table;
         let p = &self.particles;
-        let PairList { pi, pj, hist, out, .. } = &mut self.pairs;
+        let PairList { pi, pj, hist, out, force: pforce, .. } = &mut self.pairs;
         let (pi, pj) = (&*pi, &*pj);
-        hist.par_iter_mut().zip(out.par_iter_mut()).enumerate().with_min_len(256).for_each(|(k, (h, o))| {
-            let (i, j) = (pi[k] as usize, pj[k] as usize);
-            let d = p.pos[i] - p.pos[j];
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let dist2 = d.norm_squared();
-            let sum_r = ri + rj;
-            if !h.bonded && dist2 >= sum_r * sum_r {
-                o.active = false;
-                return;
-            }
-            let dist = dist2.sqrt();
-            let delta = sum_r - dist;
-            let nrm = d * (1.0 / dist);
-            let (arm_i, arm_j) = (ri - 0.5 * delta, rj - 0.5 * delta);
-            let (wi, wj) = (p.omega[i], p.omega[j]);
-            let v_rel = p.vel[i] - p.vel[j] - (wi * arm_i + wj * arm_j).cross(&nrm);
-            let w_rel = wi - wj;
-            let (mi, mj) = (p.mass[i], p.mass[j]);
-            let geom = ContactGeom {
-                n: nrm,
-                delta,
-                r_eff: ri * rj / sum_r,
-                m_eff: mi * mj / (mi + mj),
-                inertia_roll: 1.0 / (1.0 / (p.inertia[i] + mi * ri * ri) + 1.0 / (p.inertia[j] + mj * rj * rj)),
-            };
-            let props = table.get(p.material[i] as usize, p.material[j] as usize);
-            match law.evaluate(props, &geom, &v_rel, &w_rel, h) {
-                Some(cf) => {
-                    let nxft = nrm.cross(&cf.ft);
-                    *o = PairOut {
-                        force: cf.force,
-                        torque_i: -nxft * arm_i + cf.roll_torque,
-                        torque_j: -nxft * arm_j - cf.roll_torque,
-                        delta,
-                        fn_signed: cf.fn_signed,
-                        ft: cf.ft.norm(),
-                        active: true,
-                    };
+        (hist.par_iter_mut(), out.par_iter_mut(), pforce.par_iter_mut())
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(k, (h, o, pf))| {
+                let (i, j) = (pi[k] as usize, pj[k] as usize);
+                let d = p.pos[i] - p.pos[j];
+                let (ri, rj) = (p.radius[i], p.radius[j]);
+                let dist2 = d.norm_squared();
+                let sum_r = ri + rj;
+                if !h.bonded && dist2 >= sum_r * sum_r {
+                    o.active = false;
+                    return;
                 }
-                None => o.active = false,
-            }
-        });
+                let dist = dist2.sqrt();
+                let delta = sum_r - dist;
+                let nrm = d * (1.0 / dist);
+                let (arm_i, arm_j) = (ri - 0.5 * delta, rj - 0.5 * delta);
+                let (wi, wj) = (p.omega[i], p.omega[j]);
+                let v_rel = p.vel[i] - p.vel[j] - (wi * arm_i + wj * arm_j).cross(&nrm);
+                let w_rel = wi - wj;
+                let (mi, mj) = (p.mass[i], p.mass[j]);
+                let geom = ContactGeom {
+                    n: nrm,
+                    delta,
+                    r_eff: ri * rj / sum_r,
+                    m_eff: mi * mj / (mi + mj),
+                    inertia_roll: 1.0 / (1.0 / (p.inertia[i] + mi * ri * ri) + 1.0 / (p.inertia[j] + mj * rj * rj)),
+                };
+                let props = table.get(p.material[i] as usize, p.material[j] as usize);
+                match law.evaluate(props, &geom, &v_rel, &w_rel, h) {
+                    Some(cf) => {
+                        let nxft = nrm.cross(&cf.ft);
+                        *pf = PairForce {
+                            force: cf.force,
+                            torque_i: -nxft * arm_i + cf.roll_torque,
+                            torque_j: -nxft * arm_j - cf.roll_torque,
+                        };
+                        *o = PairOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
+                    }
+                    None => o.active = false,
+                }
+            });
         let t1 = Instant::now();
         self.timings.pairs += t1 - t0;
 
@@ -395,6 +396,7 @@ impl World {
         let g = self.params.gravity;
         let half_dt = 0.5 * self.params.dt;
         let out = &self.pairs.out;
+        let pforce = &self.pairs.force;
         let offsets = &self.pairs.offsets;
         let entries = &self.pairs.entries;
         let Particles { material, body, radius, mass, inertia, pos, vel, omega, force, torque, .. } =
@@ -418,10 +420,11 @@ impl World {
                 let mut fi = if free { g * mass[i] } else { V3::zeros() };
                 let mut ti = V3::zeros();
                 for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
-                    let o = &out[(e >> 1) as usize];
-                    if !o.active {
+                    let p = (e >> 1) as usize;
+                    if !out[p].active {
                         continue;
                     }
+                    let o = &pforce[p];
                     if e & 1 == 0 {
                         fi += o.force;
                         ti += o.torque_i;

@@ -1,16 +1,18 @@
 //! Built-in experiment: the tilting-plane friction test (paper §3.1 (4)).
 //!
 //! A rigid block — a tetrahedral clump of four touching spheres resting on three
-//! of them — sits on a plane that tilts slowly at a constant rate (modelled by
-//! rotating gravity about the y axis, equivalent for a quasi-static tilt: the
-//! centrifugal and Euler terms of the rotating frame are of order ω²L and ω̇L,
-//! 10⁻⁸ g here). The onset angle is taken from the block's displacement along the
-//! slope: past onset, x ∝ (θ − θ_c)³, so with the angles θ₁, θ₂ at which x first
-//! exceeds x₁ and x₂ = 8x₁, θ_c = 2θ₁ − θ₂. Coulomb predicts tan θ_c = μ.
+//! of them — sits on a plane wall that, after settling, rotates slowly about the
+//! y axis through the origin at a constant rate (a prescribed wall motion; the
+//! block sits within a few mm of the pivot, so the wall's own speed under it is
+//! ~ω·3 mm ≈ 3e-4 m/s at 5°/s). The onset angle is taken from the block's
+//! displacement along the slope, measured in the plane's rotating frame: past onset,
+//! x ∝ (θ − θ_c)³, so with the angles θ₁, θ₂ at which x first exceeds x₁ and
+//! x₂ = 8x₁, θ_c = 2θ₁ − θ₂. Coulomb predicts tan θ_c = μ.
 
 use crate::dem::clump::Bodies;
 use crate::dem::material::{InteractionTable, Material, PairCoefficients};
 use crate::dem::timestep::rayleigh_time;
+use crate::dem::walls::Motion;
 use crate::dem::{Particles, SimParams, Wall, WallShape, World, V3};
 use nalgebra::UnitQuaternion;
 use serde::Deserialize;
@@ -147,6 +149,17 @@ pub fn run(p: &TiltingPlane, mu: f64, progress: &mut dyn FnMut(f64, f64)) -> any
     }
     let x0 = w.bodies.pos[0].x;
     let rate = p.tilt_rate_deg_s.to_radians();
+    // Tilt the floor about +y: its normal turns from z to (sin θ, 0, cos θ), downhill is +x.
+    w.set_wall_motion(
+        0,
+        Motion {
+            velocity: V3::zeros(),
+            angular_velocity: V3::new(0.0, rate, 0.0),
+            pivot: V3::zeros(),
+            start_step: w.step_count() + 1,
+            end_step: None,
+        },
+    );
     let x1 = p.threshold_radii * r;
     let mut th1 = None;
     let th2;
@@ -157,9 +170,10 @@ pub fn run(p: &TiltingPlane, mu: f64, progress: &mut dyn FnMut(f64, f64)) -> any
         if theta.to_degrees() > p.max_angle_deg {
             anyhow::bail!("tilting plane: no sliding up to {} deg (mu = {mu})", p.max_angle_deg);
         }
-        w.params.gravity = V3::new(g * theta.sin(), 0.0, -g * theta.cos());
         w.step()?;
-        let x = w.bodies.pos[0].x - x0;
+        // Position along the slope in the plane's frame (R_yᵀ(θ) applied to the centre of mass).
+        let c = w.bodies.pos[0];
+        let x = theta.cos() * c.x - theta.sin() * c.z - x0;
         if th1.is_none() && x > x1 {
             th1 = Some(theta.to_degrees());
         }

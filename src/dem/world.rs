@@ -459,7 +459,8 @@ impl World {
                     let v_rel = *v - (*w * arm).cross(&nrm) - v_wall;
                     let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: inertia[i] + m * r * r };
                     let props = table.get(material[i] as usize, wall.material as usize);
-                    if let Some(cf) = law.evaluate(props, &geom, &v_rel, w, h) {
+                    let w_rel = *w - ww;
+                    if let Some(cf) = law.evaluate(props, &geom, &v_rel, &w_rel, h) {
                         let tw = -nrm.cross(&cf.ft) * arm + cf.roll_torque;
                         fi += cf.force;
                         ti += tw;

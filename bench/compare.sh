@@ -19,13 +19,17 @@
 #   OUTDIR [target/bench/compare]  N [8000]  STEPS [30000]  RELEASE [10000]
 #   THREADS ["1 2"]                repro thread counts on the comparison scene
 #   SCALING_NS ["2000 8000 25000 100000"]  SCALING_STEPS [4000]  SCALING_THREADS ["1"]
-#   SKIP_LIGGGHTS [0]  SKIP_SCALING [0]  NO_INSTALL [0]  NO_BUILD [0]
+#   ONLY [all]  all | compare (steps 1-5) | scaling (step 6)
+#   SKIP_LIGGGHTS [0] (reuse OUTDIR/liggghts)  SKIP_SCALING [0]  NO_INSTALL [0]  NO_BUILD [0]
 #   SCENE_RUNNER [auto]  repro (the `repro scene` verb) | example (examples/bench_scene.rs)
 #   PYTHON [/usr/bin/python3]  (needs numpy for aor_from_dump.py; install_peer.sh installs it)
 #
 # Other jobs on the machine share its cores: the ratios of runs made back to back in the
 # same invocation are the meaningful numbers; absolute rates move with the load.
 set -euo pipefail
+# everything runs inside main(): bash parses a function whole, so editing this file
+# while it runs cannot derail the run
+main() {
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/.." && pwd)"
 OUTDIR="${OUTDIR:-$ROOT/target/bench/compare}"
@@ -89,6 +93,10 @@ run_repro() {
   echo "  wall=${w}s peakRSS=$((k / 1024))MB  $(awk -v n="$n" -v s="$steps" -v w="$w" 'BEGIN{printf "%.3g particle-steps/s", n*s/w}')"
 }
 
+ONLY="${ONLY:-all}"
+case "$ONLY" in all|compare|scaling) ;; *) echo "ONLY must be all, compare or scaling"; exit 1 ;; esac
+[ "$ONLY" = compare ] && SKIP_SCALING=1
+if [ "$ONLY" != scaling ]; then
 # ---- 1. LIGGGHTS ------------------------------------------------------------------
 LIG="$OUTDIR/liggghts"
 LIGRUN="$LIG/runs/plain_N${N}_np1"
@@ -145,6 +153,7 @@ if [ $# -ge 2 ] && [ -f "$OUTDIR/repro_pour_pile_N${N}_t$1/particles.csv" ] && [
     IDENT="identical"; else IDENT="DIFFERENT"; fi
 fi
 echo "$IDENT" > "$OUTDIR/thread_identity.txt"
+fi # ONLY != scaling
 
 # ---- 6. repro scaling --------------------------------------------------------------
 if [ "${SKIP_SCALING:-0}" != 1 ]; then
@@ -167,3 +176,6 @@ echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$OUTDIR/machine
 "$PYTHON" "$HERE/tabulate.py" "$OUTDIR"
 echo "compare: $OUTDIR/results.md"
 cat "$OUTDIR/results.md"
+}
+
+main "$@"

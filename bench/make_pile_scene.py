@@ -4,11 +4,12 @@
 Same physics and geometry law as pour_pile.in (d = 1 mm, E 5e6, nu 0.3, rho 2500, e 0.5,
 mu 0.5, mu_r 0.1 CDT, dt 1.2e-5, cylinder Rc(N) = (N (pi/6) d^3 / (0.25 pi 3))^(1/3), floor
 z = 0, tray x,y = +-4 Rc), but the N particles start on a jittered cubic lattice (spacing
-1.28 d, solid fraction ~0.25, deterministic seed) inside the cylinder and just fall and
-settle for --steps steps with the cylinder in place. Geometrically similar for every N,
-so particle-steps/s at N and 4N compare like with like.
+--spacing d, default 1.05 d: solid fraction ~0.45, gaps of ~0.05 d, so contacts form within
+a few hundred steps; deterministic seed) inside the cylinder and settle for --steps steps
+with the cylinder in place: a dense, contact-dominated pile like the benchmark heap.
+Geometrically similar for every N, so particle-steps/s at N and 4N compare like with like.
 
-Usage: make_pile_scene.py N OUTDIR [--steps 4000] [--seed 1]
+Usage: make_pile_scene.py N OUTDIR [--steps 4000] [--spacing 1.05] [--seed 1]
 Plain python3 (no numpy needed).
 """
 import argparse
@@ -23,13 +24,16 @@ def main():
     ap.add_argument("outdir")
     ap.add_argument("--steps", type=int, default=4000)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--spacing", type=float, default=1.05, help="lattice spacing in d (> 1)")
     a = ap.parse_args()
     d, R = 1e-3, 0.5e-3
     n = a.n
     rc = (n * (math.pi / 6.0) * d ** 3 / (0.25 * math.pi * 3.0)) ** (1.0 / 3.0)
     L = 4.0 * rc
-    s = 1.28 * d
-    jit = 0.1 * d  # |jitter| <= 0.1 d per axis: gaps >= 1.28 d - 0.2 d > d, no overlap
+    if a.spacing <= 1.0:
+        raise SystemExit("--spacing must exceed 1 (in particle diameters)")
+    s = a.spacing * d
+    jit = 0.4 * (s - d)  # |jitter| <= 0.4 (s - d) per axis: neighbours never overlap
     rng = random.Random(a.seed)
     # lattice sites inside r < Rc - R - jitter margin, layer by layer from z = d
     m = int(rc / s) + 1

@@ -21,6 +21,28 @@ def f(x, fmt):
         return "-"
 
 
+def final_states(pp):
+    """(code, threads, ke_trans, ke_rot, z_cm_mm, rebuilds) from each run's own thermo output."""
+    rows = []
+    for r in pp:
+        d = r["dir"]
+        try:
+            if r["code"] == "liggghts":
+                log = open(os.path.join(d, "log.liggghts")).read().splitlines()
+                last = [l.split() for l in log if len(l.split()) == 8 and l.split()[0] == str(int(r["steps"]) + 1)]
+                builds = [int(l.split()[-1]) for l in log if l.startswith("Neighbor list builds")]
+                t = last[-1]
+                rows.append((r["code"], r["threads"], float(t[3]), float(t[4]), float(t[5]) * 1e3,
+                             str(sum(builds[2:4])) if len(builds) >= 4 else "-"))
+            else:
+                th = list(csv.DictReader(open(os.path.join(d, "thermo.csv"))))[-1]
+                rows.append((r["code"], r["threads"], float(th["ke_trans"]), float(th["ke_rot"]),
+                             float(th["z_cm"]) * 1e3, th.get("rebuilds", "-")))
+        except (OSError, IndexError, KeyError, ValueError):
+            continue
+    return rows
+
+
 def main():
     out = sys.argv[1]
     runs = list(csv.DictReader(open(os.path.join(out, "runs.csv"))))
@@ -58,6 +80,14 @@ def main():
         idp = os.path.join(out, "thread_identity.txt")
         if os.path.exists(idp):
             md.append("\nrepro final particles.csv, 1 vs 2 threads: **%s**\n" % open(idp).read().strip())
+    fin = final_states(pp)
+    if fin:
+        md.append("## Final state (t = steps·dt)\n")
+        md.append("| code | threads | KE trans J | KE rot J | z_cm mm | neighbour-list builds |")
+        md.append("|---|---|---|---|---|---|")
+        for row in fin:
+            md.append("| %s | %s | %.3g | %.3g | %.4f | %s |" % row)
+        md.append("")
     if heaps:
         md.append("## Final heaps (angle of repose, same reading for both codes)\n")
         md.append("| code | threads | reader | AOR deg | R² | fit window r mm | H mm | max top mm | x+ | x− | y+ | y− | dir. mean ± std |")

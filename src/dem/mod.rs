@@ -7,7 +7,9 @@
 //! - [`hertz`]: the Hertz–Mindlin normal/tangential law (paper Eqs. 3–16).
 //! - [`jkr`]: JKR adhesion (paper Eqs. 18–20), contact radius from overlap, pull-off.
 //! - [`rolling`]: CDT (paper Eq. 17) and EPSD rolling resistance.
+//! - [`clump`]: rigid multi-sphere clumps (mass properties, quaternion integration).
 //! - [`contact`]: one contact evaluated from geometry + kinematics + history.
+//! - [`insertion`]: seeded random filling of a region with non-overlapping spheres.
 //! - [`particles`]: the structure-of-arrays particle store.
 //! - [`neighbour`]: cell grid, Verlet list with skin, history carried across rebuilds.
 //! - [`walls`]: analytic walls (plane, cylinder) with optional removal step.
@@ -16,9 +18,11 @@
 //! - [`diagnostics`]: energies, momenta and the blow-up detector.
 //! - [`world`]: the integrator (velocity Verlet) and the parallel deterministic time loop.
 
+pub mod clump;
 pub mod contact;
 pub mod diagnostics;
 pub mod hertz;
+pub mod insertion;
 pub mod jkr;
 pub mod material;
 pub mod neighbour;
@@ -33,7 +37,7 @@ pub mod world;
 pub type V3 = nalgebra::Vector3<f64>;
 
 pub use material::{InteractionProps, InteractionTable, Material};
-pub use params::{RollingModel, SimParams};
+pub use params::{CoulombLimit, RollingModel, SimParams};
 pub use particles::Particles;
 pub use walls::{Wall, WallShape};
 pub use world::{BlowUp, World};

@@ -4,6 +4,7 @@
 
 use super::format::{SceneFile, WallSpec};
 use crate::dem::material::PairCoefficients;
+use crate::dem::CoulombLimit;
 use crate::dem::{
     timestep, InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3,
 };
@@ -114,17 +115,310 @@ fn read_particles_csv(
     Ok(rows)
 }
 
-fn wall_shape(w: &WallSpec) -> Result<WallShape, FieldError> {
-    finite3("point", w.point)?;
-    match w.kind.as_str() {
-        "plane" => Ok(WallShape::Plane { point: v3(w.point), normal: unit("normal", w.normal)? }),
-        "cylinder" => {
-            let radius = w.radius.ok_or_else(|| FieldError::new("radius", "is required for a cylinder"))?;
-            check_positive("radius", radius)?;
-            Ok(WallShape::Cylinder { point: v3(w.point), axis: unit("axis", w.axis)?, radius })
+/// Read a LIGGGHTS/LAMMPS `dump custom` snapshot (the first one in the file).
+fn read_dump(
+    path: &Path,
+    file: &str,
+    types: Option<&[String]>,
+    default_material: Option<&str>,
+    mats: &BTreeMap<String, usize>,
+) -> Result<Vec<Row>, InputError> {
+    let err = |k: &str, m: String| InputError::new(file, k, m);
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| err("particles_dump", format!("cannot read {}: {e}", path.display())))?;
+    let mut lines = text.lines();
+    let header = loop {
+        match lines.next() {
+            Some(l) if l.starts_with("ITEM: ATOMS") => {
+                break l["ITEM: ATOMS".len()..].split_whitespace().collect::<Vec<_>>()
+            }
+            Some(_) => continue,
+            None => return Err(err("particles_dump", format!("{}: no `ITEM: ATOMS` line", path.display()))),
         }
-        k => Err(FieldError::new("kind", format!("must be \"plane\" or \"cylinder\", got \"{k}\""))),
+    };
+    let col = |n: &str| header.iter().position(|h| *h == n);
+    let need =
+        |n: &str| col(n).ok_or_else(|| err("particles_dump", format!("{}: missing column `{n}`", path.display())));
+    let (cx, cy, cz, cr) = (need("x")?, need("y")?, need("z")?, need("radius")?);
+    let opt = ["vx", "vy", "vz", "omegax", "omegay", "omegaz"].map(col);
+    let (cid, ctype) = (col("id"), col("type"));
+    let mut rows = Vec::new();
+    for (ln, l) in lines.enumerate() {
+        if l.starts_with("ITEM:") {
+            break;
+        }
+        let f: Vec<&str> = l.split_whitespace().collect();
+        if f.is_empty() {
+            continue;
+        }
+        let key = format!("particles_dump row {}", ln + 1);
+        let num = |c: usize| -> Result<f64, InputError> {
+            f.get(c)
+                .and_then(|s| s.parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| err(&key, format!("column {}: not a finite number", header[c])))
+        };
+        let o = |k: usize| opt[k].map(num).unwrap_or(Ok(0.0));
+        let mname = match (ctype, types) {
+            (Some(c), Some(t)) => {
+                let ty = num(c)? as usize;
+                t.get(ty.wrapping_sub(1))
+                    .cloned()
+                    .ok_or_else(|| err("particles_dump_types", format!("has no entry for atom type {ty}")))?
+            }
+            _ => default_material
+                .ok_or_else(|| {
+                    err("particles_csv_material", "is required for particles_dump without particles_dump_types".into())
+                })?
+                .to_string(),
+        };
+        let material = *mats
+            .get(&mname)
+            .ok_or_else(|| err(&key, format!("unknown material `{mname}` (declare it in [[material]])")))?
+            as u16;
+        let radius = num(cr)?;
+        if radius <= 0.0 {
+            return Err(err(&format!("{key}.radius"), format!("must be > 0, got {radius}")));
+        }
+        let id = match cid {
+            Some(c) => num(c)?,
+            None => rows.len() as f64,
+        };
+        rows.push((
+            id,
+            Row {
+                material,
+                radius,
+                pos: V3::new(num(cx)?, num(cy)?, num(cz)?),
+                vel: V3::new(o(0)?, o(1)?, o(2)?),
+                omega: V3::new(o(3)?, o(4)?, o(5)?),
+            },
+        ));
     }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(rows.into_iter().map(|r| r.1).collect())
+}
+
+/// Expand one `[[insert]]` into rows, avoiding the rows already present.
+fn insert_rows(
+    ins: &super::format::InsertSpec,
+    key: &str,
+    file: &Path,
+    fname: &str,
+    mats: &BTreeMap<String, usize>,
+    materials: &[Material],
+    existing: &[Row],
+) -> Result<Vec<Row>, InputError> {
+    use crate::dem::insertion::{place, sample_sizes, Component, Region};
+    use rand::SeedableRng;
+    let err = |k: &str, m: String| InputError::new(fname, format!("{key}.{k}"), m);
+    let fe = |e: FieldError| InputError::from_field(fname, e.within(key));
+    let region = match ins.region.as_str() {
+        "cylinder" => {
+            let (Some(c), Some(r), Some(z0), Some(z1)) = (ins.center, ins.radius, ins.z_min, ins.z_max) else {
+                return Err(err("region", "a cylinder needs center, radius, z_min, z_max".into()));
+            };
+            finite3("center", c).map_err(fe)?;
+            check_positive("radius", r).map_err(fe)?;
+            if z1.partial_cmp(&z0) != Some(std::cmp::Ordering::Greater) {
+                return Err(err("z_max", format!("must be > z_min = {z0}, got {z1}")));
+            }
+            Region::Cylinder { center: v3(c), radius: r, z_min: z0, z_max: z1 }
+        }
+        "box" => {
+            let (Some(a), Some(b)) = (ins.min, ins.max) else {
+                return Err(err("region", "a box needs min and max".into()));
+            };
+            finite3("min", a).map_err(fe)?;
+            finite3("max", b).map_err(fe)?;
+            if (0..3).any(|k| b[k] <= a[k]) {
+                return Err(err("max", format!("must exceed min componentwise, got min {a:?} max {b:?}")));
+            }
+            Region::Box { min: v3(a), max: v3(b) }
+        }
+        o => return Err(err("region", format!("must be \"cylinder\" or \"box\", got \"{o}\""))),
+    };
+    if ins.component.is_empty() {
+        return Err(err("component", "at least one [[insert.component]] is required".into()));
+    }
+    let mut comps = Vec::new();
+    for (k, c) in ins.component.iter().enumerate() {
+        let ck = format!("component[{k}]");
+        let m = *mats
+            .get(&c.material)
+            .ok_or_else(|| err(&format!("{ck}.material"), format!("unknown material `{}`", c.material)))?;
+        check_positive("mass_fraction", c.mass_fraction).map_err(|e| fe(e.within(&ck)))?;
+        let radii = match (&c.radius, &c.sizes_csv) {
+            (Some(r), None) => {
+                check_positive("radius", *r).map_err(|e| fe(e.within(&ck)))?;
+                vec![*r]
+            }
+            (None, Some(csv_rel)) => {
+                let path = file.parent().unwrap_or(Path::new(".")).join(csv_rel);
+                let mut rdr = csv::ReaderBuilder::new()
+                    .comment(Some(b'#'))
+                    .trim(csv::Trim::All)
+                    .from_path(&path)
+                    .map_err(|e| err(&format!("{ck}.sizes_csv"), format!("cannot read {}: {e}", path.display())))?;
+                let h = rdr.headers().map_err(|e| err(&format!("{ck}.sizes_csv"), e.to_string()))?.clone();
+                let col = h.iter().position(|x| x == c.sizes_column).ok_or_else(|| {
+                    err(&format!("{ck}.sizes_column"), format!("no column `{}` in {}", c.sizes_column, path.display()))
+                })?;
+                let mut v = Vec::new();
+                for rec in rdr.records() {
+                    let rec = rec.map_err(|e| err(&format!("{ck}.sizes_csv"), e.to_string()))?;
+                    let s: f64 = rec
+                        .get(col)
+                        .and_then(|x| x.parse().ok())
+                        .filter(|x: &f64| x.is_finite() && *x > 0.0)
+                        .ok_or_else(|| {
+                            err(&format!("{ck}.sizes_csv"), format!("bad size `{}`", rec.get(col).unwrap_or("")))
+                        })?;
+                    let r = s * c.size_to_radius;
+                    if r >= c.min_radius {
+                        v.push(r);
+                    }
+                }
+                if v.is_empty() {
+                    return Err(err(&format!("{ck}.sizes_csv"), "no sizes left after min_radius".into()));
+                }
+                v
+            }
+            _ => return Err(err(&ck, "give exactly one of radius or sizes_csv".into())),
+        };
+        comps.push(Component {
+            material: m as u16,
+            density: materials[m].density,
+            mass_fraction: c.mass_fraction,
+            radii,
+        });
+    }
+    let sizes: Vec<(u16, f64)> = match (ins.count, ins.solid_fraction) {
+        (Some(n), None) => {
+            if comps.len() != 1 || comps[0].radii.len() != 1 {
+                return Err(err("count", "count needs a single monodisperse component; use solid_fraction".into()));
+            }
+            vec![(comps[0].material, comps[0].radii[0]); n]
+        }
+        (None, Some(phi)) => {
+            if !(phi > 0.0 && phi <= 0.5) {
+                return Err(err("solid_fraction", format!("must be in (0, 0.5], got {phi}")));
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(ins.seed ^ 0x5EED_5EED);
+            sample_sizes(&comps, phi * region.volume(), &mut rng)
+        }
+        _ => return Err(err("count", "give exactly one of count or solid_fraction".into())),
+    };
+    let obstacles: Vec<(V3, f64)> = existing.iter().map(|r| (r.pos, r.radius)).collect();
+    let radii: Vec<f64> = sizes.iter().map(|s| s.1).collect();
+    let pos =
+        place(&region, &radii, &obstacles, ins.seed, ins.attempts).map_err(|e| err("solid_fraction", e.to_string()))?;
+    finite3("velocity", ins.velocity).map_err(fe)?;
+    Ok(sizes
+        .iter()
+        .zip(pos)
+        .map(|(&(material, radius), pos)| Row { material, radius, pos, vel: v3(ins.velocity), omega: V3::zeros() })
+        .collect())
+}
+
+/// The shapes of one `[[wall]]` (a groove expands into five rectangles).
+fn wall_shapes(w: &WallSpec) -> Result<Vec<WallShape>, FieldError> {
+    finite3("point", w.point)?;
+    let p = v3(w.point);
+    let pos = |k: &str, v: Option<f64>| -> Result<f64, FieldError> {
+        let v = v.ok_or_else(|| FieldError::new(k, format!("is required for a {}", w.kind)))?;
+        check_positive(k, v)?;
+        Ok(v)
+    };
+    match w.kind.as_str() {
+        "plane" => Ok(vec![WallShape::Plane { point: p, normal: unit("normal", w.normal)? }]),
+        "cylinder" => {
+            Ok(vec![WallShape::Cylinder { point: p, axis: unit("axis", w.axis)?, radius: pos("radius", w.radius)? }])
+        }
+        "rectangle" => {
+            let normal = unit("normal", w.normal)?;
+            let e = unit("edge", w.edge)?;
+            let u = e - normal * e.dot(&normal);
+            if u.norm() < 1e-9 {
+                return Err(FieldError::new("edge", "must not be parallel to normal"));
+            }
+            let h = w.half_lengths.ok_or_else(|| FieldError::new("half_lengths", "is required for a rectangle"))?;
+            check_positive("half_lengths[0]", h[0])?;
+            check_positive("half_lengths[1]", h[1])?;
+            Ok(vec![WallShape::Rectangle { center: p, normal, u: u.normalize(), half_u: h[0], half_v: h[1] }])
+        }
+        "cone" => {
+            let axis = unit("axis", w.axis)?;
+            let a = w.axial.ok_or_else(|| FieldError::new("axial", "is required for a cone"))?;
+            let r = w.radii.ok_or_else(|| FieldError::new("radii", "is required for a cone"))?;
+            if !(a[0].is_finite() && a[1].is_finite() && a[1] > a[0]) {
+                return Err(FieldError::new("axial", format!("must be finite with s1 > s0, got {a:?}")));
+            }
+            check_non_negative("radii[0]", r[0])?;
+            check_non_negative("radii[1]", r[1])?;
+            Ok(vec![WallShape::Cone { point: p, axis, s0: a[0], r0: r[0], s1: a[1], r1: r[1] }])
+        }
+        "groove" => {
+            let up = unit("normal", w.normal)?;
+            let e = unit("edge", w.edge)?;
+            let el = (e - up * e.dot(&up)).normalize();
+            let ew = el.cross(&up);
+            let (width, depth, length, margin) =
+                (pos("width", w.width)?, pos("depth", w.depth)?, pos("length", w.length)?, pos("margin", w.margin)?);
+            let (hl, hw) = (0.5 * length, 0.5 * width);
+            let flat = |side: f64| WallShape::Rectangle {
+                center: p + ew * (side * (hw + 0.5 * margin)),
+                normal: up,
+                u: ew,
+                half_u: 0.5 * margin,
+                half_v: hl,
+            };
+            let wall = |side: f64| WallShape::Rectangle {
+                center: p + ew * (side * hw) - up * (0.5 * depth),
+                normal: ew * (-side),
+                u: up,
+                half_u: 0.5 * depth,
+                half_v: hl,
+            };
+            Ok(vec![
+                flat(-1.0),
+                flat(1.0),
+                WallShape::Rectangle { center: p - up * depth, normal: up, u: ew, half_u: hw, half_v: hl },
+                wall(-1.0),
+                wall(1.0),
+            ])
+        }
+        k => Err(FieldError::new(
+            "kind",
+            format!("must be \"plane\", \"cylinder\", \"rectangle\", \"cone\" or \"groove\", got \"{k}\""),
+        )),
+    }
+}
+
+/// The prescribed motion of a `[[wall]]`, if any.
+fn wall_motion(w: &WallSpec) -> Result<Option<crate::dem::walls::Motion>, FieldError> {
+    if w.velocity.is_none() && w.angular_velocity.is_none() {
+        return Ok(None);
+    }
+    let v = w.velocity.unwrap_or([0.0; 3]);
+    let om = w.angular_velocity.unwrap_or([0.0; 3]);
+    finite3("velocity", v)?;
+    finite3("angular_velocity", om)?;
+    let pivot = w.pivot.unwrap_or(w.point);
+    finite3("pivot", pivot)?;
+    let start = w.move_from_step.unwrap_or(1).max(1);
+    if let Some(e) = w.move_until_step {
+        if e < start {
+            return Err(FieldError::new("move_until_step", format!("must be >= move_from_step = {start}, got {e}")));
+        }
+    }
+    Ok(Some(crate::dem::walls::Motion {
+        velocity: v3(v),
+        angular_velocity: v3(om),
+        pivot: v3(pivot),
+        start_step: start,
+        end_step: w.move_until_step,
+    }))
 }
 
 /// Validate `scene` (read from `file`, whose directory resolves `particles_csv`) and build it.
@@ -217,18 +511,76 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         let path = file.parent().unwrap_or(Path::new(".")).join(csv_rel);
         rows.extend(read_particles_csv(&path, &fname, scene.particles_csv_material.as_deref(), &mats)?);
     }
-    if rows.is_empty() {
-        return Err(ierr("particle", "the scene has no particles ([[particle]] or particles_csv)".into()));
+    if let Some(dump_rel) = &scene.particles_dump {
+        let path = file.parent().unwrap_or(Path::new(".")).join(dump_rel);
+        rows.extend(read_dump(
+            &path,
+            &fname,
+            scene.particles_dump_types.as_deref(),
+            scene.particles_csv_material.as_deref(),
+            &mats,
+        )?);
     }
-    // Walls.
+    for (k, ins) in scene.insert.iter().enumerate() {
+        let key = format!("insert[{k}]");
+        rows.extend(insert_rows(ins, &key, file, &fname, &mats, &materials, &rows)?);
+    }
+    let mut clumps = Vec::new();
+    for (k, c) in scene.clump.iter().enumerate() {
+        let key = format!("clump[{k}]");
+        let material = *mats.get(&c.material).ok_or_else(|| {
+            ierr(&format!("{key}.material"), format!("unknown material `{}` (declare it in [[material]])", c.material))
+        })? as u16;
+        (|| {
+            finite3("position", c.position)?;
+            finite3("rotation", c.rotation)?;
+            finite3("velocity", c.velocity)?;
+            finite3("angular_velocity", c.angular_velocity)?;
+            if c.sphere.is_empty() {
+                return Err(FieldError::new("sphere", "at least one member sphere is required"));
+            }
+            if !(1..=200).contains(&c.voxels_per_radius) {
+                return Err(FieldError::new(
+                    "voxels_per_radius",
+                    format!("must be in [1, 200], got {}", c.voxels_per_radius),
+                ));
+            }
+            for (m, sp) in c.sphere.iter().enumerate() {
+                finite3(&format!("sphere[{m}].offset"), sp.offset)?;
+                check_positive(&format!("sphere[{m}].radius"), sp.radius)?;
+            }
+            Ok(())
+        })()
+        .map_err(|e| ferr(e.within(&key)))?;
+        let q = nalgebra::UnitQuaternion::from_scaled_axis(v3(c.rotation));
+        let members: Vec<(V3, f64)> = c.sphere.iter().map(|s| (v3(s.offset), s.radius)).collect();
+        // Member rows for the overlap and Rayleigh checks (positions in the world frame).
+        for (x, r) in &members {
+            rows.push(Row { material, radius: *r, pos: v3(c.position) + q * x, vel: V3::zeros(), omega: V3::zeros() });
+        }
+        clumps.push((material, members, q, c));
+    }
+    let n_clump_members: usize = clumps.iter().map(|c| c.1.len()).sum();
+    if rows.is_empty() {
+        return Err(ierr(
+            "particle",
+            "the scene has no particles ([[particle]], particles_csv, particles_dump, [[insert]] or [[clump]])".into(),
+        ));
+    }
+    // Walls (a groove expands into several; `wall_file` maps them back to the file's index).
     let mut walls = Vec::new();
+    let mut motions = Vec::new();
     for (k, w) in scene.wall.iter().enumerate() {
         let key = format!("wall[{k}]");
-        let shape = wall_shape(w).map_err(|e| ferr(e.within(&key)))?;
+        let shapes = wall_shapes(w).map_err(|e| ferr(e.within(&key)))?;
+        let motion = wall_motion(w).map_err(|e| ferr(e.within(&key)))?;
         let material = *mats.get(&w.material).ok_or_else(|| {
             ierr(&format!("{key}.material"), format!("unknown material `{}` (declare it in [[material]])", w.material))
         })? as u16;
-        walls.push(Wall { shape, material, until_step: w.until_step });
+        for shape in shapes {
+            walls.push(Wall { shape, material, until_step: w.until_step });
+            motions.push(motion.clone());
+        }
     }
     // Every pair of materials that can meet needs an interaction.
     let mut used: Vec<bool> = vec![false; materials.len()];
@@ -281,6 +633,11 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         }
         o => return Err(ierr(&sk("rolling_model"), format!("must be \"cdt\", \"epsd\" or \"none\", got \"{o}\""))),
     };
+    let coulomb = match s.coulomb_limit.as_str() {
+        "total" => CoulombLimit::Total,
+        "spring" => CoulombLimit::Spring,
+        o => return Err(ierr(&sk("coulomb_limit"), format!("must be \"total\" or \"spring\", got \"{o}\""))),
+    };
     let t_r = rows
         .iter()
         .map(|r| {
@@ -321,10 +678,22 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
     let mut ord: Vec<usize> = (0..rows.len()).collect();
     ord.sort_by(|&a, &b| rows[a].pos.x.total_cmp(&rows[b].pos.x).then(a.cmp(&b)));
     let r_max = rows.iter().map(|r| r.radius).fold(0.0, f64::max);
+    let first_member = rows.len() - n_clump_members;
+    let mut clump_of = vec![usize::MAX; rows.len()];
+    let mut at = first_member;
+    for (ci, c) in clumps.iter().enumerate() {
+        for _ in 0..c.1.len() {
+            clump_of[at] = ci;
+            at += 1;
+        }
+    }
     for (ka, &a) in ord.iter().enumerate() {
         for &b in &ord[ka + 1..] {
             if rows[b].pos.x - rows[a].pos.x > rows[a].radius + r_max {
                 break;
+            }
+            if clump_of[a] != usize::MAX && clump_of[a] == clump_of[b] {
+                continue;
             }
             let d = (rows[a].pos - rows[b].pos).norm();
             let ov = rows[a].radius + rows[b].radius - d;
@@ -361,8 +730,22 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
     }
     // Build.
     let mut particles = Particles::default();
-    for r in &rows {
+    for r in &rows[..first_member] {
         particles.push(r.material, r.radius, materials[r.material as usize].density, r.pos, r.vel, r.omega);
+    }
+    let mut bodies = crate::dem::clump::Bodies::default();
+    for (material, members, q, c) in &clumps {
+        bodies.add(
+            &mut particles,
+            *material,
+            materials[*material as usize].density,
+            members,
+            v3(c.position),
+            *q,
+            v3(c.velocity),
+            v3(c.angular_velocity),
+            c.voxels_per_radius,
+        );
     }
     let default_c =
         PairCoefficients { restitution: 1.0, sliding_friction: 0.0, rolling_friction: 0.0, surface_energy: 0.0 };
@@ -373,10 +756,17 @@ pub fn assemble(scene: &SceneFile, file: &Path) -> Result<Scene, InputError> {
         skin: s.skin,
         clip_attractive_normal: s.clip_attractive_normal,
         rolling,
+        coulomb,
         max_rayleigh_fraction: s.max_rayleigh_fraction,
         check_every: 50,
         blowup_factor: s.blowup_factor,
     };
-    let world = World::new(particles, walls, table, params).map_err(|e| ierr(&sk("dt"), e.to_string()))?;
+    let mut world =
+        World::with_bodies(particles, bodies, walls, table, params).map_err(|e| ierr(&sk("dt"), e.to_string()))?;
+    for (k, m) in motions.into_iter().enumerate() {
+        if let Some(m) = m {
+            world.set_wall_motion(k, m);
+        }
+    }
     Ok(Scene { world, steps: s.steps, output_every: s.output_every, output: scene.output.clone() })
 }

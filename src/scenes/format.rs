@@ -15,6 +15,13 @@ pub struct SceneFile {
     pub particles_csv: Option<String>,
     /// Material for CSV rows without a `material` column.
     pub particles_csv_material: Option<String>,
+    /// Optional LIGGGHTS/LAMMPS `dump custom` text file (path relative to the scene file)
+    /// whose `ITEM: ATOMS` columns include `x y z radius` (and optionally `vx vy vz`,
+    /// `omegax omegay omegaz`, `type`, `id`). Rows are taken sorted by `id` when present.
+    pub particles_dump: Option<String>,
+    /// Material name of each LIGGGHTS atom type (`type` 1 → first name). Without it,
+    /// `particles_csv_material` is used for every row.
+    pub particles_dump_types: Option<Vec<String>>,
     /// Simulation settings.
     pub sim: SimSection,
     /// What to write.
@@ -32,6 +39,122 @@ pub struct SceneFile {
     /// Walls, in order (`w0`, `w1`, … in contacts.csv).
     #[serde(default)]
     pub wall: Vec<WallSpec>,
+    /// Random fills, after all explicit and file particles.
+    #[serde(default)]
+    pub insert: Vec<InsertSpec>,
+    /// Rigid multi-sphere clumps; their member spheres get ids after every other particle.
+    #[serde(default)]
+    pub clump: Vec<ClumpSpec>,
+}
+
+/// `[[clump]]`: a rigid body made of (possibly overlapping) spheres.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpSpec {
+    /// Material name (all members).
+    pub material: String,
+    /// Where the template origin goes, m.
+    pub position: [f64; 3],
+    /// Rotation of the template as a rotation vector (axis × angle, rad). Default 0.
+    #[serde(default)]
+    pub rotation: [f64; 3],
+    /// Velocity of the centre of mass, m/s. Default 0.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s. Default 0.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Voxels across the smallest member radius for overlapping members. Default 20.
+    #[serde(default = "d_voxels")]
+    pub voxels_per_radius: usize,
+    /// Member spheres `{ offset = [x, y, z], radius = r }` in the template frame.
+    pub sphere: Vec<ClumpSphere>,
+}
+
+fn d_voxels() -> usize {
+    20
+}
+
+/// One member sphere of a clump.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpSphere {
+    /// Centre in the template frame, m.
+    pub offset: [f64; 3],
+    /// Radius, m.
+    pub radius: f64,
+}
+
+/// `[[insert]]`: fill a region with non-overlapping spheres (seeded).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InsertSpec {
+    /// `"cylinder"` (vertical, z axis) or `"box"`.
+    pub region: String,
+    /// Cylinder: a point on the axis (its z is ignored).
+    pub center: Option<[f64; 3]>,
+    /// Cylinder: radius, m.
+    pub radius: Option<f64>,
+    /// Cylinder: lower z, m.
+    pub z_min: Option<f64>,
+    /// Cylinder: upper z, m.
+    pub z_max: Option<f64>,
+    /// Box: lower corner, m.
+    pub min: Option<[f64; 3]>,
+    /// Box: upper corner, m.
+    pub max: Option<[f64; 3]>,
+    /// Number of spheres (single component only); or give `solid_fraction`.
+    pub count: Option<usize>,
+    /// Solid volume fraction of the region to fill, in (0, 0.5].
+    pub solid_fraction: Option<f64>,
+    /// Seed of the ChaCha8 generator.
+    pub seed: u64,
+    /// Initial velocity of every inserted sphere, m/s. Default 0.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Random trials per sphere before giving up. Default 10000.
+    #[serde(default = "default_attempts")]
+    pub attempts: usize,
+    /// The size populations.
+    pub component: Vec<ComponentSpec>,
+}
+
+fn default_attempts() -> usize {
+    10000
+}
+
+/// `[[insert.component]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComponentSpec {
+    /// Material name.
+    pub material: String,
+    /// Mass fraction (normalised over the components). Default 1.
+    #[serde(default = "one")]
+    pub mass_fraction: f64,
+    /// Monodisperse radius, m; or give `sizes_csv`.
+    pub radius: Option<f64>,
+    /// CSV of sizes (path relative to the scene file), e.g. `results/psd/peek_samples.csv`.
+    pub sizes_csv: Option<String>,
+    /// Column of `sizes_csv`. Default `size_um`.
+    #[serde(default = "default_size_col")]
+    pub sizes_column: String,
+    /// Radius = size × `size_to_radius` (`size_um` diameters: 0.5e-6). Default 0.5e-6.
+    #[serde(default = "default_size_scale")]
+    pub size_to_radius: f64,
+    /// Sizes below this radius are dropped (truncating the fine tail), m. Default 0.
+    #[serde(default)]
+    pub min_radius: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_size_col() -> String {
+    "size_um".into()
+}
+fn default_size_scale() -> f64 {
+    0.5e-6
 }
 
 /// `[sim]`.
@@ -57,6 +180,9 @@ pub struct SimSection {
     /// EPSD dashpot damping ratio η_r. Default 0.3.
     #[serde(default = "default_epsd_damping")]
     pub epsd_damping: f64,
+    /// Coulomb limit on `"total"` tangential force (default) or on the `"spring"` part only (LIGGGHTS).
+    #[serde(default = "default_coulomb")]
+    pub coulomb_limit: String,
     /// Clip the normal force of non-adhesive contacts at ≥ 0. Default false.
     #[serde(default)]
     pub clip_attractive_normal: bool,
@@ -76,6 +202,9 @@ fn default_gravity() -> [f64; 3] {
 }
 fn default_rolling() -> String {
     "cdt".into()
+}
+fn default_coulomb() -> String {
+    "total".into()
 }
 fn default_epsd_damping() -> f64 {
     0.3
@@ -174,18 +303,45 @@ pub struct ParticleSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
-    /// `"plane"` or `"cylinder"`.
+    /// `"plane"`, `"cylinder"`, `"rectangle"`, `"cone"` or `"groove"`.
     pub kind: String,
-    /// Plane: a point on it; cylinder: a point on the axis.
+    /// Plane: a point on it; cylinder/cone: a point on the axis; rectangle: its centre;
+    /// groove: the centre of the groove's mouth on the top surface.
     pub point: [f64; 3],
-    /// Plane: normal towards the particles.
+    /// Plane: normal towards the particles; rectangle: its normal; groove: the up direction.
     pub normal: Option<[f64; 3]>,
-    /// Cylinder: axis direction.
+    /// Cylinder/cone: axis direction.
     pub axis: Option<[f64; 3]>,
     /// Cylinder: radius, m.
     pub radius: Option<f64>,
+    /// Rectangle: in-plane direction of the first side; groove: direction along the groove.
+    pub edge: Option<[f64; 3]>,
+    /// Rectangle: half side lengths [along edge, across], m.
+    pub half_lengths: Option<[f64; 2]>,
+    /// Cone: axial coordinates [s0, s1] of the two rims along `axis` from `point`, m.
+    pub axial: Option<[f64; 2]>,
+    /// Cone: radii [r0, r1] at s0 and s1, m (r = 0 allowed: a closed tip).
+    pub radii: Option<[f64; 2]>,
+    /// Groove: width, m.
+    pub width: Option<f64>,
+    /// Groove: depth, m.
+    pub depth: Option<f64>,
+    /// Groove: length along `edge`, m.
+    pub length: Option<f64>,
+    /// Groove: width of the flat surface on each side of the groove, m.
+    pub margin: Option<f64>,
     /// Material name.
     pub material: String,
     /// Last step in which the wall acts (optional).
     pub until_step: Option<u64>,
+    /// Prescribed translation velocity, m/s (moving wall). Default 0.
+    pub velocity: Option<[f64; 3]>,
+    /// Prescribed angular velocity about `pivot`, rad/s (moving wall). Default 0.
+    pub angular_velocity: Option<[f64; 3]>,
+    /// Pivot of the rotation, m. Default `point`.
+    pub pivot: Option<[f64; 3]>,
+    /// First step of the motion. Default 1.
+    pub move_from_step: Option<u64>,
+    /// Last step of the motion (then the wall stays where it is). Default: forever.
+    pub move_until_step: Option<u64>,
 }

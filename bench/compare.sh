@@ -20,6 +20,8 @@
 #   THREADS ["1 2"]                repro thread counts on the comparison scene
 #   SCALING_NS ["2000 8000 25000 100000"]  SCALING_STEPS [4000]  SCALING_THREADS ["1"]
 #   ONLY [all]  all | compare (steps 1-5) | scaling (step 6)
+#   SPREAD_SEEDS [""]  e.g. "2 3": extra repro runs from the init state with every coordinate
+#                      shifted by <= 1 nm (seeded), for the chaotic spread of the heap
 #   SKIP_LIGGGHTS [0] (reuse OUTDIR/liggghts)  SKIP_SCALING [0]  NO_INSTALL [0]  NO_BUILD [0]
 #   SCENE_RUNNER [auto]  repro (the `repro scene` verb) | example (examples/bench_scene.rs)
 #   PYTHON [/usr/bin/python3]  (needs numpy for aor_from_dump.py; install_peer.sh installs it)
@@ -40,6 +42,7 @@ THREADS="${THREADS:-1 2}"
 SCALING_NS="${SCALING_NS:-2000 8000 25000 100000}"
 SCALING_STEPS="${SCALING_STEPS:-4000}"
 SCALING_THREADS="${SCALING_THREADS:-1}"
+SPREAD_SEEDS="${SPREAD_SEEDS:-}"
 PYTHON="${PYTHON:-/usr/bin/python3}"
 TIME=/usr/bin/time
 
@@ -144,6 +147,16 @@ read_heap liggghts 1 "$LIGRUN/plain_N${N}_final.dump"
 for t in $THREADS; do
   f="$OUTDIR/repro_pour_pile_N${N}_t$t/final.dump"
   [ -f "$f" ] && read_heap repro "$t" "$f"
+done
+# realisation spread: repro from the same init, every coordinate shifted by <= 1 nm
+for seed in $SPREAD_SEEDS; do
+  sj="$OUTDIR/scene_N${N}_jitter$seed"
+  "$PYTHON" "$HERE/dump_to_scene.py" "$LIGRUN/plain_N${N}_init.dump" "$sj" --steps "$STEPS" --release "$RELEASE" \
+      --jitter 1e-9 --seed "$seed" > /dev/null
+  d="$OUTDIR/repro_jitter${seed}_N${N}_t1"
+  run_repro "jitter$seed" "$N" "$STEPS" 1 "$sj/scene.toml" "$d" || continue
+  "$PYTHON" "$HERE/csv_to_dump.py" "$d/particles.csv" "$d/final.dump" --radii "$sj/particles_init.csv" > /dev/null
+  read_heap "repro (1 nm jitter, seed $seed)" 1 "$d/final.dump"
 done
 # bit-identity of repro's final state across thread counts
 IDENT="n/a"

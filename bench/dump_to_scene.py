@@ -14,6 +14,7 @@ The particles (ids 1..N in the dump, sorted) become repro particles 0..N-1 in th
 with the dump's positions, velocities (vz = -g dt/2 from LIGGGHTS' first half step) and radii.
 
 Usage: dump_to_scene.py INIT_DUMP OUTDIR [--steps 30000] [--release 10000] [--output-every N]
+                        [--jitter 1e-9 --seed 2]   (perturbed copy: chaotic realisation spread)
 Plain python3 (no numpy needed).
 """
 import argparse
@@ -44,6 +45,9 @@ def main():
     ap.add_argument("--release", type=int, default=10000)
     ap.add_argument("--output-every", type=int, default=None, help="default: steps (final state only)")
     ap.add_argument("--d", type=float, default=1e-3)
+    ap.add_argument("--jitter", type=float, default=0.0,
+                    help="add a uniform random shift in [-J, J] m to every coordinate (realisation spread)")
+    ap.add_argument("--seed", type=int, default=1, help="seed of --jitter")
     a = ap.parse_args()
 
     cols, rows = read_last_snapshot(a.dump)
@@ -53,6 +57,12 @@ def main():
     d = a.d
     rc = (n * (math.pi / 6.0) * d ** 3 / (0.25 * math.pi * 3.0)) ** (1.0 / 3.0)
     L = 4.0 * rc
+    if a.jitter > 0.0:
+        import random
+        rng = random.Random(a.seed)
+        for r in rows:
+            for c in ("x", "y", "z"):
+                r[ix[c]] += rng.uniform(-a.jitter, a.jitter)
     os.makedirs(a.outdir, exist_ok=True)
     with open(os.path.join(a.outdir, "particles_init.csv"), "w") as f:
         f.write("id,x,y,z,vx,vy,vz,radius\n")

@@ -36,7 +36,7 @@ def final_states(pp):
                              str(sum(builds[2:4])) if len(builds) >= 4 else "-"))
             else:
                 th = list(csv.DictReader(open(os.path.join(d, "thermo.csv"))))[-1]
-                rows.append((r["code"], r["threads"], float(th["ke_trans"]), float(th["ke_rot"]),
+                rows.append((r["code"] + ("" if r["case"] == "pour_pile" else " (%s)" % r["case"]), r["threads"], float(th["ke_trans"]), float(th["ke_rot"]),
                              float(th["z_cm"]) * 1e3, th.get("rebuilds", "-")))
         except (OSError, IndexError, KeyError, ValueError):
             continue
@@ -58,7 +58,7 @@ def main():
     with open(os.path.join(out, "results.csv"), "w") as fo:
         fo.write("code,case,N,steps,threads,wall_s,particle_steps_per_s,peak_rss_mb,rss_per_particle_kb,speed_vs_liggghts\n")
         for r in runs:
-            ratio = r["psps"] / lig_psps if (lig_psps and r["case"] == "pour_pile") else ""
+            ratio = r["psps"] / lig_psps if (lig_psps and r["case"] != "pile") else ""
             fo.write("%s,%s,%s,%s,%s,%s,%.0f,%.1f,%.3f,%s\n" % (
                 r["code"], r["case"], r["N"], r["steps"], r["threads"], r["wall_s"], r["psps"], r["rss_mb"],
                 r["rss_pp_kb"], ("%.3f" % ratio) if ratio != "" else ""))
@@ -67,7 +67,7 @@ def main():
     mt = open(os.path.join(out, "machine.txt")).read().strip() if os.path.exists(os.path.join(out, "machine.txt")) else ""
     md.append("# repro vs LIGGGHTS: measured on this machine\n")
     md.append("```\n" + mt + "\n```\n")
-    pp = [r for r in runs if r["case"] == "pour_pile"]
+    pp = [r for r in runs if r["case"] == "pour_pile" or r["case"].startswith("jitter")]
     if pp:
         md.append("## Same scene (pour_pile.in: settle in a cylinder, release at step RELEASE, heap)\n")
         md.append("| code | threads | N | steps | wall s | particle-steps/s | vs LIGGGHTS serial | peak RSS MB | RSS/particle kB |")
@@ -75,7 +75,7 @@ def main():
         for r in pp:
             ratio = r["psps"] / lig_psps if lig_psps else float("nan")
             md.append("| %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
-                r["code"], r["threads"], r["N"], r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
+                r["code"] + ("" if r["case"] == "pour_pile" else " (%s)" % r["case"]), r["threads"], r["N"], r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
                 f(ratio, "%.3f"), r["rss_mb"], r["rss_pp_kb"]))
         idp = os.path.join(out, "thread_identity.txt")
         if os.path.exists(idp):
@@ -124,7 +124,7 @@ def main():
             md.append("Threads at N=%s: 2-thread wall / 1-thread wall = %.3f (speed-up %.2f)\n" % (
                 big["1"]["N"], float(big["2"]["wall_s"]) / float(big["1"]["wall_s"]),
                 float(big["1"]["wall_s"]) / float(big["2"]["wall_s"])))
-    ppt = {r["threads"]: r for r in pp if r["code"] == "repro"}
+    ppt = {r["threads"]: r for r in pp if r["code"] == "repro" and r["case"] == "pour_pile"}
     if "1" in ppt and "2" in ppt:
         md.append("Threads on the pour_pile scene: speed-up %.2f with 2 threads\n" % (
             float(ppt["1"]["wall_s"]) / float(ppt["2"]["wall_s"])))

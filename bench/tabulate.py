@@ -21,6 +21,16 @@ def f(x, fmt):
         return "-"
 
 
+def cpu_seconds(path):
+    """user + system CPU seconds from a /usr/bin/time -v report (None when absent)."""
+    try:
+        t = open(path).read().splitlines()
+    except OSError:
+        return None
+    v = [float(l.split(":")[-1]) for l in t if "User time" in l or "System time" in l]
+    return sum(v) if v else None
+
+
 def final_states(pp):
     """(code, threads, ke_trans, ke_rot, z_cm_mm, rebuilds) from each run's own thermo output."""
     rows = []
@@ -49,19 +59,26 @@ def main():
     heaps_path = os.path.join(out, "heaps.csv")
     heaps = list(csv.DictReader(open(heaps_path))) if os.path.exists(heaps_path) else []
     for r in runs:
+        r["cpu_s"] = cpu_seconds(os.path.join(r["dir"], "time.txt"))
         n, s, w, k = int(r["N"]), int(r["steps"]), float(r["wall_s"]), float(r["peak_rss_kb"])
+        r["psps_cpu"] = n * s / r["cpu_s"] if r["cpu_s"] else float("nan")
         r["psps"] = n * s / w if w > 0 else float("nan")
         r["rss_mb"] = k / 1024.0
         r["rss_pp_kb"] = k / n
     lig = [r for r in runs if r["code"] == "liggghts" and r["case"] == "pour_pile"]
     lig_psps = lig[0]["psps"] if lig else None
+    lig_cpu = lig[0]["psps_cpu"] if lig else None
     with open(os.path.join(out, "results.csv"), "w") as fo:
-        fo.write("code,case,N,steps,threads,wall_s,particle_steps_per_s,peak_rss_mb,rss_per_particle_kb,speed_vs_liggghts\n")
+        fo.write("code,case,N,steps,threads,wall_s,particle_steps_per_s,peak_rss_mb,rss_per_particle_kb,speed_vs_liggghts,"
+                 "cpu_s,particle_steps_per_cpu_s,cpu_speed_vs_liggghts\n")
         for r in runs:
             ratio = r["psps"] / lig_psps if (lig_psps and r["case"] != "pile") else ""
-            fo.write("%s,%s,%s,%s,%s,%s,%.0f,%.1f,%.3f,%s\n" % (
+            cratio = r["psps_cpu"] / lig_cpu if (lig_cpu and r["case"] != "pile") else ""
+            fo.write("%s,%s,%s,%s,%s,%s,%.0f,%.1f,%.3f,%s,%s,%.0f,%s\n" % (
                 r["code"], r["case"], r["N"], r["steps"], r["threads"], r["wall_s"], r["psps"], r["rss_mb"],
-                r["rss_pp_kb"], ("%.3f" % ratio) if ratio != "" else ""))
+                r["rss_pp_kb"], ("%.3f" % ratio) if ratio != "" else "",
+                ("%.2f" % r["cpu_s"]) if r["cpu_s"] else "", r["psps_cpu"],
+                ("%.3f" % cratio) if cratio != "" else ""))
 
     md = []
     mt = open(os.path.join(out, "machine.txt")).read().strip() if os.path.exists(os.path.join(out, "machine.txt")) else ""
@@ -70,13 +87,14 @@ def main():
     pp = [r for r in runs if r["case"] == "pour_pile" or r["case"].startswith("jitter")]
     if pp:
         md.append("## Same scene (pour_pile.in: settle in a cylinder, release at step RELEASE, heap)\n")
-        md.append("| code | threads | N | steps | wall s | particle-steps/s | vs LIGGGHTS serial | peak RSS MB | RSS/particle kB |")
-        md.append("|---|---|---|---|---|---|---|---|---|")
+        md.append("| code | threads | N | steps | wall s | particle-steps/s | vs LIGGGHTS serial | CPU s | particle-steps/CPU-s | vs LIGGGHTS (CPU) | peak RSS MB | RSS/particle kB |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in pp:
             ratio = r["psps"] / lig_psps if lig_psps else float("nan")
-            md.append("| %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
+            cr = r["psps_cpu"] / lig_cpu if lig_cpu else float("nan")
+            md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
                 r["code"] + ("" if r["case"] == "pour_pile" else " (%s)" % r["case"]), r["threads"], r["N"], r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
-                f(ratio, "%.3f"), r["rss_mb"], r["rss_pp_kb"]))
+                f(ratio, "%.3f"), f(r["cpu_s"], "%.1f"), f(r["psps_cpu"] / 1e6, "%.3f M"), f(cr, "%.3f"), r["rss_mb"], r["rss_pp_kb"]))
         idp = os.path.join(out, "thread_identity.txt")
         if os.path.exists(idp):
             md.append("\nrepro final particles.csv, 1 vs 2 threads: **%s**\n" % open(idp).read().strip())
@@ -102,15 +120,17 @@ def main():
     pile = [r for r in runs if r["case"] == "pile"]
     if pile:
         md.append("## repro scaling: settling pile, N → 4N\n")
-        md.append("| N | threads | steps | wall s | particle-steps/s | throughput ratio to the previous N | peak RSS MB | RSS/particle kB |")
-        md.append("|---|---|---|---|---|---|---|---|")
+        md.append("| N | threads | steps | wall s | particle-steps/s | ratio to the previous N | CPU s | particle-steps/CPU-s | ratio to the previous N (CPU) | peak RSS MB | RSS/particle kB |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|---|")
         prev = {}
         for r in sorted(pile, key=lambda r: (int(r["threads"]), int(r["N"]))):
             t = r["threads"]
             ratio = r["psps"] / prev[t]["psps"] if t in prev else None
-            md.append("| %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
+            cratio = r["psps_cpu"] / prev[t]["psps_cpu"] if t in prev else None
+            md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
                 r["N"], t, r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
                 ("%.3f (N ×%.2f)" % (ratio, int(r["N"]) / int(prev[t]["N"]))) if ratio else "-",
+                f(r["cpu_s"], "%.1f"), f(r["psps_cpu"] / 1e6, "%.3f M"), f(cratio, "%.3f") if cratio else "-",
                 r["rss_mb"], r["rss_pp_kb"]))
             prev[t] = r
         one = sorted([r for r in pile if r["threads"] == "1"], key=lambda r: int(r["N"]))
@@ -128,6 +148,9 @@ def main():
     if "1" in ppt and "2" in ppt:
         md.append("Threads on the pour_pile scene: speed-up %.2f with 2 threads\n" % (
             float(ppt["1"]["wall_s"]) / float(ppt["2"]["wall_s"])))
+    md.append("particle-steps/CPU-s = N·steps / (user + system CPU time): for a 1-thread run, what the wall rate "
+              "would be on an idle core, the load-robust figure on a shared machine (for 2 threads it measures work, "
+              "not speed).\n")
     md.append("particle-steps/s = N·steps / wall time of the whole process (/usr/bin/time -v), start-up, input "
               "and output included; peak RSS from the same. Other jobs share the 2 cores: see the load averages above.\n")
     open(os.path.join(out, "results.md"), "w").write("\n".join(md) + "\n")

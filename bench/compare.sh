@@ -156,7 +156,7 @@ for seed in $SPREAD_SEEDS; do
   d="$OUTDIR/repro_jitter${seed}_N${N}_t1"
   run_repro "jitter$seed" "$N" "$STEPS" 1 "$sj/scene.toml" "$d" || continue
   "$PYTHON" "$HERE/csv_to_dump.py" "$d/particles.csv" "$d/final.dump" --radii "$sj/particles_init.csv" > /dev/null
-  read_heap "repro (1 nm jitter, seed $seed)" 1 "$d/final.dump"
+  read_heap "repro (1 nm jitter seed $seed)" 1 "$d/final.dump"
 done
 # bit-identity of repro's final state across thread counts
 IDENT="n/a"

@@ -19,13 +19,19 @@
 #   OUTDIR [target/bench/compare]  N [8000]  STEPS [30000]  RELEASE [10000]
 #   THREADS ["1 2"]                repro thread counts on the comparison scene
 #   SCALING_NS ["2000 8000 25000 100000"]  SCALING_STEPS [4000]  SCALING_THREADS ["1"]
-#   SKIP_LIGGGHTS [0]  SKIP_SCALING [0]  NO_INSTALL [0]  NO_BUILD [0]
+#   ONLY [all]  all | compare (steps 1-5) | scaling (step 6)
+#   SPREAD_SEEDS [""]  e.g. "2 3": extra repro runs from the init state with every coordinate
+#                      shifted by <= 1 nm (seeded), for the chaotic spread of the heap
+#   SKIP_LIGGGHTS [0] (reuse OUTDIR/liggghts)  SKIP_SCALING [0]  NO_INSTALL [0]  NO_BUILD [0]
 #   SCENE_RUNNER [auto]  repro (the `repro scene` verb) | example (examples/bench_scene.rs)
 #   PYTHON [/usr/bin/python3]  (needs numpy for aor_from_dump.py; install_peer.sh installs it)
 #
 # Other jobs on the machine share its cores: the ratios of runs made back to back in the
 # same invocation are the meaningful numbers; absolute rates move with the load.
 set -euo pipefail
+# everything runs inside main(): bash parses a function whole, so editing this file
+# while it runs cannot derail the run
+main() {
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/.." && pwd)"
 OUTDIR="${OUTDIR:-$ROOT/target/bench/compare}"
@@ -36,6 +42,7 @@ THREADS="${THREADS:-1 2}"
 SCALING_NS="${SCALING_NS:-2000 8000 25000 100000}"
 SCALING_STEPS="${SCALING_STEPS:-4000}"
 SCALING_THREADS="${SCALING_THREADS:-1}"
+SPREAD_SEEDS="${SPREAD_SEEDS:-}"
 PYTHON="${PYTHON:-/usr/bin/python3}"
 TIME=/usr/bin/time
 
@@ -89,6 +96,10 @@ run_repro() {
   echo "  wall=${w}s peakRSS=$((k / 1024))MB  $(awk -v n="$n" -v s="$steps" -v w="$w" 'BEGIN{printf "%.3g particle-steps/s", n*s/w}')"
 }
 
+ONLY="${ONLY:-all}"
+case "$ONLY" in all|compare|scaling) ;; *) echo "ONLY must be all, compare or scaling"; exit 1 ;; esac
+[ "$ONLY" = compare ] && SKIP_SCALING=1
+if [ "$ONLY" != scaling ]; then
 # ---- 1. LIGGGHTS ------------------------------------------------------------------
 LIG="$OUTDIR/liggghts"
 LIGRUN="$LIG/runs/plain_N${N}_np1"
@@ -137,6 +148,16 @@ for t in $THREADS; do
   f="$OUTDIR/repro_pour_pile_N${N}_t$t/final.dump"
   [ -f "$f" ] && read_heap repro "$t" "$f"
 done
+# realisation spread: repro from the same init, every coordinate shifted by <= 1 nm
+for seed in $SPREAD_SEEDS; do
+  sj="$OUTDIR/scene_N${N}_jitter$seed"
+  "$PYTHON" "$HERE/dump_to_scene.py" "$LIGRUN/plain_N${N}_init.dump" "$sj" --steps "$STEPS" --release "$RELEASE" \
+      --jitter 1e-9 --seed "$seed" > /dev/null
+  d="$OUTDIR/repro_jitter${seed}_N${N}_t1"
+  run_repro "jitter$seed" "$N" "$STEPS" 1 "$sj/scene.toml" "$d" || continue
+  "$PYTHON" "$HERE/csv_to_dump.py" "$d/particles.csv" "$d/final.dump" --radii "$sj/particles_init.csv" > /dev/null
+  read_heap "repro (1 nm jitter seed $seed)" 1 "$d/final.dump"
+done
 # bit-identity of repro's final state across thread counts
 IDENT="n/a"
 set -- $THREADS
@@ -145,6 +166,7 @@ if [ $# -ge 2 ] && [ -f "$OUTDIR/repro_pour_pile_N${N}_t$1/particles.csv" ] && [
     IDENT="identical"; else IDENT="DIFFERENT"; fi
 fi
 echo "$IDENT" > "$OUTDIR/thread_identity.txt"
+fi # ONLY != scaling
 
 # ---- 6. repro scaling --------------------------------------------------------------
 if [ "${SKIP_SCALING:-0}" != 1 ]; then
@@ -167,3 +189,6 @@ echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$OUTDIR/machine
 "$PYTHON" "$HERE/tabulate.py" "$OUTDIR"
 echo "compare: $OUTDIR/results.md"
 cat "$OUTDIR/results.md"
+}
+
+main "$@"

@@ -13,17 +13,18 @@
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
+use super::clump::Bodies;
 use super::contact::{ContactGeom, ContactHistory, ContactLaw};
 pub use super::diagnostics::BlowUp;
 use super::diagnostics::{self, Energy};
 use super::hertz;
 use super::jkr;
 use super::material::InteractionTable;
-use super::neighbour::{CellGrid, PairList, PairOut};
+use super::neighbour::{CellGrid, PairForce, PairList, PairOut};
 use super::params::SimParams;
-use super::particles::Particles;
+use super::particles::{Particles, FREE};
 use super::timestep;
-use super::walls::Wall;
+use super::walls::{MovingWall, Wall};
 use super::V3;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
@@ -41,6 +42,19 @@ pub struct Timings {
     pub gather: Duration,
     /// NaN / blow-up checks.
     pub check: Duration,
+}
+
+/// Output slot of one (particle, wall) contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WallOut {
+    /// Overlap, m.
+    pub delta: f64,
+    /// Signed normal force, N.
+    pub fn_signed: f64,
+    /// Tangential force magnitude, N.
+    pub ft: f64,
+    /// Whether the contact is active this step.
+    pub active: bool,
 }
 
 /// Who particle i touches in a [`ContactRow`].
@@ -79,14 +93,29 @@ pub struct World {
     pub params: SimParams,
     /// Phase timings.
     pub timings: Timings,
+    /// Rigid clumps (their member spheres are in `particles`).
+    pub bodies: Bodies,
+    /// Prescribed motion per wall (`None`: fixed), index-aligned with `walls`; use
+    /// [`World::set_wall_motion`].
+    wall_motion: Vec<Option<MovingWall>>,
+    /// Current (velocity, angular velocity, pivot) of each wall.
+    wall_kin: Vec<(V3, V3, V3)>,
+    slot_of_id: Vec<u32>,
     pairs: PairList,
     grid: CellGrid,
     scratch: Particles,
     nw1: usize,
     wall_hist: Vec<ContactHistory>,
-    wall_out: Vec<PairOut>,
+    wall_out: Vec<WallOut>,
     wall_scratch_h: Vec<ContactHistory>,
-    wall_scratch_o: Vec<PairOut>,
+    wall_scratch_o: Vec<WallOut>,
+    /// Per particle: bit k set when the slot of wall k holds a contact (so that the
+    /// gather touches wall slots only when they matter).
+    wall_mask: Vec<u64>,
+    wall_mask_scratch: Vec<u64>,
+    /// Per particle: bit k set when wall k may touch it before the next rebuild (within
+    /// skin + JKR reach at the last rebuild, or moving). Only these walls are checked.
+    wall_near: Vec<u64>,
     x_build: Vec<V3>,
     skin: f64,
     reach: f64,
@@ -101,6 +130,17 @@ impl World {
     /// the initial forces.
     pub fn new(
         particles: Particles,
+        walls: Vec<Wall>,
+        table: InteractionTable,
+        params: SimParams,
+    ) -> Result<Self, BlowUp> {
+        Self::with_bodies(particles, Bodies::default(), walls, table, params)
+    }
+
+    /// As [`World::new`], with rigid clumps whose members are already in `particles`.
+    pub fn with_bodies(
+        particles: Particles,
+        bodies: Bodies,
         walls: Vec<Wall>,
         table: InteractionTable,
         params: SimParams,
@@ -120,6 +160,8 @@ impl World {
             }
         }
         let nw1 = walls.len().max(1);
+        let nwalls = walls.len();
+        assert!(nwalls <= 64, "at most 64 walls are supported, got {nwalls}");
         let law = ContactLaw {
             clip_attractive_normal: params.clip_attractive_normal,
             rolling: params.rolling,
@@ -131,14 +173,21 @@ impl World {
             walls,
             table,
             timings: Timings::default(),
+            bodies,
+            wall_motion: vec![None; nwalls],
+            wall_kin: vec![(V3::zeros(), V3::zeros(), V3::zeros()); nwalls],
+            slot_of_id: Vec::with_capacity(n),
             pairs: PairList::default(),
             grid: CellGrid::default(),
             scratch: Particles::default(),
             nw1,
             wall_hist: vec![ContactHistory::default(); n * nw1],
-            wall_out: vec![PairOut::default(); n * nw1],
+            wall_out: vec![WallOut::default(); n * nw1],
             wall_scratch_h: Vec::with_capacity(n * nw1),
             wall_scratch_o: Vec::with_capacity(n * nw1),
+            wall_mask: vec![0; n],
+            wall_mask_scratch: Vec::with_capacity(n),
+            wall_near: vec![0; n],
             x_build: Vec::with_capacity(n),
             skin,
             reach,
@@ -173,6 +222,32 @@ impl World {
         let v_el = if n > 0 { (2.0 * e_el / m_min).sqrt() } else { 0.0 };
         w.v_ref = v0 + (2.0 * w.params.gravity.norm() * h).sqrt() + v_el + 1e-3;
         Ok(w)
+    }
+
+    /// Give wall `k` a prescribed motion from its current (reference) pose.
+    pub fn set_wall_motion(&mut self, k: usize, motion: super::walls::Motion) {
+        let speed = motion.velocity.norm() + motion.angular_velocity.norm() * 1.0;
+        self.wall_motion[k] = Some(MovingWall { reference: self.walls[k].shape.clone(), motion });
+        for near in self.wall_near.iter_mut() {
+            *near |= 1 << k;
+        }
+        // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
+        self.v_ref += speed;
+    }
+
+    /// Move the walls to their pose at the end of step `step`.
+    fn update_walls(&mut self, step: u64) {
+        for (k, m) in self.wall_motion.iter().enumerate() {
+            if let Some(m) = m {
+                let (shape, pivot) = m.pose(m.elapsed(step, self.params.dt));
+                self.walls[k].shape = shape;
+                self.wall_kin[k] = if m.moving(step) {
+                    (m.motion.velocity, m.motion.angular_velocity, pivot)
+                } else {
+                    (V3::zeros(), V3::zeros(), pivot)
+                };
+            }
+        }
     }
 
     /// The smallest Rayleigh time over the particles and the dt limit
@@ -226,12 +301,33 @@ impl World {
             self.wall_scratch_h.extend_from_slice(&self.wall_hist[o * nw1..(o + 1) * nw1]);
             self.wall_scratch_o.extend_from_slice(&self.wall_out[o * nw1..(o + 1) * nw1]);
         }
+        self.wall_mask_scratch.clear();
+        self.wall_mask_scratch.extend(order.iter().map(|&o| self.wall_mask[o as usize]));
+        std::mem::swap(&mut self.wall_mask, &mut self.wall_mask_scratch);
         std::mem::swap(&mut self.wall_hist, &mut self.wall_scratch_h);
         std::mem::swap(&mut self.wall_out, &mut self.wall_scratch_o);
         self.grid.order = order;
-        // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
+        self.slot_of_id.clear();
+        self.slot_of_id.resize(self.particles.len(), 0);
+        for (s, &id) in self.particles.id.iter().enumerate() {
+            self.slot_of_id[id as usize] = s as u32;
+        }
+        // Walls that can reach each particle before the next rebuild (it moves < skin/2;
+        // moving walls are always candidates).
+        let (walls, moving) = (&self.walls, &self.wall_motion);
+        let wall_reach = self.skin + self.reach;
         let p = &self.particles;
-        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, margin);
+        self.wall_near.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, near)| {
+            let mut m = 0u64;
+            for (k, w) in walls.iter().enumerate() {
+                if moving[k].is_some() || w.overlap(&p.pos[i], p.radius[i], wall_reach).is_some() {
+                    m |= 1 << k;
+                }
+            }
+            *near = m;
+        });
+        // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
+        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, &p.body, margin);
         self.x_build.clear();
         self.x_build.extend_from_slice(&self.particles.pos);
         self.timings.neighbour += t0.elapsed();
@@ -243,65 +339,69 @@ impl World {
         let law = self.law;
         let table = &self.table;
         let p = &self.particles;
-        let PairList { pi, pj, hist, out, .. } = &mut self.pairs;
+        let PairList { pi, pj, hist, out, force: pforce, .. } = &mut self.pairs;
         let (pi, pj) = (&*pi, &*pj);
-        hist.par_iter_mut().zip(out.par_iter_mut()).enumerate().with_min_len(256).for_each(|(k, (h, o))| {
-            let (i, j) = (pi[k] as usize, pj[k] as usize);
-            let d = p.pos[i] - p.pos[j];
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let dist2 = d.norm_squared();
-            let sum_r = ri + rj;
-            if !h.bonded && dist2 >= sum_r * sum_r {
-                o.active = false;
-                return;
-            }
-            let dist = dist2.sqrt();
-            let delta = sum_r - dist;
-            let nrm = d / dist;
-            let (arm_i, arm_j) = (ri - 0.5 * delta, rj - 0.5 * delta);
-            let (wi, wj) = (p.omega[i], p.omega[j]);
-            let v_rel = p.vel[i] - p.vel[j] - (wi * arm_i + wj * arm_j).cross(&nrm);
-            let w_rel = wi - wj;
-            let (mi, mj) = (p.mass[i], p.mass[j]);
-            let geom = ContactGeom {
-                n: nrm,
-                delta,
-                r_eff: ri * rj / sum_r,
-                m_eff: mi * mj / (mi + mj),
-                inertia_roll: 1.0 / (1.0 / (p.inertia[i] + mi * ri * ri) + 1.0 / (p.inertia[j] + mj * rj * rj)),
-            };
-            let props = table.get(p.material[i] as usize, p.material[j] as usize);
-            match law.evaluate(props, &geom, &v_rel, &w_rel, h) {
-                Some(cf) => {
-                    let nxft = nrm.cross(&cf.ft);
-                    *o = PairOut {
-                        force: cf.force,
-                        torque_i: -nxft * arm_i + cf.roll_torque,
-                        torque_j: -nxft * arm_j - cf.roll_torque,
-                        delta,
-                        fn_signed: cf.fn_signed,
-                        ft: cf.ft.norm(),
-                        active: true,
-                    };
+        (hist.par_iter_mut(), out.par_iter_mut(), pforce.par_iter_mut())
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(k, (h, o, pf))| {
+                let (i, j) = (pi[k] as usize, pj[k] as usize);
+                let d = p.pos[i] - p.pos[j];
+                let (ri, rj) = (p.radius[i], p.radius[j]);
+                let dist2 = d.norm_squared();
+                let sum_r = ri + rj;
+                if !h.bonded && dist2 >= sum_r * sum_r {
+                    o.active = false;
+                    return;
                 }
-                None => o.active = false,
-            }
-        });
+                let dist = dist2.sqrt();
+                let delta = sum_r - dist;
+                let nrm = d * (1.0 / dist);
+                let (arm_i, arm_j) = (ri - 0.5 * delta, rj - 0.5 * delta);
+                let (wi, wj) = (p.omega[i], p.omega[j]);
+                let v_rel = p.vel[i] - p.vel[j] - (wi * arm_i + wj * arm_j).cross(&nrm);
+                let w_rel = wi - wj;
+                let (mi, mj) = (p.mass[i], p.mass[j]);
+                let geom = ContactGeom {
+                    n: nrm,
+                    delta,
+                    r_eff: ri * rj / sum_r,
+                    m_eff: mi * mj / (mi + mj),
+                    inertia_roll: 1.0 / (1.0 / (p.inertia[i] + mi * ri * ri) + 1.0 / (p.inertia[j] + mj * rj * rj)),
+                };
+                let props = table.get(p.material[i] as usize, p.material[j] as usize);
+                match law.evaluate(props, &geom, &v_rel, &w_rel, h) {
+                    Some(cf) => {
+                        let nxft = nrm.cross(&cf.ft);
+                        *pf = PairForce {
+                            force: cf.force,
+                            torque_i: -nxft * arm_i + cf.roll_torque,
+                            torque_j: -nxft * arm_j - cf.roll_torque,
+                        };
+                        *o = PairOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
+                    }
+                    None => o.active = false,
+                }
+            });
         let t1 = Instant::now();
         self.timings.pairs += t1 - t0;
 
         // Gather pass.
         let step_next = self.step + 1;
         let walls = &self.walls;
+        let wall_kin = &self.wall_kin;
         let nw1 = self.nw1;
         let reach = self.reach;
         let g = self.params.gravity;
         let half_dt = 0.5 * self.params.dt;
         let out = &self.pairs.out;
+        let pforce = &self.pairs.force;
         let offsets = &self.pairs.offsets;
         let entries = &self.pairs.entries;
-        let Particles { material, radius, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
-        let (material, radius, mass, inertia, pos) = (&*material, &*radius, &*mass, &*inertia, &*pos);
+        let Particles { material, body, radius, mass, inertia, pos, vel, omega, force, torque, .. } =
+            &mut self.particles;
+        let (material, body, radius, mass, inertia, pos) = (&*material, &*body, &*radius, &*mass, &*inertia, &*pos);
         (
             force.par_iter_mut(),
             torque.par_iter_mut(),
@@ -309,18 +409,22 @@ impl World {
             omega.par_iter_mut(),
             self.wall_hist.par_chunks_mut(nw1),
             self.wall_out.par_chunks_mut(nw1),
+            self.wall_mask.par_iter_mut(),
+            self.wall_near.par_iter(),
         )
             .into_par_iter()
             .enumerate()
             .with_min_len(128)
-            .for_each(|(i, (f, t, v, w, wh, wo))| {
-                let mut fi = g * mass[i];
+            .for_each(|(i, (f, t, v, w, wh, wo, mask, near))| {
+                let free = body[i] == FREE;
+                let mut fi = if free { g * mass[i] } else { V3::zeros() };
                 let mut ti = V3::zeros();
                 for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
-                    let o = &out[(e >> 1) as usize];
-                    if !o.active {
+                    let p = (e >> 1) as usize;
+                    if !out[p].active {
                         continue;
                     }
+                    let o = &pforce[p];
                     if e & 1 == 0 {
                         fi += o.force;
                         ti += o.torque_i;
@@ -330,43 +434,53 @@ impl World {
                     }
                 }
                 let (x, r, m) = (&pos[i], radius[i], mass[i]);
-                for (k, wall) in walls.iter().enumerate() {
-                    let (h, o) = (&mut wh[k], &mut wo[k]);
-                    o.active = false;
-                    if !wall.active(step_next) {
-                        h.reset();
-                        continue;
-                    }
-                    let Some((delta, nrm)) = wall.overlap(x, r, reach) else {
-                        h.reset();
+                let mut todo = *near | *mask;
+                while todo != 0 {
+                    let k = todo.trailing_zeros() as usize;
+                    todo &= todo - 1;
+                    let wall = &walls[k];
+                    // Touch the wall slots only when they hold something (memory traffic).
+                    let bit = 1u64 << k;
+                    let contact = if wall.active(step_next) { wall.overlap(x, r, reach) } else { None };
+                    let Some((delta, nrm)) = contact else {
+                        if *mask & bit != 0 {
+                            wo[k].active = false;
+                            wh[k].reset();
+                            *mask &= !bit;
+                        }
                         continue;
                     };
+                    let (h, o) = (&mut wh[k], &mut wo[k]);
+                    o.active = false;
+                    *mask |= bit;
                     let arm = r - delta;
-                    let v_rel = *v - (*w * arm).cross(&nrm);
+                    let (wv, ww, wp) = &wall_kin[k];
+                    let v_wall = wv + ww.cross(&(x - nrm * arm - wp));
+                    let v_rel = *v - (*w * arm).cross(&nrm) - v_wall;
                     let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: inertia[i] + m * r * r };
                     let props = table.get(material[i] as usize, wall.material as usize);
-                    if let Some(cf) = law.evaluate(props, &geom, &v_rel, w, h) {
+                    let w_rel = *w - ww;
+                    if let Some(cf) = law.evaluate(props, &geom, &v_rel, &w_rel, h) {
                         let tw = -nrm.cross(&cf.ft) * arm + cf.roll_torque;
                         fi += cf.force;
                         ti += tw;
-                        *o = PairOut {
-                            force: cf.force,
-                            torque_i: tw,
-                            torque_j: V3::zeros(),
-                            delta,
-                            fn_signed: cf.fn_signed,
-                            ft: cf.ft.norm(),
-                            active: true,
-                        };
+                        *o = WallOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
                     }
                 }
                 *f = fi;
                 *t = ti;
-                if kick {
+                if kick && free {
                     *v += fi * (half_dt / m);
                     *w += ti * (half_dt / inertia[i]);
                 }
             });
+        if !self.bodies.is_empty() {
+            self.bodies.gather(&self.particles, &self.slot_of_id, g);
+            if kick {
+                self.bodies.kick(half_dt);
+                self.bodies.place_members(&mut self.particles, &self.slot_of_id, false);
+            }
+        }
         self.timings.gather += t1.elapsed();
     }
 
@@ -375,25 +489,39 @@ impl World {
         let t0 = Instant::now();
         let dt = self.params.dt;
         let half_dt = 0.5 * dt;
-        let Particles { mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
-        let (mass, inertia, force, torque) = (&*mass, &*inertia, &*force, &*torque);
+        let Particles { body, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
+        let (body, mass, inertia, force, torque) = (&*body, &*mass, &*inertia, &*force, &*torque);
         let xb = &self.x_build;
         let max_d2 = (pos.par_iter_mut(), vel.par_iter_mut(), omega.par_iter_mut())
             .into_par_iter()
             .enumerate()
             .with_min_len(256)
             .map(|(i, (x, v, w))| {
+                if body[i] != FREE {
+                    return 0.0;
+                }
                 *v += force[i] * (half_dt / mass[i]);
                 *w += torque[i] * (half_dt / inertia[i]);
                 *x += *v * dt;
                 (*x - xb[i]).norm_squared()
             })
             .reduce(|| 0.0, f64::max);
+        let mut max_d2 = max_d2;
+        if !self.bodies.is_empty() {
+            self.bodies.kick(half_dt);
+            self.bodies.drift(dt);
+            self.bodies.place_members(&mut self.particles, &self.slot_of_id, true);
+            for &id in &self.bodies.member_id {
+                let s = self.slot_of_id[id as usize] as usize;
+                max_d2 = max_d2.max((self.particles.pos[s] - self.x_build[s]).norm_squared());
+            }
+        }
         self.timings.integrate += t0.elapsed();
         // NaN positions make max_d2 NaN-free (max ignores NaN); the check below catches them.
         if max_d2 > 0.25 * self.skin * self.skin {
             self.rebuild();
         }
+        self.update_walls(self.step + 1);
         self.compute_forces(true);
         self.step += 1;
         self.time = self.step as f64 * dt;
@@ -448,15 +576,38 @@ impl World {
     /// Energy budget (deterministic sums).
     pub fn energy(&self) -> Energy {
         let p = &self.particles;
-        let (kt, kr) = diagnostics::kinetic_energy(p);
+        let kt = diagnostics::det_sum(p.len(), 0.0, |i| {
+            if p.body[i] == FREE {
+                0.5 * p.mass[i] * p.vel[i].norm_squared()
+            } else {
+                0.0
+            }
+        });
+        let kr = diagnostics::det_sum(p.len(), 0.0, |i| {
+            if p.body[i] == FREE {
+                0.5 * p.inertia[i] * p.omega[i].norm_squared()
+            } else {
+                0.0
+            }
+        });
+        let (mut kt, mut kr) = (kt, kr);
+        for b in 0..self.bodies.len() {
+            let (t, r) = self.bodies.kinetic_energy(b);
+            kt += t;
+            kr += r;
+        }
+        let pe_bodies: f64 =
+            (0..self.bodies.len()).map(|b| -self.bodies.mass[b] * self.params.gravity.dot(&self.bodies.pos[b])).sum();
         let g = self.params.gravity;
-        let pe = diagnostics::det_sum(p.len(), 0.0, |i| -p.mass[i] * g.dot(&p.pos[i]));
+        let pe =
+            diagnostics::det_sum(p.len(), 0.0, |i| if p.body[i] == FREE { -p.mass[i] * g.dot(&p.pos[i]) } else { 0.0 })
+                + pe_bodies;
         let mut en = 0.0;
         let mut et = 0.0;
-        let mut add = |props: &super::InteractionProps, r_eff: f64, o: &PairOut, h: &ContactHistory| {
-            if o.active && props.coeff.surface_energy == 0.0 && o.delta > 0.0 {
-                en += hertz::elastic_energy(props.e_star, r_eff, o.delta);
-                let kt = 8.0 * props.g_star * (r_eff * o.delta).sqrt();
+        let mut add = |props: &super::InteractionProps, r_eff: f64, active: bool, delta: f64, h: &ContactHistory| {
+            if active && props.coeff.surface_energy == 0.0 && delta > 0.0 {
+                en += hertz::elastic_energy(props.e_star, r_eff, delta);
+                let kt = 8.0 * props.g_star * (r_eff * delta).sqrt();
                 et += 0.5 * kt * h.xi.norm_squared();
             }
         };
@@ -464,12 +615,14 @@ impl World {
             let (i, j) = (self.pairs.pi[k] as usize, self.pairs.pj[k] as usize);
             let props = self.table.get(p.material[i] as usize, p.material[j] as usize);
             let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-            add(props, r_eff, &self.pairs.out[k], &self.pairs.hist[k]);
+            let o = &self.pairs.out[k];
+            add(props, r_eff, o.active, o.delta, &self.pairs.hist[k]);
         }
         for i in 0..p.len() {
             for (k, wall) in self.walls.iter().enumerate() {
                 let props = self.table.get(p.material[i] as usize, wall.material as usize);
-                add(props, p.radius[i], &self.wall_out[i * self.nw1 + k], &self.wall_hist[i * self.nw1 + k]);
+                let o = &self.wall_out[i * self.nw1 + k];
+                add(props, p.radius[i], o.active, o.delta, &self.wall_hist[i * self.nw1 + k]);
             }
         }
         Energy {

@@ -28,6 +28,7 @@ pub mod paper;
 pub mod pipeline;
 pub mod plots;
 pub mod psd;
+pub mod report;
 pub mod scenes;
 pub mod stages;
 pub mod stats;

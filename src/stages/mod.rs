@@ -5,6 +5,7 @@
 pub mod audit;
 pub mod incline;
 pub mod psd;
+pub mod report;
 pub mod restitution;
 
 use crate::pipeline::Stage;
@@ -12,5 +13,11 @@ use crate::pipeline::Stage;
 /// Every stage the binary knows, in no particular order (`pipeline.toml`
 /// declares which run and in what DAG).
 pub fn registry() -> Vec<Box<dyn Stage>> {
-    vec![Box::new(psd::Psd), Box::new(incline::Incline), Box::new(restitution::Restitution), Box::new(audit::Audit)]
+    vec![
+        Box::new(psd::Psd),
+        Box::new(incline::Incline),
+        Box::new(restitution::Restitution),
+        Box::new(audit::Audit),
+        Box::new(report::Report),
+    ]
 }

@@ -1,0 +1,104 @@
+//! `report` stage: the reviewer's page. Inputs: every other stage (whatever
+//! `pipeline.toml` lists as its inputs).
+//!
+//! Which upstream stages are declared is found by asking the context for the
+//! `manifest.json` of every stage the binary implements
+//! ([`crate::stages::registry`]): the store keeps each build's manifest at the
+//! top of its directory, and [`StageContext::input`] refuses undeclared stages.
+//! From each declared upstream the stage reads the manifest (key, parameters,
+//! output list, wall time), `verify.json`, `audit.json` and every `*.svg`
+//! listed in the manifest, so a new stage's numbers and figures appear
+//! without any change here.
+//!
+//! Outputs: `index.html` (self-contained: inline CSS, figures inlined, no
+//! network references), `index.md` (its Markdown twin) and
+//! `figures/<stage>/<path>.svg` (copies of every figure, referenced by
+//! `index.md`).
+//!
+//! The report's cache key covers its upstreams' output bytes, not their
+//! manifests: an upstream rebuilt with identical outputs (early cutoff) leaves
+//! the report fresh, still showing the key and wall time of the build it was
+//! made from, which are the bytes it reports.
+
+use crate::error::{FieldError, InputError, Validate};
+use crate::pipeline::manifest::MANIFEST;
+use crate::pipeline::{Params, Stage, StageContext};
+use crate::report::{dependency_order, figure_copy_path, html, markdown, ReportData, StageBundle};
+use serde::Deserialize;
+
+/// Parameters (`stages/report.toml`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportParams {
+    /// Page title.
+    pub title: String,
+}
+
+impl Default for ReportParams {
+    fn default() -> Self {
+        Self {
+            title: "repro: PEEK/CF powder DEM calibration, reproduced".into(),
+        }
+    }
+}
+
+impl Validate for ReportParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        if self.title.trim().is_empty() {
+            return Err(FieldError::new("title", "must not be empty"));
+        }
+        Ok(())
+    }
+}
+
+/// The reviewer's report.
+pub struct Report;
+
+impl Stage for Report {
+    fn name(&self) -> &'static str {
+        "report"
+    }
+
+    fn code_deps(&self) -> &'static [&'static str] {
+        &[
+            "stages/report.rs",
+            "report",
+            "pipeline/manifest.rs",
+            "pipeline/records.rs",
+        ]
+    }
+
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<ReportParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let names: Vec<&'static str> = crate::stages::registry().iter().map(|s| s.name()).collect();
+        run_with_candidates(ctx, &names)
+    }
+}
+
+/// Build the report from those of `candidates` that are declared inputs of
+/// the running stage (the others, and the stage itself, are skipped).
+pub fn run_with_candidates(ctx: &StageContext, candidates: &[&str]) -> anyhow::Result<()> {
+    let p: ReportParams = ctx.params().parse()?;
+    let mut bundles = Vec::new();
+    for &name in candidates {
+        if name == "report" || ctx.input(name, MANIFEST).is_err() {
+            continue;
+        }
+        bundles.push(StageBundle::load(name, &|rel| ctx.input(name, rel)));
+    }
+    let data = ReportData {
+        title: p.title,
+        stages: dependency_order(bundles),
+    };
+    for s in &data.stages {
+        for f in &s.figures {
+            std::fs::write(ctx.out(&figure_copy_path(&s.name, &f.path))?, &f.svg)?;
+        }
+    }
+    std::fs::write(ctx.out("index.html")?, html::render(&data))?;
+    std::fs::write(ctx.out("index.md")?, markdown::render(&data))?;
+    Ok(())
+}

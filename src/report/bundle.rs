@@ -13,6 +13,8 @@ use std::path::PathBuf;
 pub const VERIFY_FILE: &str = "verify.json";
 /// File name of the audit records.
 pub const AUDIT_FILE: &str = "audit.json";
+/// Optional Markdown notes a stage writes for the report (shown under its name).
+pub const NOTES_FILE: &str = "report_notes.md";
 
 /// One paper-vs-reproduced record (`verify.json`), values optional because a
 /// non-finite number is serialised as `null`.
@@ -69,6 +71,8 @@ pub struct StageBundle {
     pub audit: Vec<AuditRow>,
     /// Its SVG figures, sorted by path.
     pub figures: Vec<FigureFile>,
+    /// Its `report_notes.md`, if any.
+    pub notes: Option<String>,
     /// Files that could not be read or parsed, one line each.
     pub problems: Vec<String>,
 }
@@ -83,6 +87,7 @@ impl StageBundle {
             verify: Vec::new(),
             audit: Vec::new(),
             figures: Vec::new(),
+            notes: None,
             problems: Vec::new(),
         };
         let read = |rel: &str| -> Result<String, String> {
@@ -118,6 +123,11 @@ impl StageBundle {
                 match read(f).and_then(|t| parse_audit(&t)) {
                     Ok(v) => b.audit = v,
                     Err(e) => b.problems.push(format!("{AUDIT_FILE}: {e}")),
+                }
+            } else if f == NOTES_FILE {
+                match read(f) {
+                    Ok(t) => b.notes = Some(t),
+                    Err(e) => b.problems.push(e),
                 }
             } else if f.to_ascii_lowercase().ends_with(".svg") {
                 match read(f) {

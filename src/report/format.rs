@@ -215,3 +215,111 @@ pub fn anchor(prefix: &str, name: &str) -> String {
         .collect();
     format!("{prefix}-{s}")
 }
+
+/// Inline Markdown of a notes line to HTML: escapes, then `` `code` `` and `**bold**`.
+fn md_inline(s: &str) -> String {
+    let mut o = String::new();
+    for (i, part) in s.split('`').enumerate() {
+        if i % 2 == 1 {
+            o.push_str(&format!("<code>{}</code>", html_escape(part)));
+        } else {
+            for (j, b) in html_escape(part).split("**").enumerate() {
+                if j % 2 == 1 {
+                    o.push_str(&format!("<b>{b}</b>"));
+                } else {
+                    o.push_str(b);
+                }
+            }
+        }
+    }
+    o
+}
+
+/// A small Markdown subset to HTML, for the notes stages write for the report:
+/// paragraphs, `|`-tables (the `|---|` rule line dropped, the first row a header),
+/// `- ` lists, `` `code` `` and `**bold**`. Everything else is escaped text.
+pub fn markdown_to_html(md: &str) -> String {
+    let mut o = String::new();
+    let mut para: Vec<String> = Vec::new();
+    let mut table: Vec<Vec<String>> = Vec::new();
+    let mut list: Vec<String> = Vec::new();
+    fn cells(line: &str) -> Vec<String> {
+        let t = line.trim().trim_start_matches('|').trim_end_matches('|');
+        // Split on `|` not preceded by a backslash.
+        let mut out = Vec::new();
+        let mut cur = String::new();
+        let mut prev = ' ';
+        for c in t.chars() {
+            if c == '|' && prev != '\\' {
+                out.push(cur.trim().replace("\\|", "|"));
+                cur.clear();
+            } else {
+                cur.push(c);
+            }
+            prev = c;
+        }
+        out.push(cur.trim().replace("\\|", "|"));
+        out
+    }
+    let flush = |o: &mut String,
+                 para: &mut Vec<String>,
+                 table: &mut Vec<Vec<String>>,
+                 list: &mut Vec<String>| {
+        if !para.is_empty() {
+            o.push_str(&format!(
+                "<p>{}</p>\n",
+                para.iter()
+                    .map(|l| md_inline(l))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ));
+            para.clear();
+        }
+        if !table.is_empty() {
+            o.push_str("<table>");
+            for (i, r) in table.iter().enumerate() {
+                let tag = if i == 0 { "th" } else { "td" };
+                o.push_str("<tr>");
+                for c in r {
+                    o.push_str(&format!("<{tag}>{}</{tag}>", md_inline(c)));
+                }
+                o.push_str("</tr>");
+            }
+            o.push_str("</table>\n");
+            table.clear();
+        }
+        if !list.is_empty() {
+            o.push_str("<ul>");
+            for l in list.iter() {
+                o.push_str(&format!("<li>{}</li>", md_inline(l)));
+            }
+            o.push_str("</ul>\n");
+            list.clear();
+        }
+    };
+    for line in md.lines() {
+        let t = line.trim();
+        if t.is_empty() {
+            flush(&mut o, &mut para, &mut table, &mut list);
+        } else if t.starts_with('|') {
+            if !para.is_empty() || !list.is_empty() {
+                let mut tb = std::mem::take(&mut table);
+                flush(&mut o, &mut para, &mut tb, &mut list);
+            }
+            if t.chars().all(|c| matches!(c, '|' | '-' | ':' | ' ')) {
+                continue;
+            }
+            table.push(cells(t));
+        } else if let Some(item) = t.strip_prefix("- ") {
+            list.push(item.to_string());
+        } else {
+            if !table.is_empty() {
+                let mut p = std::mem::take(&mut para);
+                flush(&mut o, &mut p, &mut table, &mut list);
+            }
+            para.push(t.to_string());
+        }
+    }
+    flush(&mut o, &mut para, &mut table, &mut list);
+    o
+}

@@ -36,6 +36,7 @@ pub fn render(d: &ReportData) -> String {
     contents(&mut h, d);
     verify_section(&mut h, d);
     figure_section(&mut h, d);
+    notes_section(&mut h, d);
     audit_section(&mut h, d);
     provenance_section(&mut h, d);
     problem_section(&mut h, d);
@@ -96,8 +97,12 @@ fn contents(h: &mut String, d: &ReportData) {
             s.figures.len()
         );
     }
+    h.push_str("</ul></li>\n");
+    if d.stages.iter().any(|s| s.notes.is_some()) {
+        h.push_str("<li><a href=\"#notes\">Stage notes</a></li>\n");
+    }
     h.push_str(
-        "</ul></li>\n<li><a href=\"#audit\">The paper checked against itself (audit)</a></li>\n\
+        "<li><a href=\"#audit\">The paper checked against itself (audit)</a></li>\n\
                 <li><a href=\"#provenance\">Provenance and cost</a></li>\n",
     );
     if !d.problems().is_empty() {
@@ -199,6 +204,28 @@ fn audit_section(h: &mut String, d: &ReportData) {
     }
     if !any {
         h.push_str("<p>No stage wrote an <code>audit.json</code>.</p>\n");
+    }
+    h.push_str("</section>\n");
+}
+
+fn notes_section(h: &mut String, d: &ReportData) {
+    let with: Vec<&StageBundle> = d.stages.iter().filter(|s| s.notes.is_some()).collect();
+    if with.is_empty() {
+        return;
+    }
+    h.push_str(
+        "<section id=\"notes\"><h2>Stage notes</h2>\n\
+        <p>What stages wrote for the reviewer (<code>report_notes.md</code>).</p>\n",
+    );
+    for s in with {
+        let _ = writeln!(
+            h,
+            "<h3 id=\"{}\">{}</h3>",
+            anchor("notes", &s.name),
+            esc(&s.name)
+        );
+        prov_line(h, s);
+        h.push_str(&format::markdown_to_html(s.notes.as_deref().unwrap_or("")));
     }
     h.push_str("</section>\n");
 }

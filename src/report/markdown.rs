@@ -80,6 +80,13 @@ pub fn render(d: &ReportData) -> String {
         m.push_str("No stage wrote an SVG figure.\n\n");
     }
 
+    for s in d.stages.iter().filter(|s| s.notes.is_some()) {
+        let _ = writeln!(m, "## Stage notes: {}\n", s.name);
+        prov(&mut m, s);
+        m.push_str(s.notes.as_deref().unwrap_or("").trim_end());
+        m.push_str("\n\n");
+    }
+
     m.push_str("## 3. The paper checked against itself (audit)\n\n");
     let mut any = false;
     for s in d.stages.iter().filter(|s| !s.audit.is_empty()) {

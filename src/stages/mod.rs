@@ -7,17 +7,12 @@ pub mod incline;
 pub mod psd;
 pub mod report;
 pub mod restitution;
+pub mod stability;
 
 use crate::pipeline::Stage;
 
 /// Every stage the binary knows, in no particular order (`pipeline.toml`
 /// declares which run and in what DAG).
 pub fn registry() -> Vec<Box<dyn Stage>> {
-    vec![
-        Box::new(psd::Psd),
-        Box::new(incline::Incline),
-        Box::new(restitution::Restitution),
-        Box::new(audit::Audit),
-        Box::new(report::Report),
-    ]
+    vec![Box::new(psd::Psd), Box::new(incline::Incline), Box::new(restitution::Restitution), Box::new(audit::Audit), Box::new(report::Report), Box::new(stability::Stability)]
 }

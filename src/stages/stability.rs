@@ -1,0 +1,362 @@
+//! `stability` stage: cheap studies of where the numerics stop being
+//! trustworthy (docs/stability.md). No inputs.
+//!
+//! Outputs:
+//! - `timestep_sweep.csv`, `timestep_sweep.svg`: DEM energy drift of an undamped
+//!   colliding gas against dt / T_R, and where the blow-up detector stops it;
+//! - `rolling_jitter.csv`, `rolling_jitter.svg`: kinetic energies and spin of a
+//!   resting pile with no rolling resistance, CDT and EPSD;
+//! - `extrapolation.csv`, `extrapolation.svg`: a response surface along one
+//!   factor inside and outside its box, against the truth it was fitted to;
+//! - `refusals.csv`: every refusal message (extrapolation, too few runs, saturated design);
+//! - `report_notes.md`: the measured numbers and messages, shown by the report.
+//!
+//! The FEM time step past CFL and the FEM mesh convergence are studied by
+//! `examples/fem_convergence.rs` (docs/fem.md), not by a stage: not repeated here.
+
+use crate::error::{check_closed, check_positive, FieldError, InputError, Validate};
+use crate::pipeline::{Params, Stage, StageContext};
+use crate::plots::{Axis, Figure, Panel, Series, SeriesStyle, XyChart};
+use crate::report::stability::{limits, rolling_jitter, timestep};
+use serde::Deserialize;
+use std::fmt::Write;
+
+/// Knobs of the response-surface limits study (`[limits]`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LimitsParams {
+    /// Centre runs of the 3-factor Box–Behnken design.
+    pub centre_points: usize,
+    /// The profile runs from coded −reach to +reach along factor A.
+    pub reach: f64,
+    /// Points of the profile.
+    pub points: usize,
+}
+
+impl Default for LimitsParams {
+    fn default() -> Self {
+        Self {
+            centre_points: 5,
+            reach: 3.0,
+            points: 61,
+        }
+    }
+}
+
+/// Parameters (`stages/stability.toml`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct StabilityParams {
+    /// DEM time-step sweep.
+    pub timestep: timestep::TimestepSweep,
+    /// Resting pile, CDT vs EPSD.
+    pub rolling_jitter: rolling_jitter::RollingJitter,
+    /// Response-surface and design refusals.
+    pub limits: LimitsParams,
+}
+
+impl Validate for StabilityParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        let t = &self.timestep;
+        let k = |e: FieldError| e.within("timestep");
+        if t.fractions.is_empty() {
+            return Err(FieldError::new(
+                "timestep.fractions",
+                "must list at least one dt / T_R",
+            ));
+        }
+        for (i, &f) in t.fractions.iter().enumerate() {
+            check_closed(&format!("fractions[{i}]"), f, 1e-4, 100.0).map_err(k)?;
+        }
+        if !(1..=12).contains(&t.per_edge) {
+            return Err(FieldError::new(
+                "timestep.per_edge",
+                format!("must be in [1, 12], got {}", t.per_edge),
+            ));
+        }
+        check_positive("radius", t.radius).map_err(k)?;
+        check_closed("spacing", t.spacing, 1.0, 3.0).map_err(k)?;
+        check_positive("v_max", t.v_max).map_err(k)?;
+        check_closed("duration_contact_times", t.duration_contact_times, 1.0, 1e5).map_err(k)?;
+        check_positive("youngs_modulus", t.youngs_modulus).map_err(k)?;
+        crate::error::check_poisson("poisson", t.poisson).map_err(k)?;
+        check_positive("density", t.density).map_err(k)?;
+        check_positive("default_limit_fraction", t.default_limit_fraction).map_err(k)?;
+        let r = &self.rolling_jitter;
+        let k = |e: FieldError| e.within("rolling_jitter");
+        if !(1..=2000).contains(&r.n_particles) {
+            return Err(FieldError::new(
+                "rolling_jitter.n_particles",
+                format!("must be in [1, 2000], got {}", r.n_particles),
+            ));
+        }
+        check_positive("radius", r.radius).map_err(k)?;
+        check_closed("cylinder_radii", r.cylinder_radii, 2.5, 100.0).map_err(k)?;
+        check_positive("youngs_modulus", r.youngs_modulus).map_err(k)?;
+        crate::error::check_poisson("poisson", r.poisson).map_err(k)?;
+        check_positive("density", r.density).map_err(k)?;
+        crate::error::check_restitution("restitution", r.restitution).map_err(k)?;
+        check_closed("sliding_friction", r.sliding_friction, 0.0, 10.0).map_err(k)?;
+        check_closed("rolling_friction", r.rolling_friction, 0.0, 10.0).map_err(k)?;
+        check_closed("epsd_damping_ratio", r.epsd_damping_ratio, 0.0, 10.0).map_err(k)?;
+        check_closed("dt_fraction", r.dt_fraction, 1e-4, 0.5).map_err(k)?;
+        check_positive("duration", r.duration).map_err(k)?;
+        if r.sample_every == 0 {
+            return Err(FieldError::new(
+                "rolling_jitter.sample_every",
+                "must be >= 1",
+            ));
+        }
+        let l = &self.limits;
+        check_closed("limits.reach", l.reach, 1.0, 100.0)?;
+        if l.points < 3 {
+            return Err(FieldError::new(
+                "limits.points",
+                format!("must be >= 3, got {}", l.points),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The stability studies.
+pub struct Stability;
+
+impl Stage for Stability {
+    fn name(&self) -> &'static str {
+        "stability"
+    }
+
+    fn code_deps(&self) -> &'static [&'static str] {
+        &[
+            "stages/stability.rs",
+            "report/stability",
+            "dem",
+            "doe",
+            "stats",
+            "plots",
+        ]
+    }
+
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<StabilityParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let p: StabilityParams = ctx.params().parse()?;
+        let mut notes =
+            String::from("Stability studies (stage `stability`, docs/stability.md).\n\n");
+
+        // (1) DEM time step past the Rayleigh limit.
+        let bar = ctx.progress(p.timestep.fractions.len() as u64, "dt sweep");
+        let sweep = timestep::run(&p.timestep, &mut |d, _| bar.set_position(d));
+        bar.finish_and_clear();
+        std::fs::write(ctx.out("timestep_sweep.csv")?, timestep::csv(&sweep))?;
+        timestep_figure(&sweep)?.write_svg(&ctx.out("timestep_sweep.svg")?)?;
+        let _ = writeln!(
+            notes,
+            "**DEM time step** ({}³ undamped frictionless spheres, T_R = {:.3e} s, Hertz contact time at v_max = {:.3e} s = {:.2} T_R):\n",
+            p.timestep.per_edge,
+            sweep.t_rayleigh,
+            sweep.t_contact,
+            sweep.t_contact / sweep.t_rayleigh
+        );
+        notes.push_str("| dt/T_R | steps | max abs(dE)/E0 | default limit | blow-up |\n|---:|---:|---:|---|---|\n");
+        for q in &sweep.points {
+            let _ = writeln!(
+                notes,
+                "| {} | {} | {:.3e} | {} | {} |",
+                q.fraction,
+                q.steps,
+                q.max_drift,
+                if q.refused_by_default.is_some() {
+                    "refused"
+                } else {
+                    "accepted"
+                },
+                q.blow_up.as_deref().unwrap_or("—")
+            );
+        }
+        if let Some(q) = sweep
+            .points
+            .iter()
+            .find_map(|q| q.refused_by_default.as_ref())
+        {
+            let _ = writeln!(notes, "\nDefault limit message: `{q}`\n");
+        }
+
+        // (2) CDT jitter in a resting pile vs EPSD.
+        let bar = ctx.progress(3, "resting pile");
+        let runs = rolling_jitter::run(&p.rolling_jitter, &mut |d, _| bar.set_position(d));
+        bar.finish_and_clear();
+        std::fs::write(ctx.out("rolling_jitter.csv")?, rolling_jitter::csv(&runs))?;
+        jitter_figure(&runs)?.write_svg(&ctx.out("rolling_jitter.svg")?)?;
+        let _ = writeln!(
+            notes,
+            "\n**Resting pile** ({} spheres, mu_r = {}): means over the last 25 % of {} s:\n\n\
+             | rolling model | KE_trans (J) | KE_rot (J) | max abs(v) (m/s) | max abs(w) (rad/s) | max abs(w_xy) (rad/s) | error |\n|---|---:|---:|---:|---:|---:|---|",
+            p.rolling_jitter.n_particles, p.rolling_jitter.rolling_friction, p.rolling_jitter.duration
+        );
+        for r in &runs {
+            let (kt, kr, sp, hs, v) = r.late_means(0.25);
+            let _ = writeln!(
+                notes,
+                "| {} | {kt:.3e} | {kr:.3e} | {v:.3e} | {sp:.3e} | {hs:.3e} | {} |",
+                r.model,
+                r.error.as_deref().unwrap_or("—")
+            );
+        }
+        notes.push_str(
+            "\nw_xy: spin about horizontal axes. KE_rot and max abs(w) also hold spin about contact normals \
+             (drilling), which no rolling model resists: a particle can keep a constant vertical spin.\n",
+        );
+
+        // (4), (5) Statistics refusing to extrapolate or to fit too few runs.
+        let lim = limits::run(p.limits.centre_points, p.limits.reach, p.limits.points)?;
+        std::fs::write(ctx.out("extrapolation.csv")?, limits::profile_csv(&lim))?;
+        extrapolation_figure(&lim)?.write_svg(&ctx.out("extrapolation.svg")?)?;
+        let mut csv = String::from("case,message\n");
+        notes.push_str(
+            "\n**Refusals** (the messages the code gives):\n\n| case | message |\n|---|---|\n",
+        );
+        for (case, msg) in &lim.messages {
+            csv += &format!(
+                "\"{}\",\"{}\"\n",
+                case.replace('"', "'"),
+                msg.replace('"', "'")
+            );
+            let _ = writeln!(notes, "| {case} | `{msg}` |");
+        }
+        std::fs::write(ctx.out("refusals.csv")?, csv)?;
+        let worst_out = lim
+            .profile
+            .iter()
+            .filter(|q| q.answer.is_err())
+            .map(|q| (q.forced - q.truth).abs())
+            .fold(0.0, f64::max);
+        let worst_in = lim
+            .profile
+            .iter()
+            .filter(|q| q.answer.is_ok())
+            .map(|q| (q.forced - q.truth).abs())
+            .fold(0.0, f64::max);
+        let _ = writeln!(
+            notes,
+            "\nForced extrapolation along A to ±{}: largest |surface − truth| {worst_out:.3} outside the box vs {worst_in:.3} inside.\n\n\
+             FEM time step past CFL and mesh convergence: `examples/fem_convergence.rs` (docs/fem.md); not a stage output.",
+            p.limits.reach
+        );
+        std::fs::write(ctx.out("report_notes.md")?, notes)?;
+        Ok(())
+    }
+}
+
+fn timestep_figure(s: &timestep::SweepResult) -> anyhow::Result<Figure> {
+    let floor = 1e-12;
+    let ok: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .filter(|q| q.blow_up.is_none())
+        .map(|q| (q.fraction, q.max_drift.max(floor)))
+        .collect();
+    let blown: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .filter(|q| q.blow_up.is_some())
+        .map(|q| (q.fraction, q.max_drift.clamp(floor, 1e6)))
+        .collect();
+    let steps: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .map(|q| (q.fraction, q.steps.max(1) as f64))
+        .collect();
+    let drift = XyChart::new(
+        "DEM energy drift vs time step (undamped gas)",
+        Axis::log("dt / T_R"),
+        Axis::log("max |E - E0| / E0"),
+    )
+    .with_series(Series::new("completed run", ok, SeriesStyle::LineMarkers))
+    .with_series(Series::new(
+        "stopped by the blow-up detector",
+        blown,
+        SeriesStyle::Scatter,
+    ));
+    let cost = XyChart::new("steps run", Axis::log("dt / T_R"), Axis::log("steps")).with_series(
+        Series::new(
+            "steps until end or blow-up",
+            steps,
+            SeriesStyle::LineMarkers,
+        ),
+    );
+    Ok(Figure::new(vec![Panel::Xy(drift), Panel::Xy(cost)], 2))
+}
+
+fn jitter_figure(runs: &[rolling_jitter::ModelRun]) -> anyhow::Result<Figure> {
+    let floor = 1e-30;
+    let mut sp = XyChart::new(
+        "resting pile: fastest particle",
+        Axis::linear("time (s)"),
+        Axis::log("max |v| (m/s)"),
+    );
+    let mut rot = XyChart::new(
+        "resting pile: fastest rolling spin",
+        Axis::linear("time (s)"),
+        Axis::log("max |w_xy| (rad/s)"),
+    );
+    let mut tr = XyChart::new(
+        "resting pile: translational KE",
+        Axis::linear("time (s)"),
+        Axis::log("KE_trans (J)"),
+    );
+    for (i, r) in runs.iter().enumerate() {
+        let a: Vec<(f64, f64)> = r
+            .samples
+            .iter()
+            .map(|s| (s.time, s.max_horizontal_spin.max(1e-12)))
+            .collect();
+        let b: Vec<(f64, f64)> = r
+            .samples
+            .iter()
+            .map(|s| (s.time, s.kinetic_translational.max(floor)))
+            .collect();
+        rot = rot.with_series(Series::new(r.model.clone(), a, SeriesStyle::Line).with_colour(i));
+        let c: Vec<(f64, f64)> = r
+            .samples
+            .iter()
+            .map(|s| (s.time, s.max_speed.max(1e-15)))
+            .collect();
+        tr = tr.with_series(Series::new(r.model.clone(), b, SeriesStyle::Line).with_colour(i));
+        sp = sp.with_series(Series::new(r.model.clone(), c, SeriesStyle::Line).with_colour(i));
+    }
+    Ok(Figure::new(
+        vec![Panel::Xy(tr), Panel::Xy(sp), Panel::Xy(rot)],
+        2,
+    ))
+}
+
+fn extrapolation_figure(l: &limits::LimitsResult) -> anyhow::Result<Figure> {
+    let truth: Vec<(f64, f64)> = l.profile.iter().map(|q| (q.coded_a, q.truth)).collect();
+    let forced: Vec<(f64, f64)> = l.profile.iter().map(|q| (q.coded_a, q.forced)).collect();
+    let inside: Vec<(f64, f64)> = l
+        .profile
+        .iter()
+        .filter_map(|q| q.answer.as_ref().ok().map(|v| (q.coded_a, *v)))
+        .collect();
+    let c = XyChart::new(
+        "response surface outside its box (B = C = 0)",
+        Axis::linear("coded A"),
+        Axis::linear("response"),
+    )
+    .with_series(Series::new("truth", truth, SeriesStyle::Line))
+    .with_series(Series::new(
+        "surface, forced to extrapolate",
+        forced,
+        SeriesStyle::Dashed,
+    ))
+    .with_series(Series::new(
+        "surface's own answers (refused outside [-1, 1])",
+        inside,
+        SeriesStyle::Scatter,
+    ));
+    Ok(Figure::new(vec![Panel::Xy(c)], 1))
+}

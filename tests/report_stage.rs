@@ -107,6 +107,10 @@ fn write_down(ctx: &StageContext) -> anyhow::Result<()> {
 /// `plain`: outputs without records or figures.
 fn write_plain(ctx: &StageContext) -> anyhow::Result<()> {
     std::fs::write(ctx.out("only.csv")?, "x\n1\n")?;
+    std::fs::write(
+        ctx.out("report_notes.md")?,
+        "**Toy notes** with `code <x>`.\n\n| case | value |\n|---|---:|\n| drift a\\|b | 1e-3 |\n",
+    )?;
     Ok(())
 }
 
@@ -257,6 +261,11 @@ fn report_holds_every_record_figure_key_and_no_network_reference() {
     }
     assert!(!html.contains("hidden") && !html.contains("Table 99"));
     assert!(html.contains("data.csv") && html.contains("only.csv"));
+
+    // Stage notes: Markdown rendered in the page (bold, code, table), verbatim in the twin.
+    assert!(html.contains("<b>Toy notes</b>") && html.contains("<code>code &lt;x&gt;</code>"));
+    assert!(html.contains("<th>case</th>") && html.contains("<td>drift a|b</td>"));
+    assert!(md.contains("| drift a\\|b | 1e-3 |"));
 
     // Dependency order: the upstream zzz_up is listed before aaa_down.
     let up = html

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! `repro`: a reproducible-research pipeline that rebuilds, from first principles,
 //! the DEM calibration study of PEEK and PEEK/carbon-fibre powders for powder-bed
 //! fusion (Li et al., "Material evaluation and dynamic powder deposition modeling

@@ -4,9 +4,11 @@
 //! - [`format`]: the serde structures of a scene file (version 1);
 //! - [`assemble`]: validation and construction of the [`crate::dem::World`];
 //! - [`output`]: CSV, VTK and ParaView series writers;
-//! - [`tilting_plane`]: the built-in tilting-plane friction experiment.
+//! - [`tilting_plane`]: the built-in tilting-plane friction experiment;
+//! - [`deposition`]: blade deposition of a powder layer over a groove (Section 3.2).
 
 pub mod assemble;
+pub mod deposition;
 pub mod format;
 pub mod output;
 pub mod tilting_plane;

@@ -3,6 +3,7 @@
 //! physics modules know nothing of these.
 
 pub mod audit;
+pub mod deposition;
 pub mod incline;
 pub mod psd;
 pub mod restitution;
@@ -12,5 +13,5 @@ use crate::pipeline::Stage;
 /// Every stage the binary knows, in no particular order (`pipeline.toml`
 /// declares which run and in what DAG).
 pub fn registry() -> Vec<Box<dyn Stage>> {
-    vec![Box::new(psd::Psd), Box::new(incline::Incline), Box::new(restitution::Restitution), Box::new(audit::Audit)]
+    vec![Box::new(psd::Psd), Box::new(incline::Incline), Box::new(restitution::Restitution), Box::new(audit::Audit), Box::new(deposition::Deposition)]
 }

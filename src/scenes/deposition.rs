@@ -1,0 +1,753 @@
+//! Powder deposition over a groove (paper Section 3.2, Fig. 7; Section 4.4,
+//! Figs. 12–13, Table 13): a heap of powder placed on a glass plate in front of a
+//! groove is scraped across the groove by an inclined glass blade; the surface of
+//! the layer left in the groove is then read along cross-sections
+//! ([`layer`]).
+//!
+//! Frame: x is the spreading direction, y across, z up; the plate top is z = 0, the
+//! groove spans x ∈ [0, groove_length] and is `groove_depth` deep; the domain is
+//! `width` wide in y between frictionless side walls (the engine's plane walls with
+//! a `side` material of μ = μ_r = γ = 0). The heap is placed by random sequential
+//! addition in a box of length `heap_length` ending `heap_gap` before the groove;
+//! the blade starts just behind the box, waits `settle_time`, then moves at
+//! `blade_speed` until its edge is `run_out` past the groove, and the layer relaxes
+//! for `relax_time`.
+//!
+//! PEEK particles are spheres with the psd stage's sampled diameters; CF particles are
+//! rigid multi-sphere fibres (paper Fig. 1c): `n` spheres of the fibre diameter along
+//! a line at `fibre_sphere_spacing` diameters, n chosen so the fibre's length is the
+//! sampled length (quantised to the spacing).
+//!
+//! Reductions, each a field of [`DepositionParams`] (docs/deposition.md says why each
+//! is safe and shows the check): scene width and groove length, stiffness
+//! (`youngs_scale`, with the surface energy rescaled by `surface_energy_rule`), the
+//! fibre diameter (coarse fibres), size cut-offs of both distributions.
+
+#[path = "deposition_layer.rs"]
+pub mod layer;
+#[path = "deposition_walls.rs"]
+pub mod walls;
+
+use crate::dem::clump::Bodies;
+use crate::dem::material::PairCoefficients;
+use crate::dem::{
+    InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3,
+};
+use crate::error::{check_closed, check_positive, check_range_order, FieldError, Validate};
+use nalgebra::UnitQuaternion;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use walls::{Blade, GroovePlate, SceneWalls};
+
+/// How the surface energy follows the stiffness reduction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceEnergyRule {
+    /// γ_sim = γ (E_sim/E)^{2/5} (Kobayashi et al. 2013): keeps the JKR separation
+    /// energy and sticking velocity.
+    Kobayashi,
+    /// γ_sim = γ: keeps the pull-off force (Bond number).
+    Keep,
+}
+
+/// Rolling-resistance model of the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Rolling {
+    /// Constant directional torque (paper Eq. 17).
+    Cdt,
+    /// EPSD spring–dashpot (Ai et al. 2011), damping ratio 0.3.
+    Epsd,
+}
+
+/// Every knob of the deposition scene (lengths in the units their names say).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DepositionParams {
+    /// Groove depth, mm (the paper: 0.8–1 mm).
+    pub groove_depth_mm: f64,
+    /// Groove length along the spreading direction x, mm.
+    pub groove_length_mm: f64,
+    /// Width of the domain across the spreading direction (between frictionless side walls), mm.
+    pub width_mm: f64,
+    /// Length of the box the heap is placed in, mm.
+    pub heap_length_mm: f64,
+    /// Distance from the end of the heap box to the groove, mm.
+    pub heap_gap_mm: f64,
+    /// Solid volume of powder placed, as a multiple of the groove's solid volume at
+    /// `reference_packing` (> 1: enough powder to fill the groove, as step (2) of Section 3.2).
+    pub powder_excess: f64,
+    /// Packing fraction used to size the powder charge (not imposed).
+    pub reference_packing: f64,
+    /// Packing fraction of the random placement in the heap box (sets the box height).
+    pub insert_packing: f64,
+    /// Blade angle to the plate, measured ahead of the edge (on the powder side), degrees
+    /// (the paper: ≈ 45; < 90: the top leads, as a squeegee; > 90: leaning back).
+    pub blade_angle_deg: f64,
+    /// Height of the blade's edge above the plate, µm (0: the glass slides on the plate).
+    pub blade_gap_um: f64,
+    /// Blade speed, m/s.
+    pub blade_speed_m_s: f64,
+    /// Blade length from the edge up, mm.
+    pub blade_length_mm: f64,
+    /// Clearance between the blade's rear-most point (its top, for a blade leaning back)
+    /// and the downstream groove edge when the sweep ends, mm.
+    pub run_out_mm: f64,
+    /// Time the blade waits before moving (heap settling), s.
+    pub settle_time_s: f64,
+    /// Gravity multiplier during the settling phase (the randomly placed heap falls
+    /// into place `√factor` times sooner); 1 g from the blade's start on.
+    pub settle_gravity_factor: f64,
+    /// Time after the blade stops (layer relaxation), s.
+    pub relax_time_s: f64,
+    /// E_sim / E applied to every material (stiffness reduction).
+    pub youngs_scale: f64,
+    /// How γ follows the stiffness reduction.
+    pub surface_energy_rule: SurfaceEnergyRule,
+    /// Rolling model.
+    pub rolling: Rolling,
+    /// Time step as a fraction of the smallest Rayleigh time (standard form).
+    pub dt_rayleigh_fraction: f64,
+    /// Smallest PEEK diameter kept, µm (smaller samples are dropped).
+    pub peek_min_diameter_um: f64,
+    /// Largest PEEK diameter kept, µm.
+    pub peek_max_diameter_um: f64,
+    /// Fibre diameter, µm (CF: 7 µm typical; larger = coarse-grained fibres).
+    pub fibre_diameter_um: f64,
+    /// Shortest fibre kept, µm (must be ≥ the fibre diameter).
+    pub fibre_min_length_um: f64,
+    /// Longest fibre kept, µm.
+    pub fibre_max_length_um: f64,
+    /// Spacing of a fibre's spheres, in fibre diameters (0.5: each sphere overlaps half of the next).
+    pub fibre_sphere_spacing: f64,
+    /// Random-placement attempts per particle.
+    pub insert_attempts: usize,
+}
+
+impl Validate for DepositionParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        for (k, v) in [
+            ("groove_depth_mm", self.groove_depth_mm),
+            ("groove_length_mm", self.groove_length_mm),
+            ("width_mm", self.width_mm),
+            ("heap_length_mm", self.heap_length_mm),
+            ("powder_excess", self.powder_excess),
+            ("blade_speed_m_s", self.blade_speed_m_s),
+            ("blade_length_mm", self.blade_length_mm),
+            ("youngs_scale", self.youngs_scale),
+            ("settle_gravity_factor", self.settle_gravity_factor),
+            ("peek_min_diameter_um", self.peek_min_diameter_um),
+            ("fibre_diameter_um", self.fibre_diameter_um),
+        ] {
+            check_positive(k, v)?;
+        }
+        for (k, v) in [
+            ("heap_gap_mm", self.heap_gap_mm),
+            ("blade_gap_um", self.blade_gap_um),
+            ("run_out_mm", self.run_out_mm),
+            ("settle_time_s", self.settle_time_s),
+            ("relax_time_s", self.relax_time_s),
+        ] {
+            crate::error::check_non_negative(k, v)?;
+        }
+        check_closed("youngs_scale", self.youngs_scale, 1e-9, 1.0)?;
+        check_closed("reference_packing", self.reference_packing, 0.05, 0.74)?;
+        check_closed("insert_packing", self.insert_packing, 0.01, 0.4)?;
+        check_closed("blade_angle_deg", self.blade_angle_deg, 5.0, 175.0)?;
+        check_closed("dt_rayleigh_fraction", self.dt_rayleigh_fraction, 1e-3, 0.5)?;
+        check_closed("fibre_sphere_spacing", self.fibre_sphere_spacing, 0.1, 1.0)?;
+        check_range_order(
+            "peek_max_diameter_um",
+            self.peek_min_diameter_um,
+            self.peek_max_diameter_um,
+        )?;
+        check_range_order(
+            "fibre_max_length_um",
+            self.fibre_min_length_um,
+            self.fibre_max_length_um,
+        )?;
+        if self.fibre_min_length_um < self.fibre_diameter_um {
+            return Err(FieldError::new(
+                "fibre_min_length_um",
+                format!(
+                    "must be >= fibre_diameter_um ({}), got {}",
+                    self.fibre_diameter_um, self.fibre_min_length_um
+                ),
+            ));
+        }
+        if self.insert_attempts == 0 {
+            return Err(FieldError::new("insert_attempts", "must be >= 1"));
+        }
+        if self.peek_max_diameter_um * 1e-3 > self.width_mm {
+            return Err(FieldError::new(
+                "width_mm",
+                "must exceed peek_max_diameter_um",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Contact coefficients of one material pair (real, unscaled values).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairContact {
+    /// Sliding friction μ.
+    pub mu: f64,
+    /// Restitution e.
+    pub e: f64,
+    /// Rolling friction μ_r.
+    pub mu_r: f64,
+    /// Surface energy γ, J/m² (before any rescaling).
+    pub gamma: f64,
+}
+
+/// The five pairs of the paper's Table 4 / Table 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contacts {
+    /// PEEK–PEEK.
+    pub peek_peek: PairContact,
+    /// PEEK–CF.
+    pub peek_cf: PairContact,
+    /// CF–CF.
+    pub cf_cf: PairContact,
+    /// PEEK–glass (plate and blade).
+    pub peek_glass: PairContact,
+    /// CF–glass.
+    pub cf_glass: PairContact,
+}
+
+/// Elastic constants (real, unscaled) of PEEK, CF and glass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solids {
+    /// PEEK.
+    pub peek: Material,
+    /// Carbon fibre.
+    pub cf: Material,
+    /// Glass (plate, blade, side walls).
+    pub glass: Material,
+}
+
+/// One powder: its CF mass fraction (0: pure PEEK).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Powder {
+    /// Label, e.g. `PEEK/CF_30wt%`.
+    pub name: String,
+    /// CF mass fraction in [0, 1).
+    pub cf_mass_fraction: f64,
+}
+
+/// Material indices in the interaction table.
+pub const PEEK: u16 = 0;
+/// CF material index.
+pub const CF: u16 = 1;
+/// Glass material index (plate, blade).
+pub const GLASS: u16 = 2;
+/// Frictionless side-wall material index.
+pub const SIDE: u16 = 3;
+
+/// A built scene, ready to run.
+pub struct DepositionScene {
+    /// The engine world (particles, clumps, side walls).
+    pub world: World,
+    /// The groove plate and blade.
+    pub walls: SceneWalls,
+    /// Blade edge x at t = 0, m.
+    pub blade_x_start: f64,
+    /// Steps of each phase: settle, sweep, relax.
+    pub phase_steps: [u64; 3],
+    /// Number of PEEK spheres and of fibres.
+    pub counts: (usize, usize),
+    /// Groove geometry, m.
+    pub plate: GroovePlate,
+    /// Width, m.
+    pub width: f64,
+    /// Gravity multiplier of the settling phase.
+    pub settle_gravity_factor: f64,
+}
+
+/// The final state of a deposition run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepositionResult {
+    /// Sphere centres [m] (clump members included).
+    pub positions: Vec<[f64; 3]>,
+    /// Sphere radii [m].
+    pub radii: Vec<f64>,
+    /// Material of each sphere.
+    pub material: Vec<u16>,
+    /// Number of PEEK spheres and fibres.
+    pub counts: (usize, usize),
+    /// Number of spheres (members included).
+    pub spheres: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Largest blade force magnitude seen during the sweep, N.
+    pub max_blade_force: f64,
+}
+
+/// One object to place: a sphere (PEEK) or a fibre of `n` spheres.
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    material: u16,
+    radius: f64,
+    members: usize,
+    spacing: f64,
+}
+
+impl Piece {
+    fn half_length(&self) -> f64 {
+        0.5 * self.spacing * (self.members as f64 - 1.0)
+    }
+    fn volume(&self) -> f64 {
+        // spherocylinder (the union of overlapping spheres is slightly smaller)
+        let r = self.radius;
+        4.0 / 3.0 * std::f64::consts::PI * r * r * r
+            + std::f64::consts::PI * r * r * 2.0 * self.half_length()
+    }
+}
+
+/// Scale a material's Young's modulus.
+fn scaled(m: &Material, s: f64) -> Material {
+    Material {
+        youngs_modulus: m.youngs_modulus * s,
+        ..m.clone()
+    }
+}
+
+/// The surface-energy factor γ_sim/γ of a rule at stiffness scale `s`.
+pub fn surface_energy_factor(rule: SurfaceEnergyRule, s: f64) -> f64 {
+    match rule {
+        SurfaceEnergyRule::Kobayashi => s.powf(0.4),
+        SurfaceEnergyRule::Keep => 1.0,
+    }
+}
+
+/// Build the scene for `powder` from PEEK diameters and CF lengths (µm, the psd
+/// stage's samples), reproducibly from `seed`.
+pub fn build(
+    p: &DepositionParams,
+    solids: &Solids,
+    contacts: &Contacts,
+    powder: &Powder,
+    peek_diameters_um: &[f64],
+    cf_lengths_um: &[f64],
+    seed: u64,
+) -> anyhow::Result<DepositionScene> {
+    p.validate()
+        .map_err(|e| anyhow::anyhow!("deposition parameters: {e}"))?;
+    anyhow::ensure!(
+        (0.0..1.0).contains(&powder.cf_mass_fraction),
+        "powder {}: cf_mass_fraction must be in [0, 1)",
+        powder.name
+    );
+    let mm = 1e-3;
+    let um = 1e-6;
+    let (depth, lg, width) = (
+        p.groove_depth_mm * mm,
+        p.groove_length_mm * mm,
+        p.width_mm * mm,
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // Sizes.
+    let peek_d: Vec<f64> = peek_diameters_um
+        .iter()
+        .copied()
+        .filter(|d| *d >= p.peek_min_diameter_um && *d <= p.peek_max_diameter_um)
+        .collect();
+    let cf_l: Vec<f64> = cf_lengths_um
+        .iter()
+        .copied()
+        .filter(|l| *l >= p.fibre_min_length_um && *l <= p.fibre_max_length_um)
+        .collect();
+    anyhow::ensure!(
+        !peek_d.is_empty(),
+        "no PEEK sample within the diameter cut-offs"
+    );
+    let wc = powder.cf_mass_fraction;
+    anyhow::ensure!(
+        wc == 0.0 || !cf_l.is_empty(),
+        "no CF sample within the length cut-offs"
+    );
+    let solid = p.powder_excess * p.reference_packing * depth * lg * width;
+    let (rho_p, rho_c) = (solids.peek.density, solids.cf.density);
+    let vf_cf = if wc > 0.0 {
+        (wc / rho_c) / (wc / rho_c + (1.0 - wc) / rho_p)
+    } else {
+        0.0
+    };
+    let mut pieces = Vec::new();
+    let mut v = 0.0;
+    while v < (1.0 - vf_cf) * solid {
+        let d = peek_d[rng.random_range(0..peek_d.len())] * um;
+        let pc = Piece {
+            material: PEEK,
+            radius: 0.5 * d,
+            members: 1,
+            spacing: 0.0,
+        };
+        v += pc.volume();
+        pieces.push(pc);
+    }
+    let n_peek = pieces.len();
+    let df = p.fibre_diameter_um * um;
+    let sp = p.fibre_sphere_spacing * df;
+    v = 0.0;
+    while v < vf_cf * solid {
+        let l = cf_l[rng.random_range(0..cf_l.len())] * um;
+        let members = 1 + ((l - df) / sp).round().max(0.0) as usize;
+        let pc = Piece {
+            material: CF,
+            radius: 0.5 * df,
+            members,
+            spacing: sp,
+        };
+        v += pc.volume();
+        pieces.push(pc);
+    }
+    let n_fibre = pieces.len() - n_peek;
+    // Placement box in front of the groove.
+    let heap_l = p.heap_length_mm * mm;
+    let box_x1 = -p.heap_gap_mm * mm;
+    let box_x0 = box_x1 - heap_l;
+    let box_h = v_total(&pieces) / (p.insert_packing * heap_l * width);
+    let placed = place_pieces(
+        &pieces,
+        [box_x0, 0.0, 0.0],
+        [box_x1, width, box_h],
+        p.insert_attempts,
+        &mut rng,
+    )?;
+    // Materials (scaled stiffness) and pairs.
+    let s = p.youngs_scale;
+    let fac = surface_energy_factor(p.surface_energy_rule, s);
+    let side = Material {
+        name: "side".into(),
+        ..scaled(&solids.glass, s)
+    };
+    let mats = vec![
+        scaled(&solids.peek, s),
+        scaled(&solids.cf, s),
+        scaled(&solids.glass, s),
+        side,
+    ];
+    let c = *contacts;
+    let table = InteractionTable::new(mats.clone(), move |i, j| {
+        let pc = match (i as u16, j as u16) {
+            (PEEK, PEEK) => c.peek_peek,
+            (PEEK, CF) => c.peek_cf,
+            (CF, CF) => c.cf_cf,
+            (PEEK, GLASS) => c.peek_glass,
+            (CF, GLASS) => c.cf_glass,
+            (_, SIDE) => PairContact {
+                mu: 0.0,
+                e: c.peek_glass.e,
+                mu_r: 0.0,
+                gamma: 0.0,
+            },
+            _ => PairContact {
+                mu: 0.0,
+                e: 0.5,
+                mu_r: 0.0,
+                gamma: 0.0,
+            },
+        };
+        PairCoefficients {
+            restitution: pc.e,
+            sliding_friction: pc.mu,
+            rolling_friction: pc.mu_r,
+            surface_energy: pc.gamma * fac,
+        }
+    });
+    let mut particles = Particles::default();
+    let mut bodies = Bodies::default();
+    for (pc, (x, q)) in pieces.iter().zip(&placed) {
+        let m = &mats[pc.material as usize];
+        if pc.members == 1 {
+            particles.push(
+                pc.material,
+                pc.radius,
+                m.density,
+                *x,
+                V3::zeros(),
+                V3::zeros(),
+            );
+        } else {
+            let hl = pc.half_length();
+            let spheres: Vec<(V3, f64)> = (0..pc.members)
+                .map(|k| (V3::new(-hl + k as f64 * pc.spacing, 0.0, 0.0), pc.radius))
+                .collect();
+            bodies.add(
+                &mut particles,
+                pc.material,
+                m.density,
+                &spheres,
+                *x,
+                *q,
+                V3::zeros(),
+                V3::zeros(),
+                6,
+            );
+        }
+    }
+    let n = particles.len();
+    // Time step.
+    let mut t_r = f64::INFINITY;
+    for i in 0..n {
+        let m = &mats[particles.material[i] as usize];
+        t_r = t_r.min(crate::dem::timestep::rayleigh_time(
+            particles.radius[i],
+            m.density,
+            m.youngs_modulus,
+            m.poisson,
+        ));
+    }
+    let dt = p.dt_rayleigh_fraction * t_r;
+    let rolling = match p.rolling {
+        Rolling::Cdt => RollingModel::Cdt,
+        Rolling::Epsd => RollingModel::Epsd { damping_ratio: 0.3 },
+    };
+    let params = SimParams {
+        dt,
+        rolling,
+        ..SimParams::default()
+    };
+    let side_walls = vec![
+        Wall {
+            shape: WallShape::Plane {
+                point: V3::zeros(),
+                normal: V3::y(),
+            },
+            material: SIDE,
+            until_step: None,
+        },
+        Wall {
+            shape: WallShape::Plane {
+                point: V3::new(0.0, width, 0.0),
+                normal: -V3::y(),
+            },
+            material: SIDE,
+            until_step: None,
+        },
+    ];
+    let world = World::with_bodies(particles, bodies, side_walls, table, params)
+        .map_err(|e| anyhow::anyhow!("deposition scene: {e}"))?;
+    let plate = GroovePlate {
+        x0: 0.0,
+        x1: lg,
+        depth,
+    };
+    let r_max = pieces.iter().map(|p| p.radius).fold(0.0, f64::max);
+    // Start behind the box so that a forward-leaning blade does not cut into it.
+    let cot = p.blade_angle_deg.to_radians().cos() / p.blade_angle_deg.to_radians().sin();
+    let blade_x_start = box_x0 - r_max - (box_h * cot).max(0.0);
+    let blade = Blade {
+        x_edge: blade_x_start,
+        gap: p.blade_gap_um * um,
+        angle: p.blade_angle_deg.to_radians(),
+        length: p.blade_length_mm * mm,
+        velocity: V3::zeros(),
+    };
+    let walls = SceneWalls::new(plate, blade, GLASS, n);
+    // The sweep ends when the blade's rear-most point is `run_out` past the groove, so the
+    // blade and the powder riding on it are clear of the layer.
+    let rear = (blade.angle.cos() * blade.length).min(0.0);
+    let travel = lg + p.run_out_mm * mm - rear - blade_x_start;
+    let phase_steps = [
+        (p.settle_time_s / dt).ceil() as u64,
+        (travel / p.blade_speed_m_s / dt).ceil() as u64,
+        (p.relax_time_s / dt).ceil() as u64,
+    ];
+    Ok(DepositionScene {
+        world,
+        walls,
+        blade_x_start,
+        phase_steps,
+        counts: (n_peek, n_fibre),
+        plate,
+        width,
+        settle_gravity_factor: p.settle_gravity_factor,
+    })
+}
+
+fn v_total(pieces: &[Piece]) -> f64 {
+    pieces.iter().map(|p| p.volume()).sum()
+}
+
+/// Random sequential addition of spheres and fibres (largest first) in the box
+/// [lo, hi]; returns centre and orientation per piece (input order). Fibres get a
+/// uniformly random orientation.
+fn place_pieces(
+    pieces: &[Piece],
+    lo: [f64; 3],
+    hi: [f64; 3],
+    attempts: usize,
+    rng: &mut ChaCha8Rng,
+) -> anyhow::Result<Vec<(V3, UnitQuaternion<f64>)>> {
+    let r_max = pieces.iter().map(|p| p.radius).fold(0.0, f64::max);
+    let h = 2.0 * r_max;
+    let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / h).ceil() as usize).max(1));
+    let mut cells: Vec<Vec<(V3, f64)>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
+    let cell = |x: &V3| -> [usize; 3] {
+        [0, 1, 2].map(|k| (((x[k] - lo[k]) / h).floor().max(0.0) as usize).min(dims[k] - 1))
+    };
+    let lin = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+    let mut order: Vec<usize> = (0..pieces.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (pa, pb) = (&pieces[a], &pieces[b]);
+        (pb.half_length() + pb.radius)
+            .total_cmp(&(pa.half_length() + pa.radius))
+            .then(a.cmp(&b))
+    });
+    let mut out = vec![(V3::zeros(), UnitQuaternion::identity()); pieces.len()];
+    let mut members: Vec<V3> = Vec::new();
+    for &k in &order {
+        let pc = pieces[k];
+        let r = pc.radius;
+        let hl = pc.half_length();
+        let mut ok = false;
+        for _ in 0..attempts {
+            let q = if pc.members > 1 {
+                let u: f64 = rng.random_range(-1.0..1.0);
+                let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+                let s = (1.0 - u * u).sqrt();
+                let dir = V3::new(s * phi.cos(), s * phi.sin(), u);
+                UnitQuaternion::rotation_between(&V3::x(), &dir)
+                    .unwrap_or_else(UnitQuaternion::identity)
+            } else {
+                UnitQuaternion::identity()
+            };
+            let axis = q * V3::x();
+            let ext = axis.abs() * hl + V3::repeat(r);
+            let mut c = V3::zeros();
+            let mut fits = true;
+            for d in 0..3 {
+                let (a, b) = (lo[d] + ext[d], hi[d] - ext[d]);
+                if b < a {
+                    fits = false;
+                    break;
+                }
+                c[d] = if b > a { rng.random_range(a..b) } else { a };
+            }
+            if !fits {
+                continue;
+            }
+            members.clear();
+            for m in 0..pc.members {
+                members.push(c + axis * (-hl + m as f64 * pc.spacing));
+            }
+            let free = members.iter().all(|x| {
+                let cc = cell(x);
+                for cz in cc[2].saturating_sub(1)..=(cc[2] + 1).min(dims[2] - 1) {
+                    for cy in cc[1].saturating_sub(1)..=(cc[1] + 1).min(dims[1] - 1) {
+                        for cx in cc[0].saturating_sub(1)..=(cc[0] + 1).min(dims[0] - 1) {
+                            for (y, ro) in &cells[lin([cx, cy, cz])] {
+                                if (x - y).norm_squared() < (r + ro) * (r + ro) {
+                                    return false;
+                                }
+                            }
+                        }
+                    }
+                }
+                true
+            });
+            if free {
+                for x in &members {
+                    cells[lin(cell(x))].push((*x, r));
+                }
+                out[k] = (c, q);
+                ok = true;
+                break;
+            }
+        }
+        anyhow::ensure!(
+            ok,
+            "heap placement failed after {attempts} attempts (lower insert_packing or raise insert_attempts)"
+        );
+    }
+    Ok(out)
+}
+
+impl DepositionScene {
+    /// Total steps of the run.
+    pub fn total_steps(&self) -> u64 {
+        self.phase_steps.iter().sum()
+    }
+
+    /// Run settle → sweep → relax, calling `progress(done, total)` every 1000 steps.
+    pub fn run(
+        mut self,
+        speed: f64,
+        progress: &mut dyn FnMut(u64, u64),
+    ) -> anyhow::Result<DepositionResult> {
+        let total = self.total_steps();
+        let dt = self.world.params.dt;
+        let [settle, sweep, _] = self.phase_steps;
+        let mut max_f: f64 = 0.0;
+        let mut x_edge = self.blade_x_start;
+        let g = self.world.params.gravity;
+        for s in 0..total {
+            let moving = s >= settle && s < settle + sweep;
+            self.world.params.gravity = if s < settle {
+                g * self.settle_gravity_factor
+            } else {
+                g
+            };
+            self.walls.blade.velocity = if moving {
+                V3::new(speed, 0.0, 0.0)
+            } else {
+                V3::zeros()
+            };
+            self.world
+                .step()
+                .map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
+            if moving {
+                x_edge += speed * dt;
+            }
+            self.walls.blade.x_edge = x_edge;
+            self.walls.apply(&mut self.world);
+            max_f = max_f.max(self.walls.blade_force.norm());
+            if std::env::var_os("DEPO_TRACE").is_some() && (s + 1) % 250 == 0 {
+                let p = &self.world.particles;
+                let zmax = p.pos.iter().map(|x| x.z).fold(f64::MIN, f64::max);
+                let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                let wmax = p.omega.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                eprintln!(
+                    "step {} blade {:.3} mm zmax {:.3} mm vmax {:.3} wmax {:.1} active {:?}",
+                    s + 1,
+                    x_edge * 1e3,
+                    zmax * 1e3,
+                    vmax,
+                    wmax,
+                    self.walls.active
+                );
+            }
+            if (s + 1) % 1000 == 0 {
+                progress(s + 1, total);
+            }
+        }
+        self.world
+            .check()
+            .map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
+        let p = &self.world.particles;
+        let mut slots = Vec::new();
+        self.world.slots_by_id(&mut slots);
+        let positions = slots
+            .iter()
+            .map(|&s| [p.pos[s].x, p.pos[s].y, p.pos[s].z])
+            .collect();
+        let radii = slots.iter().map(|&s| p.radius[s]).collect();
+        let material = slots.iter().map(|&s| p.material[s]).collect();
+        Ok(DepositionResult {
+            positions,
+            radii,
+            material,
+            counts: self.counts,
+            spheres: p.len(),
+            dt,
+            steps: total,
+            max_blade_force: max_f,
+        })
+    }
+}

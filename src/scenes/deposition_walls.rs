@@ -1,0 +1,290 @@
+//! Analytic walls of the deposition scene that the engine's plane/cylinder walls
+//! cannot express: the slotted glass plate (a plane with a rectangular groove)
+//! and the moving inclined blade (a finite plate with an edge).
+//!
+//! Both are prisms extruded along y, described in the x–z plane by straight
+//! *features* (faces and convex edges). Each feature is a separate contact with its
+//! own history (tangential spring, JKR neck), evaluated with the engine's
+//! [`ContactLaw`] exactly as the engine evaluates its own wall contacts
+//! (R* = R_i, m* = m_i, the wall's velocity subtracted from the contact-point
+//! velocity). A sphere in the inner corner of the groove touches the side and the
+//! bottom at once (two contacts); at a convex plate edge the face contacts stop
+//! where the edge contact (distance to the edge line) takes over, so no contact is
+//! counted twice.
+//!
+//! The forces are applied after each engine step as an extra force term of the same
+//! velocity-Verlet scheme: [`SceneWalls::apply`] adds the force to the stored force
+//! (used by the next step's first half kick) and gives the second half kick itself,
+//! so the combined scheme is velocity Verlet for (engine forces + these walls).
+
+use crate::dem::contact::{ContactGeom, ContactHistory, ContactLaw};
+use crate::dem::particles::FREE;
+use crate::dem::{World, V3};
+use rayon::prelude::*;
+
+/// The slotted glass plate: top surface z = 0, a groove x ∈ [x0, x1] of depth `depth`
+/// (bottom at z = −depth), infinite in y.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroovePlate {
+    /// Upstream edge of the groove, m.
+    pub x0: f64,
+    /// Downstream edge of the groove, m.
+    pub x1: f64,
+    /// Groove depth, m.
+    pub depth: f64,
+}
+
+/// The inclined blade: a flat plate, infinite in y, whose lower edge is at
+/// (x_edge, gap) and which rises from the edge at `angle` from the plate *ahead of
+/// the edge* (the powder side): for angle < 90° its top leads the edge, as a
+/// screen-printing squeegee is held, and the face presses the powder down; for
+/// angle > 90° it leans back like a bulldozer blade and the powder rides up its face.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blade {
+    /// Current x of the lower edge, m.
+    pub x_edge: f64,
+    /// Height of the lower edge above the plate (z = gap), m.
+    pub gap: f64,
+    /// Angle between the blade and the plate ahead of the edge, rad (π/2: vertical).
+    pub angle: f64,
+    /// Length of the blade from the edge up, m.
+    pub length: f64,
+    /// Velocity of the blade (rigid translation), m/s.
+    pub velocity: V3,
+}
+
+impl Blade {
+    /// Unit direction from the edge up along the blade, in the x–z plane.
+    pub fn direction(&self) -> (f64, f64) {
+        (self.angle.cos(), self.angle.sin())
+    }
+
+    /// Blade position at time `t` for a start position `x_start` (rigid translation along x).
+    pub fn at_time(&self, x_start: f64, t: f64) -> Blade {
+        Blade {
+            x_edge: x_start + self.velocity.x * t,
+            ..*self
+        }
+    }
+}
+
+/// Number of contact features per particle: plate top (upstream), upstream edge,
+/// upstream side, bottom, downstream side, downstream edge, plate top (downstream), blade.
+pub const FEATURES: usize = 8;
+
+/// Closest feature point (x, z) of a sphere centre (x, z) for each feature, and
+/// whether the feature can touch (the centre is in the feature's region).
+/// Returns (dx, dz) from the feature point to the centre, the unit normal (towards
+/// the centre) and the signed distance, or `None`.
+fn plate_feature(g: &GroovePlate, k: usize, x: f64, z: f64) -> Option<(f64, (f64, f64))> {
+    let (x0, x1, zb) = (g.x0, g.x1, -g.depth);
+    match k {
+        // plate top, upstream: x < x0, normal +z
+        0 => (x < x0).then_some((z, (0.0, 1.0))),
+        // upstream convex edge (x0, 0): region x > x0, z > 0
+        1 => edge(x - x0, z, x > x0 && z > 0.0),
+        // upstream groove side x = x0, z in (zb, 0): normal +x
+        2 => (z < 0.0 && z > zb && x >= x0).then_some((x - x0, (1.0, 0.0))),
+        // groove bottom z = zb, x in (x0, x1): normal +z
+        3 => (x > x0 && x < x1 && z >= zb).then_some((z - zb, (0.0, 1.0))),
+        // downstream side x = x1: normal −x
+        4 => (z < 0.0 && z > zb && x <= x1).then_some((x1 - x, (-1.0, 0.0))),
+        // downstream convex edge (x1, 0): region x < x1, z > 0
+        5 => edge(x - x1, z, x < x1 && z > 0.0),
+        // plate top, downstream: x > x1
+        6 => (x > x1).then_some((z, (0.0, 1.0))),
+        _ => None,
+    }
+}
+
+/// Distance to an edge point at offset (dx, dz) when `region` holds.
+fn edge(dx: f64, dz: f64, region: bool) -> Option<(f64, (f64, f64))> {
+    if !region {
+        return None;
+    }
+    let d = dx.hypot(dz);
+    (d > 0.0).then(|| (d, (dx / d, dz / d)))
+}
+
+/// Distance and normal from the blade segment to the centre (x, z).
+fn blade_feature(b: &Blade, x: f64, z: f64) -> Option<(f64, (f64, f64))> {
+    let (ux, uz) = b.direction();
+    let (px, pz) = (x - b.x_edge, z - b.gap);
+    let t = (px * ux + pz * uz).clamp(0.0, b.length);
+    let (dx, dz) = (px - t * ux, pz - t * uz);
+    let d = dx.hypot(dz);
+    (d > 0.0).then(|| (d, (dx / d, dz / d)))
+}
+
+/// The scene's analytic walls and their per-(particle, feature) contact history.
+#[derive(Debug, Clone)]
+pub struct SceneWalls {
+    /// The slotted plate.
+    pub plate: GroovePlate,
+    /// The blade (position updated by the caller each step).
+    pub blade: Blade,
+    /// Material index of the plate and the blade (glass).
+    pub material: u16,
+    /// History by permanent particle id × feature.
+    hist: Vec<ContactHistory>,
+    /// Force and torque per permanent id from the last evaluation.
+    out: Vec<(V3, V3)>,
+    slots: Vec<usize>,
+    /// Number of contacts active in the last evaluation, per feature.
+    pub active: [usize; FEATURES],
+    /// Force exerted on the blade in the last evaluation (x, y, z), N.
+    pub blade_force: V3,
+}
+
+impl SceneWalls {
+    /// Walls for a world of `n` particles.
+    pub fn new(plate: GroovePlate, blade: Blade, material: u16, n: usize) -> Self {
+        Self {
+            plate,
+            blade,
+            material,
+            hist: vec![ContactHistory::default(); n * FEATURES],
+            out: vec![(V3::zeros(), V3::zeros()); n],
+            slots: Vec::with_capacity(n),
+            active: [0; FEATURES],
+            blade_force: V3::zeros(),
+        }
+    }
+
+    /// Evaluate every wall contact at the world's current state and apply it: add the
+    /// force to the stored force/torque and give the second half kick (see the module
+    /// doc). Deterministic: each particle's contacts are summed in feature order and
+    /// clump totals in member order.
+    pub fn apply(&mut self, w: &mut World) {
+        let law = ContactLaw {
+            clip_attractive_normal: w.params.clip_attractive_normal,
+            rolling: w.params.rolling,
+            coulomb: w.params.coulomb,
+            dt: w.params.dt,
+        };
+        let half_dt = 0.5 * w.params.dt;
+        w.slots_by_id(&mut self.slots);
+        let (plate, blade, mat) = (self.plate, self.blade, self.material as usize);
+        let p = &w.particles;
+        let table = &w.table;
+        let slots = &self.slots;
+        let counts: Vec<([u8; FEATURES], V3)> = self
+            .hist
+            .par_chunks_mut(FEATURES)
+            .zip(self.out.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .map(|(id, (h, o))| {
+                let s = slots[id];
+                let (x, r) = (p.pos[s], p.radius[s]);
+                let mut f = V3::zeros();
+                let mut t = V3::zeros();
+                let mut cnt = [0u8; FEATURES];
+                let near_plate = x.z < r;
+                let (ux, uz) = blade.direction();
+                let near_blade = {
+                    let (px, pz) = (x.x - blade.x_edge, x.z - blade.gap);
+                    // distance to the infinite line, a cheap bound
+                    (px * uz - pz * ux).abs() < r
+                };
+                let mut fb = V3::zeros();
+                for (k, hk) in h.iter_mut().enumerate() {
+                    let (geo, v_wall) = if k < 7 {
+                        (
+                            if near_plate {
+                                plate_feature(&plate, k, x.x, x.z)
+                            } else {
+                                None
+                            },
+                            V3::zeros(),
+                        )
+                    } else {
+                        (
+                            if near_blade {
+                                blade_feature(&blade, x.x, x.z)
+                            } else {
+                                None
+                            },
+                            blade.velocity,
+                        )
+                    };
+                    let contact = geo.and_then(|(d, (nx, nz))| {
+                        let delta = r - d;
+                        // glass pairs carry no surface energy in this scene, so a wall
+                        // contact exists only while touching (no JKR reach)
+                        (delta > 0.0 || hk.bonded).then_some((delta, V3::new(nx, 0.0, nz)))
+                    });
+                    let Some((delta, nrm)) = contact else {
+                        if hk.bonded {
+                            hk.reset();
+                        }
+                        continue;
+                    };
+                    let m = p.mass[s];
+                    let arm = r - delta;
+                    let (v, om) = (p.vel[s], p.omega[s]);
+                    let v_rel = v - (om * arm).cross(&nrm) - v_wall;
+                    let inertia = if p.body[s] == FREE {
+                        p.inertia[s]
+                    } else {
+                        0.4 * m * r * r
+                    };
+                    let geom = ContactGeom {
+                        n: nrm,
+                        delta,
+                        r_eff: r,
+                        m_eff: m,
+                        inertia_roll: inertia + m * r * r,
+                    };
+                    let props = table.get(p.material[s] as usize, mat);
+                    if let Some(cf) = law.evaluate(props, &geom, &v_rel, &om, hk) {
+                        f += cf.force;
+                        t += -nrm.cross(&cf.ft) * arm + cf.roll_torque;
+                        cnt[k] = 1;
+                        if k == 7 {
+                            fb += cf.force;
+                        }
+                    }
+                }
+                *o = (f, t);
+                (cnt, fb)
+            })
+            .collect();
+        self.active = [0; FEATURES];
+        let mut blade_force = V3::zeros();
+        for (c, fb) in &counts {
+            for k in 0..FEATURES {
+                self.active[k] += c[k] as usize;
+            }
+            blade_force -= *fb;
+        }
+        let p = &mut w.particles;
+        for id in 0..self.out.len() {
+            let (f, t) = self.out[id];
+            if f == V3::zeros() && t == V3::zeros() {
+                continue;
+            }
+            let s = self.slots[id];
+            if p.body[s] == FREE {
+                p.force[s] += f;
+                p.torque[s] += t;
+                p.vel[s] += f * (half_dt / p.mass[s]);
+                p.omega[s] += t * (half_dt / p.inertia[s]);
+            } else {
+                let b = p.body[s] as usize;
+                let bodies = &mut w.bodies;
+                let tb = (p.pos[s] - bodies.pos[b]).cross(&f) + t;
+                bodies.force[b] += f;
+                bodies.torque[b] += tb;
+                bodies.vel[b] += f * (half_dt / bodies.mass[b]);
+                bodies.ang_mom[b] += tb * half_dt;
+            }
+        }
+        self.blade_force = blade_force;
+        // Member velocities follow their (kicked) bodies.
+        if !w.bodies.is_empty() {
+            let slot_u32: Vec<u32> = self.slots.iter().map(|&s| s as u32).collect();
+            w.bodies.place_members(&mut w.particles, &slot_u32, false);
+        }
+    }
+}

@@ -1,0 +1,744 @@
+//! `deposition` stage: blade deposition over a groove (paper Section 3.2, Fig. 7;
+//! Section 4.4, Figs. 12–13, Table 13) for PEEK, PEEK/CF_30wt% and PEEK/CF_50wt%.
+//!
+//! Inputs: `psd` (peek_samples.csv, cf_samples.csv), `incline` (incline.csv: μ per
+//! pair), `restitution` (restitution.csv: e per pair), `paper_tables` (Table 13; Table 4
+//! when `restitution_source = "paper"`), `materials`, and — when the DAG declares it —
+//! `ga` (`ga_choice.json`: the calibrated rolling friction / surface energy factors).
+//! Without `ga` the `[contacts]` table of `stages/deposition.toml` is used; the source is
+//! written into every output.
+//!
+//! Outputs: `deposition.csv` (per powder: σ mean, spread, standard error, improvement
+//! over PEEK and its uncertainty), `runs.csv` (one row per section and seed),
+//! `profiles.csv` (the contours), `packing_profile.csv`, `contacts.json` (the pair
+//! coefficients used and where each came from), `fig12_cross_sections.svg`,
+//! `fig13_std.svg`, `packing_profile.svg`, `verify.json`.
+
+use crate::error::{check_closed, check_positive, FieldError, InputError, Validate};
+use crate::pipeline::records::VerifyRecord;
+use crate::pipeline::{Params, Stage, StageContext};
+use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel, Series, SeriesStyle, XyChart};
+use crate::scenes::deposition::layer::{self, LayerGeometry, LayerParams};
+use crate::scenes::deposition::{
+    self as dep, Contacts, DepositionParams, PairContact, Powder, Solids,
+};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// Blade deposition over a groove.
+pub struct Deposition;
+
+/// One powder of the study.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PowderSpec {
+    /// Label as in Table 13 (`PEEK`, `PEEK/CF_30wt%`, …).
+    pub name: String,
+    /// CF mass fraction.
+    pub cf_mass_fraction: f64,
+}
+
+/// The calibrated / fixed rolling friction and surface energy (real values; the
+/// paper's factors X0–X7 of Table 2).
+#[derive(Debug, Clone, Copy, Deserialize, serde::Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactTable {
+    /// X0, PEEK–PEEK rolling friction.
+    pub peek_peek_rolling: f64,
+    /// X1, PEEK–CF rolling friction.
+    pub peek_cf_rolling: f64,
+    /// X2, CF–CF rolling friction.
+    pub cf_cf_rolling: f64,
+    /// X3, PEEK–glass rolling friction.
+    pub peek_glass_rolling: f64,
+    /// X4, CF–glass rolling friction.
+    pub cf_glass_rolling: f64,
+    /// X5, PEEK–PEEK surface energy, J/m².
+    pub peek_peek_surface_energy: f64,
+    /// X6, PEEK–CF surface energy, J/m².
+    pub peek_cf_surface_energy: f64,
+    /// X7, CF–CF surface energy, J/m².
+    pub cf_cf_surface_energy: f64,
+}
+
+impl ContactTable {
+    fn set_factor(&mut self, k: usize, v: f64) {
+        match k {
+            0 => self.peek_peek_rolling = v,
+            1 => self.peek_cf_rolling = v,
+            2 => self.cf_cf_rolling = v,
+            3 => self.peek_glass_rolling = v,
+            4 => self.cf_glass_rolling = v,
+            5 => self.peek_peek_surface_energy = v,
+            6 => self.peek_cf_surface_energy = v,
+            _ => self.cf_cf_surface_energy = v,
+        }
+    }
+}
+
+/// Where restitution coefficients come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RestitutionSource {
+    /// The restitution stage's restitution.csv.
+    Stage,
+    /// The paper's Table 4 (paper_tables).
+    Paper,
+}
+
+/// Verify tolerances (relative, stated before the runs).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VerifyTolerances {
+    /// Relative tolerance of the improvements (Table 13 simulation column).
+    pub improvement: f64,
+    /// Relative tolerance of the standard deviations (Table 13 simulation column).
+    pub std: f64,
+}
+
+/// Element of `[materials]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Elastic {
+    /// Pa.
+    pub youngs_modulus: f64,
+    /// Poisson ratio.
+    pub poisson: f64,
+    /// kg/m³.
+    pub density: f64,
+}
+
+/// `stages/deposition.toml` plus `materials`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DepositionStageParams {
+    /// Seeds (one run per seed and powder).
+    pub seeds: Vec<u64>,
+    /// Powders, the first is the reference (PEEK) of the improvements.
+    pub powders: Vec<PowderSpec>,
+    /// Restitution source.
+    pub restitution_source: RestitutionSource,
+    /// Rolling friction / surface energy when no `ga` stage is in the DAG.
+    pub contacts: ContactTable,
+    /// The scene.
+    pub scene: DepositionParams,
+    /// The layer reading.
+    pub layer: LayerParams,
+    /// Verify tolerances.
+    pub verify: VerifyTolerances,
+    /// Solid properties (pipeline.toml `[materials]`).
+    pub materials: BTreeMap<String, Elastic>,
+}
+
+impl Validate for DepositionStageParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        if self.seeds.is_empty() {
+            return Err(FieldError::new("seeds", "needs at least one seed"));
+        }
+        if self.powders.is_empty() {
+            return Err(FieldError::new("powders", "needs at least one powder"));
+        }
+        for (i, p) in self.powders.iter().enumerate() {
+            if !(p.cf_mass_fraction.is_finite() && (0.0..1.0).contains(&p.cf_mass_fraction)) {
+                return Err(FieldError::new(
+                    format!("powders[{i}].cf_mass_fraction"),
+                    format!("must be in [0, 1), got {}", p.cf_mass_fraction),
+                ));
+            }
+        }
+        let c = &self.contacts;
+        for (k, v) in [
+            ("peek_peek_rolling", c.peek_peek_rolling),
+            ("peek_cf_rolling", c.peek_cf_rolling),
+            ("cf_cf_rolling", c.cf_cf_rolling),
+            ("peek_glass_rolling", c.peek_glass_rolling),
+            ("cf_glass_rolling", c.cf_glass_rolling),
+            ("peek_peek_surface_energy", c.peek_peek_surface_energy),
+            ("peek_cf_surface_energy", c.peek_cf_surface_energy),
+            ("cf_cf_surface_energy", c.cf_cf_surface_energy),
+        ] {
+            check_closed(k, v, 0.0, 1.0).map_err(|e| e.within("contacts"))?;
+        }
+        self.scene.validate().map_err(|e| e.within("scene"))?;
+        self.layer.validate().map_err(|e| e.within("layer"))?;
+        check_positive("improvement", self.verify.improvement).map_err(|e| e.within("verify"))?;
+        check_positive("std", self.verify.std).map_err(|e| e.within("verify"))?;
+        for m in ["peek", "cf", "glass"] {
+            let Some(e) = self.materials.get(m) else {
+                return Err(FieldError::new(format!("materials.{m}"), "missing"));
+            };
+            check_positive("youngs_modulus", e.youngs_modulus)
+                .map_err(|x| x.within(&format!("materials.{m}")))?;
+            check_positive("density", e.density)
+                .map_err(|x| x.within(&format!("materials.{m}")))?;
+            crate::error::check_poisson("poisson", e.poisson)
+                .map_err(|x| x.within(&format!("materials.{m}")))?;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Deserialize)]
+struct PairMu {
+    pair: String,
+    mu: f64,
+}
+
+#[derive(Deserialize)]
+struct PairE {
+    pair: String,
+    e: f64,
+}
+
+#[derive(Deserialize)]
+struct Table13Row {
+    powder: String,
+    experiment_std: f64,
+    experiment_improvement_pct: Option<f64>,
+    simulation_std: f64,
+    simulation_improvement_pct: Option<f64>,
+}
+
+/// Read the calibrated factors X0–X7 out of a `ga_choice.json`: any object key `X0`…`X7`
+/// whose value is a number, or an object holding `real`, `real_value` or `value`
+/// (searched recursively). Returns the factors found.
+pub fn ga_factors(v: &serde_json::Value) -> BTreeMap<usize, f64> {
+    let mut out = BTreeMap::new();
+    fn walk(v: &serde_json::Value, out: &mut BTreeMap<usize, f64>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    let idx = k
+                        .strip_prefix('X')
+                        .or_else(|| k.strip_prefix('x'))
+                        .and_then(|d| d.parse::<usize>().ok())
+                        .filter(|i| *i <= 7);
+                    if let Some(i) = idx {
+                        let num = x.as_f64().or_else(|| {
+                            ["real", "real_value", "value"]
+                                .iter()
+                                .find_map(|f| x.get(*f).and_then(|y| y.as_f64()))
+                        });
+                        if let Some(n) = num {
+                            out.insert(i, n);
+                            continue;
+                        }
+                    }
+                    // {"factor": "X0", "real": …} rows
+                    if let (Some(f), Some(n)) = (
+                        m.get("factor").and_then(|f| f.as_str()),
+                        ["real", "real_value", "value"]
+                            .iter()
+                            .find_map(|f| m.get(*f).and_then(|y| y.as_f64())),
+                    ) {
+                        if let Some(i) = f
+                            .strip_prefix('X')
+                            .and_then(|d| d.parse::<usize>().ok())
+                            .filter(|i| *i <= 7)
+                        {
+                            out.insert(i, n);
+                        }
+                    }
+                    walk(x, out);
+                }
+            }
+            serde_json::Value::Array(a) => a.iter().for_each(|x| walk(x, out)),
+            _ => {}
+        }
+    }
+    walk(v, &mut out);
+    out
+}
+
+fn solid(name: &str, e: &Elastic) -> crate::dem::Material {
+    crate::dem::Material {
+        name: name.into(),
+        density: e.density,
+        youngs_modulus: e.youngs_modulus,
+        poisson: e.poisson,
+    }
+}
+
+/// One run's readings.
+struct RunOut {
+    powder: usize,
+    seed: u64,
+    reading: layer::LayerReading,
+    result: dep::DepositionResult,
+}
+
+impl Stage for Deposition {
+    fn name(&self) -> &'static str {
+        "deposition"
+    }
+
+    fn code_deps(&self) -> &'static [&'static str] {
+        &[
+            "stages/deposition.rs",
+            "scenes/deposition.rs",
+            "scenes/deposition_walls.rs",
+            "scenes/deposition_layer.rs",
+            "dem",
+            "measure/surface_profile.rs",
+            "measure/packing_profile.rs",
+            "measure/sphere_volume.rs",
+            "plots",
+        ]
+    }
+
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<DepositionStageParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let prm: DepositionStageParams = ctx.params().parse()?;
+        let peek_d = crate::stages::psd::read_samples(&ctx.input("psd", "peek_samples.csv")?)?;
+        let cf_l = crate::stages::psd::read_samples(&ctx.input("psd", "cf_samples.csv")?)?;
+        // μ per pair from the incline stage.
+        let mus: Vec<PairMu> = crate::paper::read_csv(&ctx.input("incline", "incline.csv")?)?;
+        let mu_of = |p: &str| -> anyhow::Result<f64> {
+            mus.iter()
+                .find(|r| r.pair == p)
+                .map(|r| r.mu)
+                .ok_or_else(|| anyhow::anyhow!("incline.csv has no pair {p}"))
+        };
+        // e per pair.
+        let es: Vec<PairE> = match prm.restitution_source {
+            RestitutionSource::Stage => {
+                crate::paper::read_csv(&ctx.input("restitution", "restitution.csv")?)?
+            }
+            RestitutionSource::Paper => {
+                crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?
+            }
+        };
+        let e_of = |p: &str| -> anyhow::Result<f64> {
+            es.iter()
+                .find(|r| r.pair == p)
+                .map(|r| r.e)
+                .ok_or_else(|| anyhow::anyhow!("no restitution for pair {p}"))
+        };
+        // Rolling friction and surface energy: ga if declared, else [contacts].
+        let mut table = prm.contacts;
+        let mut source = BTreeMap::new();
+        for k in 0..8 {
+            source.insert(
+                format!("X{k}"),
+                "stages/deposition.toml [contacts]".to_string(),
+            );
+        }
+        if let Ok(path) = ctx.input("ga", "ga_choice.json") {
+            let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path)?)?;
+            let f = ga_factors(&v);
+            anyhow::ensure!(
+                !f.is_empty(),
+                "ga_choice.json holds none of the factors X0..X7"
+            );
+            for (k, x) in f {
+                table.set_factor(k, x);
+                source.insert(format!("X{k}"), "ga stage (ga_choice.json)".to_string());
+            }
+        }
+        let pc = |pair: &str, mu_r: f64, gamma: f64| -> anyhow::Result<PairContact> {
+            Ok(PairContact {
+                mu: mu_of(pair)?,
+                e: e_of(pair)?,
+                mu_r,
+                gamma,
+            })
+        };
+        let contacts = Contacts {
+            peek_peek: pc(
+                "PEEK-PEEK",
+                table.peek_peek_rolling,
+                table.peek_peek_surface_energy,
+            )?,
+            peek_cf: pc(
+                "CF-PEEK",
+                table.peek_cf_rolling,
+                table.peek_cf_surface_energy,
+            )?,
+            cf_cf: pc("CF-CF", table.cf_cf_rolling, table.cf_cf_surface_energy)?,
+            peek_glass: pc("PEEK-glass", table.peek_glass_rolling, 0.0)?,
+            cf_glass: pc("CF-glass", table.cf_glass_rolling, 0.0)?,
+        };
+        let solids = Solids {
+            peek: solid("peek", &prm.materials["peek"]),
+            cf: solid("cf", &prm.materials["cf"]),
+            glass: solid("glass", &prm.materials["glass"]),
+        };
+        let fac = dep::surface_energy_factor(prm.scene.surface_energy_rule, prm.scene.youngs_scale);
+        // contacts.json
+        {
+            let pair = |c: &PairContact| {
+                serde_json::json!({"mu": c.mu, "e": c.e, "rolling_friction": c.mu_r,
+                    "surface_energy": c.gamma, "surface_energy_simulated": c.gamma * fac})
+            };
+            let j = serde_json::json!({
+                "factors": table,
+                "factor_source": source,
+                "mu_source": "incline stage (incline.csv)",
+                "e_source": match prm.restitution_source { RestitutionSource::Stage => "restitution stage (restitution.csv)", RestitutionSource::Paper => "paper Table 4 (paper_tables)" },
+                "glass_surface_energy": "0 (no glass factor in the paper's Table 2)",
+                "youngs_scale": prm.scene.youngs_scale,
+                "surface_energy_factor": fac,
+                "pairs": {
+                    "PEEK-PEEK": pair(&contacts.peek_peek), "CF-PEEK": pair(&contacts.peek_cf),
+                    "CF-CF": pair(&contacts.cf_cf), "PEEK-glass": pair(&contacts.peek_glass),
+                    "CF-glass": pair(&contacts.cf_glass)
+                }
+            });
+            std::fs::write(
+                ctx.out("contacts.json")?,
+                serde_json::to_string_pretty(&j)? + "\n",
+            )?;
+        }
+        let source_label = if source.values().any(|s| s.starts_with("ga")) {
+            "ga"
+        } else {
+            "contacts_table"
+        };
+
+        // Build every scene first (cheap) to size the progress bar.
+        let mut scenes = Vec::new();
+        for (ip, p) in prm.powders.iter().enumerate() {
+            let powder = Powder {
+                name: p.name.clone(),
+                cf_mass_fraction: p.cf_mass_fraction,
+            };
+            for &seed in &prm.seeds {
+                let sc = dep::build(
+                    &prm.scene, &solids, &contacts, &powder, &peek_d, &cf_l, seed,
+                )?;
+                scenes.push((ip, seed, sc));
+            }
+        }
+        let total: u64 = scenes.iter().map(|s| s.2.total_steps()).sum();
+        let pb = ctx.progress(total, "deposition runs");
+        let mut done = 0u64;
+        let mut runs = Vec::new();
+        for (ip, seed, sc) in scenes {
+            let steps = sc.total_steps();
+            let geom = LayerGeometry {
+                x0: sc.plate.x0,
+                x1: sc.plate.x1,
+                depth: sc.plate.depth,
+                width: sc.width,
+            };
+            let result = sc.run(prm.scene.blade_speed_m_s, &mut |d, _| {
+                pb.set_position(done + d)
+            })?;
+            done += steps;
+            pb.set_position(done);
+            let reading = layer::read_layer(&result.positions, &result.radii, &geom, &prm.layer)
+                .map_err(|e| {
+                    anyhow::anyhow!("layer reading ({} seed {seed}): {e}", prm.powders[ip].name)
+                })?;
+            runs.push(RunOut {
+                powder: ip,
+                seed,
+                reading,
+                result,
+            });
+        }
+        pb.finish_and_clear();
+        write_outputs(ctx, &prm, &runs, source_label)
+    }
+}
+
+/// Per-powder statistics (µm).
+struct PowderStats {
+    mean: f64,
+    spread: f64,
+    se: f64,
+    n: usize,
+    improvement: f64,
+    improvement_u: f64,
+    height: f64,
+    packing: f64,
+}
+
+fn stats(prm: &DepositionStageParams, runs: &[RunOut]) -> Vec<PowderStats> {
+    let mut out: Vec<PowderStats> = Vec::new();
+    for ip in 0..prm.powders.len() {
+        let rs: Vec<&RunOut> = runs.iter().filter(|r| r.powder == ip).collect();
+        let all: Vec<f64> = rs
+            .iter()
+            .flat_map(|r| r.reading.sections.iter().map(|s| s.std * 1e6))
+            .collect();
+        let (mean, spread) = layer::mean_std(&all);
+        // standard error: over seed means when there are several seeds (sections of one
+        // layer are correlated), else over the sections of the one run
+        let se = if rs.len() > 1 {
+            let per: Vec<f64> = rs
+                .iter()
+                .map(|r| {
+                    layer::mean_std(
+                        &r.reading
+                            .sections
+                            .iter()
+                            .map(|s| s.std * 1e6)
+                            .collect::<Vec<_>>(),
+                    )
+                    .0
+                })
+                .collect();
+            layer::mean_std(&per).1 / (per.len() as f64).sqrt()
+        } else {
+            spread / (all.len() as f64).sqrt()
+        };
+        let height = layer::mean_std(
+            &rs.iter()
+                .flat_map(|r| r.reading.sections.iter().map(|s| s.mean * 1e6))
+                .collect::<Vec<_>>(),
+        )
+        .0;
+        let packing = layer::mean_std(
+            &rs.iter()
+                .map(|r| r.reading.packing_mean)
+                .collect::<Vec<_>>(),
+        )
+        .0;
+        let (improvement, improvement_u) = if ip == 0 {
+            (0.0, 0.0)
+        } else {
+            layer::improvement(out[0].mean, out[0].se, mean, se)
+        };
+        out.push(PowderStats {
+            mean,
+            spread,
+            se,
+            n: all.len(),
+            improvement,
+            improvement_u,
+            height,
+            packing,
+        });
+    }
+    out
+}
+
+fn write_outputs(
+    ctx: &StageContext,
+    prm: &DepositionStageParams,
+    runs: &[RunOut],
+    source: &str,
+) -> anyhow::Result<()> {
+    let st = stats(prm, runs);
+    let mut csv = String::from(
+        "powder,cf_mass_fraction,sigma_um_mean,sigma_um_spread,sigma_um_se,n_readings,improvement_pct,improvement_u_pct,mean_height_um,packing_fraction,contacts_source\n",
+    );
+    for (p, s) in prm.powders.iter().zip(&st) {
+        writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            p.name,
+            p.cf_mass_fraction,
+            s.mean,
+            s.spread,
+            s.se,
+            s.n,
+            s.improvement * 100.0,
+            s.improvement_u * 100.0,
+            s.height,
+            s.packing,
+            source
+        )?;
+    }
+    std::fs::write(ctx.out("deposition.csv")?, csv)?;
+    let mut rcsv = String::from(
+        "powder,seed,section,y_um,sigma_um,sigma_detrended_um,mean_height_um,covered_fraction,packing_fraction,peek_spheres,fibres,spheres,steps,dt_s,max_blade_force_n\n",
+    );
+    let mut prof = String::from("powder,seed,section,x_um,height_um\n");
+    let mut pack = String::from("powder,seed,z_um,fraction\n");
+    for r in runs {
+        let name = &prm.powders[r.powder].name;
+        for (k, s) in r.reading.sections.iter().enumerate() {
+            writeln!(
+                rcsv,
+                "{name},{},{k},{},{},{},{},{},{},{},{},{},{},{},{}",
+                r.seed,
+                s.y * 1e6,
+                s.std * 1e6,
+                s.std_detrended * 1e6,
+                s.mean * 1e6,
+                s.covered,
+                r.reading.packing_mean,
+                r.result.counts.0,
+                r.result.counts.1,
+                r.result.spheres,
+                r.result.steps,
+                r.result.dt,
+                r.result.max_blade_force
+            )?;
+            for (x, h) in s.x.iter().zip(&s.height) {
+                writeln!(prof, "{name},{},{k},{},{}", r.seed, x * 1e6, h * 1e6)?;
+            }
+        }
+        for (z, f) in r.reading.packing_z.iter().zip(&r.reading.packing) {
+            writeln!(pack, "{name},{},{},{}", r.seed, z * 1e6, f)?;
+        }
+    }
+    std::fs::write(ctx.out("runs.csv")?, rcsv)?;
+    std::fs::write(ctx.out("profiles.csv")?, prof)?;
+    std::fs::write(ctx.out("packing_profile.csv")?, pack)?;
+
+    // Paper values.
+    let t13: Vec<Table13Row> = crate::paper::read_csv(&ctx.paper_table("table13_surface_std.csv"))?;
+    let paper = |name: &str| t13.iter().find(|r| r.powder == name);
+
+    // Fig. 12: the central section of the first seed of each powder.
+    let mut panels = Vec::new();
+    for (ip, p) in prm.powders.iter().enumerate() {
+        if let Some(r) = runs.iter().find(|r| r.powder == ip) {
+            let mid = r.reading.sections.len() / 2;
+            let s = &r.reading.sections[mid];
+            let pts: Vec<(f64, f64)> =
+                s.x.iter()
+                    .zip(&s.height)
+                    .map(|(x, h)| (x * 1e3, h * 1e6))
+                    .collect();
+            let depth_um = prm.scene.groove_depth_mm * 1e3;
+            let chart = XyChart::new(
+                format!(
+                    "{} (seed {}, y = {:.0} µm): σ = {:.2} µm",
+                    p.name,
+                    r.seed,
+                    s.y * 1e6,
+                    s.std * 1e6
+                ),
+                Axis::linear("x along the groove (mm)"),
+                Axis::linear("surface height (µm, plate top = 0)")
+                    .with_range(-depth_um.min(200.0), 60.0),
+            )
+            .with_series(Series::new("surface contour", pts, SeriesStyle::Line).with_colour(ip));
+            panels.push(Panel::Xy(chart));
+        }
+    }
+    Figure::new(panels, 1).write_svg(&ctx.out("fig12_cross_sections.svg")?)?;
+
+    // Fig. 13: experiment and simulation (paper) beside ours.
+    let groups: Vec<String> = prm.powders.iter().map(|p| p.name.clone()).collect();
+    let pv = |f: fn(&Table13Row) -> f64| {
+        groups
+            .iter()
+            .map(|g| paper(g).map(f).unwrap_or(f64::NAN))
+            .collect::<Vec<_>>()
+    };
+    let chart = BarChart {
+        title: "Fig. 13: standard deviation of the surface contour".into(),
+        groups: groups.clone(),
+        x_label: "powder".into(),
+        y: Axis::linear("standard deviation (µm)"),
+        series: vec![
+            BarSeries {
+                label: "paper experiment".into(),
+                values: pv(|r| r.experiment_std),
+                errors: None,
+                paper: true,
+            },
+            BarSeries {
+                label: "paper simulation".into(),
+                values: pv(|r| r.simulation_std),
+                errors: None,
+                paper: true,
+            },
+            BarSeries {
+                label: "this DEM (±1 spread)".into(),
+                values: st.iter().map(|s| s.mean).collect(),
+                errors: Some(st.iter().map(|s| s.spread).collect()),
+                paper: false,
+            },
+        ],
+    };
+    crate::plots::write(
+        &ctx.out("fig13_std.svg")?,
+        &chart.to_svg(crate::plots::style::PANEL_SIZE)?,
+    )?;
+
+    // Packing profile (first seed per powder).
+    let mut chart = XyChart::new(
+        "Layer packing fraction against height",
+        Axis::linear("solid fraction"),
+        Axis::linear("height (µm, plate top = 0)"),
+    );
+    for (ip, p) in prm.powders.iter().enumerate() {
+        if let Some(r) = runs.iter().find(|r| r.powder == ip) {
+            let pts = r
+                .reading
+                .packing
+                .iter()
+                .zip(&r.reading.packing_z)
+                .map(|(f, z)| (*f, z * 1e6))
+                .collect();
+            chart = chart.with_series(
+                Series::new(
+                    format!("{} (mean {:.3})", p.name, r.reading.packing_mean),
+                    pts,
+                    SeriesStyle::LineMarkers,
+                )
+                .with_colour(ip),
+            );
+        }
+    }
+    crate::plots::write(
+        &ctx.out("packing_profile.svg")?,
+        &chart.to_svg(crate::plots::style::PANEL_SIZE)?,
+    )?;
+
+    // Verify records.
+    let mut rec = Vec::new();
+    for (p, s) in prm.powders.iter().zip(&st) {
+        let Some(row) = paper(&p.name) else { continue };
+        rec.push(VerifyRecord::new(
+            format!("Table 13 / {} / Simulation (std)", p.name),
+            row.simulation_std,
+            s.mean,
+            prm.verify.std,
+        ));
+        if let Some(imp) = row.simulation_improvement_pct {
+            rec.push(VerifyRecord::new(
+                format!("Table 13 / {} / Simulation improvement (%)", p.name),
+                imp,
+                s.improvement * 100.0,
+                prm.verify.improvement,
+            ));
+        }
+        if let Some(imp) = row.experiment_improvement_pct {
+            rec.push(VerifyRecord::new(
+                format!("Table 13 / {} / Experiment improvement (%)", p.name),
+                imp,
+                s.improvement * 100.0,
+                prm.verify.improvement,
+            ));
+        }
+    }
+    // Ordering σ_PEEK > σ_CF30 > σ_CF50 (paper: 1 = holds).
+    if st.len() >= 2 {
+        let ordered = st.windows(2).all(|w| w[0].mean > w[1].mean);
+        rec.push(VerifyRecord::new(
+            "Table 13 / std ordering (decreasing with CF fraction)",
+            1.0,
+            if ordered { 1.0 } else { 0.0 },
+            0.0,
+        ));
+    }
+    ctx.write_verify(&rec)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ga_factors_forms() {
+        let v: serde_json::Value =
+            serde_json::from_str(r#"{"optimum": {"X0": 0.13, "X1": {"real": 0.15}}, "rows": [{"factor": "X5", "real_value": 0.005}]}"#)
+                .unwrap();
+        let f = ga_factors(&v);
+        assert_eq!(f.get(&0), Some(&0.13));
+        assert_eq!(f.get(&1), Some(&0.15));
+        assert_eq!(f.get(&5), Some(&0.005));
+        assert_eq!(f.len(), 3);
+    }
+}

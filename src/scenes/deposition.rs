@@ -708,21 +708,6 @@ impl DepositionScene {
             self.walls.blade.x_edge = x_edge;
             self.walls.apply(&mut self.world);
             max_f = max_f.max(self.walls.blade_force.norm());
-            if std::env::var_os("DEPO_TRACE").is_some() && (s + 1) % 250 == 0 {
-                let p = &self.world.particles;
-                let zmax = p.pos.iter().map(|x| x.z).fold(f64::MIN, f64::max);
-                let vmax = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
-                let wmax = p.omega.iter().map(|v| v.norm()).fold(0.0, f64::max);
-                eprintln!(
-                    "step {} blade {:.3} mm zmax {:.3} mm vmax {:.3} wmax {:.1} active {:?}",
-                    s + 1,
-                    x_edge * 1e3,
-                    zmax * 1e3,
-                    vmax,
-                    wmax,
-                    self.walls.active
-                );
-            }
             if (s + 1) % 1000 == 0 {
                 progress(s + 1, total);
             }

@@ -130,6 +130,7 @@ pub struct SceneWalls {
     /// Force and torque per permanent id from the last evaluation.
     out: Vec<(V3, V3)>,
     slots: Vec<usize>,
+    slots_u32: Vec<u32>,
     /// Number of contacts active in the last evaluation, per feature.
     pub active: [usize; FEATURES],
     /// Force exerted on the blade in the last evaluation (x, y, z), N.
@@ -146,6 +147,7 @@ impl SceneWalls {
             hist: vec![ContactHistory::default(); n * FEATURES],
             out: vec![(V3::zeros(), V3::zeros()); n],
             slots: Vec::with_capacity(n),
+            slots_u32: Vec::with_capacity(n),
             active: [0; FEATURES],
             blade_force: V3::zeros(),
         }
@@ -253,8 +255,8 @@ impl SceneWalls {
         self.active = [0; FEATURES];
         let mut blade_force = V3::zeros();
         for (c, fb) in &counts {
-            for k in 0..FEATURES {
-                self.active[k] += c[k] as usize;
+            for (a, &ck) in self.active.iter_mut().zip(c) {
+                *a += ck as usize;
             }
             blade_force -= *fb;
         }
@@ -283,8 +285,10 @@ impl SceneWalls {
         self.blade_force = blade_force;
         // Member velocities follow their (kicked) bodies.
         if !w.bodies.is_empty() {
-            let slot_u32: Vec<u32> = self.slots.iter().map(|&s| s as u32).collect();
-            w.bodies.place_members(&mut w.particles, &slot_u32, false);
+            self.slots_u32.clear();
+            self.slots_u32.extend(self.slots.iter().map(|&s| s as u32));
+            w.bodies
+                .place_members(&mut w.particles, &self.slots_u32, false);
         }
     }
 }

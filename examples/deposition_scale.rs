@@ -102,7 +102,7 @@ fn main() -> anyhow::Result<()> {
     let n = sc.world.particles.len();
     let counts = sc.counts;
     let tb = t0.elapsed().as_secs_f64();
-    let res = sc.run(scene.blade_speed_m_s, &mut |d, t| {
+    let res = sc.run(&mut |d, t| {
         if d % 20000 == 0 {
             eprintln!("  {d}/{t} steps, {:.1} s", t0.elapsed().as_secs_f64());
         }

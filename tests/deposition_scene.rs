@@ -63,7 +63,7 @@ fn tiny_run_fills_the_groove_to_its_top() {
         depth: sc.plate.depth,
         width: sc.width,
     };
-    let res = sc.run(p.blade_speed_m_s, &mut |_, _| {}).unwrap();
+    let res = sc.run(&mut |_, _| {}).unwrap();
     let lp = LayerParams {
         sections: 3,
         section_margin_mm: 0.03,
@@ -131,4 +131,40 @@ fn cf_charge_is_made_of_fibres_at_the_mass_fraction() {
     // sized by spherocylinder volume; the union of the spheres is a little smaller, and
     // each component may overshoot by one particle
     assert!((w_cf - 0.3).abs() < 0.03, "CF mass fraction {w_cf}");
+}
+
+#[test]
+fn tiny_cf_run_is_bit_identical_with_one_and_two_threads() {
+    let mut p = scene();
+    p.fibre_diameter_um = 20.0;
+    p.fibre_min_length_um = 20.0;
+    p.groove_length_mm = 0.2;
+    p.heap_length_mm = 0.2;
+    let powder = Powder {
+        name: "PEEK/CF_30wt%".into(),
+        cf_mass_fraction: 0.3,
+    };
+    let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let sc = dep::build(
+                &p,
+                &solids(),
+                &contacts(),
+                &powder,
+                &sizes,
+                &[30.0, 60.0],
+                5,
+            )
+            .unwrap();
+            sc.run(&mut |_, _| {}).unwrap()
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.counts.1 > 0, "the charge holds fibres");
+    assert_eq!(a.positions, b.positions);
 }

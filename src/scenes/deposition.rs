@@ -264,6 +264,8 @@ pub struct DepositionScene {
     pub width: f64,
     /// Gravity multiplier of the settling phase.
     pub settle_gravity_factor: f64,
+    /// Blade speed during the sweep, m/s.
+    pub blade_speed: f64,
 }
 
 /// The final state of a deposition run.
@@ -568,6 +570,7 @@ pub fn build(
         plate,
         width,
         settle_gravity_factor: p.settle_gravity_factor,
+        blade_speed: p.blade_speed_m_s,
     })
 }
 
@@ -676,11 +679,8 @@ impl DepositionScene {
     }
 
     /// Run settle → sweep → relax, calling `progress(done, total)` every 1000 steps.
-    pub fn run(
-        mut self,
-        speed: f64,
-        progress: &mut dyn FnMut(u64, u64),
-    ) -> anyhow::Result<DepositionResult> {
+    pub fn run(mut self, progress: &mut dyn FnMut(u64, u64)) -> anyhow::Result<DepositionResult> {
+        let speed = self.blade_speed;
         let total = self.total_steps();
         let dt = self.world.params.dt;
         let [settle, sweep, _] = self.phase_steps;

@@ -276,6 +276,7 @@ impl Stage for Deposition {
     fn code_deps(&self) -> &'static [&'static str] {
         &[
             "stages/deposition.rs",
+            "stages/psd.rs",
             "scenes/deposition.rs",
             "scenes/deposition_walls.rs",
             "scenes/deposition_layer.rs",
@@ -425,9 +426,7 @@ impl Stage for Deposition {
                 depth: sc.plate.depth,
                 width: sc.width,
             };
-            let result = sc.run(prm.scene.blade_speed_m_s, &mut |d, _| {
-                pb.set_position(done + d)
-            })?;
+            let result = sc.run(&mut |d, _| pb.set_position(done + d))?;
             done += steps;
             pb.set_position(done);
             let reading = layer::read_layer(&result.positions, &result.radii, &geom, &prm.layer)

@@ -91,6 +91,9 @@ pub struct LayerReading {
     pub packing: Vec<f64>,
     /// Solid fraction of the whole groove window (mean of the slabs).
     pub packing_mean: f64,
+    /// Spheres over the groove lying wholly above the plate top (z − r > 0): not held by
+    /// the groove; after a gap-0 sweep they can only have come over or around the blade.
+    pub above_plate: usize,
 }
 
 /// Read the layer left in the groove.
@@ -120,10 +123,14 @@ pub fn read_layer(
     }
     // Only particles over the groove (the heap pushed beyond it is not part of the layer).
     let (mut pos, mut rad) = (Vec::new(), Vec::new());
+    let mut above_plate = 0;
     for (x, &r) in positions.iter().zip(radii) {
         if x[0] + r > g.x0 && x[0] - r < g.x1 {
             pos.push(*x);
             rad.push(r);
+            if x[2] - r > 0.0 {
+                above_plate += 1;
+            }
         }
     }
     let sp = SurfaceProfileParams {
@@ -166,6 +173,7 @@ pub fn read_layer(
         packing_z: pp.z,
         packing: pp.fraction,
         packing_mean,
+        above_plate,
     })
 }
 

@@ -546,7 +546,7 @@ fn write_outputs(
     }
     std::fs::write(ctx.out("deposition.csv")?, csv)?;
     let mut rcsv = String::from(
-        "powder,seed,section,y_um,sigma_um,sigma_detrended_um,mean_height_um,covered_fraction,packing_fraction,peek_spheres,fibres,spheres,steps,dt_s,max_blade_force_n\n",
+        "powder,seed,section,y_um,sigma_um,sigma_detrended_um,mean_height_um,covered_fraction,packing_fraction,above_plate,peek_spheres,fibres,spheres,steps,dt_s,max_blade_force_n\n",
     );
     let mut prof = String::from("powder,seed,section,x_um,height_um\n");
     let mut pack = String::from("powder,seed,z_um,fraction\n");
@@ -555,7 +555,7 @@ fn write_outputs(
         for (k, s) in r.reading.sections.iter().enumerate() {
             writeln!(
                 rcsv,
-                "{name},{},{k},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{name},{},{k},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.seed,
                 s.y * 1e6,
                 s.std * 1e6,
@@ -563,6 +563,7 @@ fn write_outputs(
                 s.mean * 1e6,
                 s.covered,
                 r.reading.packing_mean,
+                r.reading.above_plate,
                 r.result.counts.0,
                 r.result.counts.1,
                 r.result.spheres,

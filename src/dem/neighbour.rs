@@ -10,15 +10,17 @@
 //!   sum, then a fill pass writing each particle's pairs into its own range.
 //! - Contact history is keyed by the permanent ids (id_lo, id_hi), carried through
 //!   a sorted table across rebuilds and re-sorts.
-//! - A per-particle CSR list of pair slots (with the side, i or j) lets the gather
-//!   sum each particle's forces in a fixed order.
+//! - Per particle, the pairs where it is i are one contiguous range (`first`), and a
+//!   compact CSR list holds the pairs where it is j; the gather sums the j side, then
+//!   the i side, each in ascending pair order (a fixed order, as the pair order).
 
 use super::contact::ContactHistory;
 use super::V3;
 use rayon::prelude::*;
 
 /// Force slot of one pair, written by the pair-force pass and read by the gather
-/// (kept apart from [`PairOut`] so the gather reads 72 bytes per active pair).
+/// (kept apart from [`PairOut`] so the gather reads 72 bytes per pair; an inactive
+/// pair's slot is all zeros, so the gather needs no activity flag).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairForce {
     /// Force on i (j gets −force), N.
@@ -139,11 +141,14 @@ pub struct PairList {
     pub hist: Vec<ContactHistory>,
     /// Output slot per pair.
     pub out: Vec<PairOut>,
-    /// Force slot per pair (valid when `out[p].active`).
+    /// Force slot per pair (all zeros when `out[p].active` is false).
     pub force: Vec<PairForce>,
+    /// First pair slot of each particle as i (length N + 1): the pairs where particle
+    /// `a` is i are the contiguous range `first[a]..first[a + 1]` (pairs are sorted by i).
+    pub first: Vec<u32>,
     /// CSR offsets per particle into `entries` (length N + 1).
     pub offsets: Vec<u32>,
-    /// Pair slot × 2 + side (0: the particle is i, 1: it is j).
+    /// Pair slots where the particle is j, ascending (its i-side pairs are `first`).
     pub entries: Vec<u32>,
     counts: Vec<u32>,
     carry: Vec<(u64, ContactHistory)>,
@@ -243,26 +248,26 @@ impl PairList {
                 *h = carry[ix].1;
             }
         });
-        // CSR gather list.
+        // Gather lists: the i side is the contiguous range first[a]..first[a+1]; the
+        // j side is a compact CSR of pair slots (ascending, so every j-side pair of a
+        // particle precedes its i-side pairs in pair order).
+        std::mem::swap(&mut self.first, &mut self.counts);
         self.offsets.clear();
         self.offsets.resize(n + 1, 0);
-        for p in 0..np {
-            self.offsets[self.pi[p] as usize + 1] += 1;
-            self.offsets[self.pj[p] as usize + 1] += 1;
+        for &b in &self.pj {
+            self.offsets[b as usize + 1] += 1;
         }
         for i in 0..n {
             self.offsets[i + 1] += self.offsets[i];
         }
         self.entries.clear();
-        self.entries.resize(2 * np, 0);
+        self.entries.resize(np, 0);
         self.counts.clear();
         self.counts.extend_from_slice(&self.offsets[..n]);
-        for p in 0..np {
-            let (a, b) = (self.pi[p] as usize, self.pj[p] as usize);
-            self.entries[self.counts[a] as usize] = (p as u32) << 1;
-            self.counts[a] += 1;
-            self.entries[self.counts[b] as usize] = ((p as u32) << 1) | 1;
-            self.counts[b] += 1;
+        for (p, &b) in self.pj.iter().enumerate() {
+            let c = &mut self.counts[b as usize];
+            self.entries[*c as usize] = p as u32;
+            *c += 1;
         }
         self.rebuilds += 1;
     }

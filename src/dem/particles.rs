@@ -82,4 +82,49 @@ impl Particles {
         perm(&mut self.force, &mut scratch.force, order);
         perm(&mut self.torque, &mut scratch.torque, order);
     }
+
+    /// As [`Particles::reorder`], in place: no second copy of the store (`done`: scratch
+    /// flags, one per particle).
+    pub fn reorder_in_place(&mut self, order: &[u32], done: &mut Vec<bool>) {
+        permute_in_place(&mut self.id, 1, order, done);
+        permute_in_place(&mut self.material, 1, order, done);
+        permute_in_place(&mut self.body, 1, order, done);
+        permute_in_place(&mut self.radius, 1, order, done);
+        permute_in_place(&mut self.mass, 1, order, done);
+        permute_in_place(&mut self.inertia, 1, order, done);
+        permute_in_place(&mut self.pos, 1, order, done);
+        permute_in_place(&mut self.vel, 1, order, done);
+        permute_in_place(&mut self.omega, 1, order, done);
+        permute_in_place(&mut self.force, 1, order, done);
+        permute_in_place(&mut self.torque, 1, order, done);
+    }
+}
+
+/// Permute `v`, seen as chunks of `chunk` elements, in place so that new chunk k holds
+/// old chunk `order[k]` (`order` a permutation of 0..v.len()/chunk), by walking the
+/// permutation's cycles with swaps; `done` is scratch (one flag per chunk).
+pub fn permute_in_place<T>(v: &mut [T], chunk: usize, order: &[u32], done: &mut Vec<bool>) {
+    let n = order.len();
+    assert_eq!(v.len(), n * chunk, "permutation length");
+    done.clear();
+    done.resize(n, false);
+    for k0 in 0..n {
+        if done[k0] {
+            continue;
+        }
+        // Invariant: position k still has to receive old[order[k]]; old[k0] travels
+        // along the cycle in the position last swapped into.
+        let mut k = k0;
+        loop {
+            done[k] = true;
+            let src = order[k] as usize;
+            if src == k0 {
+                break;
+            }
+            for c in 0..chunk {
+                v.swap(k * chunk + c, src * chunk + c);
+            }
+            k = src;
+        }
+    }
 }

@@ -7,9 +7,10 @@
 //! Forces, deterministic at any thread count and with action = reaction exactly:
 //! 1. pair pass (parallel over pairs): each pair's force and torques are computed
 //!    once into the pair's own output slot;
-//! 2. gather pass (parallel over particles): each particle sums its pair slots in the
-//!    fixed CSR order (+F as i, −F as j), adds its wall contacts (in wall order) and
-//!    gravity, then takes the second half kick.
+//! 2. gather pass (parallel over particles): each particle sums its pair slots in a
+//!    fixed order (the pairs where it is j, then those where it is i, each ascending;
+//!    −F as j, +F as i; an open pair's slot is zero), adds its wall contacts (in wall
+//!    order) and gravity, then takes the second half kick.
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
@@ -21,8 +22,8 @@ use super::hertz;
 use super::jkr;
 use super::material::InteractionTable;
 use super::neighbour::{CellGrid, PairForce, PairList, PairOut};
-use super::params::SimParams;
-use super::particles::{Particles, FREE};
+use super::params::{RollingModel, SimParams};
+use super::particles::{permute_in_place, Particles, FREE};
 use super::timestep;
 use super::walls::{MovingWall, Wall};
 use super::V3;
@@ -103,16 +104,14 @@ pub struct World {
     slot_of_id: Vec<u32>,
     pairs: PairList,
     grid: CellGrid,
-    scratch: Particles,
+    /// Scratch flags of the in-place permutations at rebuilds.
+    perm_done: Vec<bool>,
     nw1: usize,
     wall_hist: Vec<ContactHistory>,
     wall_out: Vec<WallOut>,
-    wall_scratch_h: Vec<ContactHistory>,
-    wall_scratch_o: Vec<WallOut>,
     /// Per particle: bit k set when the slot of wall k holds a contact (so that the
     /// gather touches wall slots only when they matter).
     wall_mask: Vec<u64>,
-    wall_mask_scratch: Vec<u64>,
     /// Per particle: bit k set when wall k may touch it before the next rebuild (within
     /// skin + JKR reach at the last rebuild, or moving). Only these walls are checked.
     wall_near: Vec<u64>,
@@ -179,14 +178,11 @@ impl World {
             slot_of_id: Vec::with_capacity(n),
             pairs: PairList::default(),
             grid: CellGrid::default(),
-            scratch: Particles::default(),
+            perm_done: Vec::with_capacity(n),
             nw1,
             wall_hist: vec![ContactHistory::default(); n * nw1],
             wall_out: vec![WallOut::default(); n * nw1],
-            wall_scratch_h: Vec::with_capacity(n * nw1),
-            wall_scratch_o: Vec::with_capacity(n * nw1),
             wall_mask: vec![0; n],
-            wall_mask_scratch: Vec::with_capacity(n),
             wall_near: vec![0; n],
             x_build: Vec::with_capacity(n),
             skin,
@@ -291,21 +287,12 @@ impl World {
         let margin = self.skin + self.reach;
         self.grid.bin(&self.particles.pos, 2.0 * r_max + margin);
         let order = std::mem::take(&mut self.grid.order);
-        self.particles.reorder(&order, &mut self.scratch);
-        // Permute per-(particle, wall) history.
+        // Permute the store and the per-(particle, wall) slots in place (no second copy).
+        self.particles.reorder_in_place(&order, &mut self.perm_done);
         let nw1 = self.nw1;
-        self.wall_scratch_h.clear();
-        self.wall_scratch_o.clear();
-        for &o in &order {
-            let o = o as usize;
-            self.wall_scratch_h.extend_from_slice(&self.wall_hist[o * nw1..(o + 1) * nw1]);
-            self.wall_scratch_o.extend_from_slice(&self.wall_out[o * nw1..(o + 1) * nw1]);
-        }
-        self.wall_mask_scratch.clear();
-        self.wall_mask_scratch.extend(order.iter().map(|&o| self.wall_mask[o as usize]));
-        std::mem::swap(&mut self.wall_mask, &mut self.wall_mask_scratch);
-        std::mem::swap(&mut self.wall_hist, &mut self.wall_scratch_h);
-        std::mem::swap(&mut self.wall_out, &mut self.wall_scratch_o);
+        permute_in_place(&mut self.wall_hist, nw1, &order, &mut self.perm_done);
+        permute_in_place(&mut self.wall_out, nw1, &order, &mut self.perm_done);
+        permute_in_place(&mut self.wall_mask, 1, &order, &mut self.perm_done);
         self.grid.order = order;
         self.slot_of_id.clear();
         self.slot_of_id.resize(self.particles.len(), 0);
@@ -337,6 +324,7 @@ impl World {
     fn compute_forces(&mut self, kick: bool) {
         let t0 = Instant::now();
         let law = self.law;
+        let epsd = matches!(law.rolling, RollingModel::Epsd { .. });
         let table = &self.table;
         let p = &self.particles;
         let PairList { pi, pj, hist, out, force: pforce, .. } = &mut self.pairs;
@@ -351,8 +339,13 @@ impl World {
                 let (ri, rj) = (p.radius[i], p.radius[j]);
                 let dist2 = d.norm_squared();
                 let sum_r = ri + rj;
-                if !h.bonded && dist2 >= sum_r * sum_r {
-                    o.active = false;
+                // Distance first: an open pair's history is then never read.
+                if dist2 >= sum_r * sum_r && !h.bonded {
+                    // Touch the slots only when they change (most listed pairs stay open).
+                    if o.active {
+                        o.active = false;
+                        *pf = PairForce::default();
+                    }
                     return;
                 }
                 let dist = dist2.sqrt();
@@ -368,7 +361,12 @@ impl World {
                     delta,
                     r_eff: ri * rj / sum_r,
                     m_eff: mi * mj / (mi + mj),
-                    inertia_roll: 1.0 / (1.0 / (p.inertia[i] + mi * ri * ri) + 1.0 / (p.inertia[j] + mj * rj * rj)),
+                    // Only EPSD reads I_r: skip its three divisions otherwise.
+                    inertia_roll: if epsd {
+                        1.0 / (1.0 / (p.inertia[i] + mi * ri * ri) + 1.0 / (p.inertia[j] + mj * rj * rj))
+                    } else {
+                        0.0
+                    },
                 };
                 let props = table.get(p.material[i] as usize, p.material[j] as usize);
                 match law.evaluate(props, &geom, &v_rel, &w_rel, h) {
@@ -381,7 +379,12 @@ impl World {
                         };
                         *o = PairOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
                     }
-                    None => o.active = false,
+                    None => {
+                        if o.active {
+                            o.active = false;
+                            *pf = PairForce::default();
+                        }
+                    }
                 }
             });
         let t1 = Instant::now();
@@ -395,8 +398,8 @@ impl World {
         let reach = self.reach;
         let g = self.params.gravity;
         let half_dt = 0.5 * self.params.dt;
-        let out = &self.pairs.out;
         let pforce = &self.pairs.force;
+        let first = &self.pairs.first;
         let offsets = &self.pairs.offsets;
         let entries = &self.pairs.entries;
         let Particles { material, body, radius, mass, inertia, pos, vel, omega, force, torque, .. } =
@@ -419,19 +422,16 @@ impl World {
                 let free = body[i] == FREE;
                 let mut fi = if free { g * mass[i] } else { V3::zeros() };
                 let mut ti = V3::zeros();
-                for &e in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
-                    let p = (e >> 1) as usize;
-                    if !out[p].active {
-                        continue;
-                    }
-                    let o = &pforce[p];
-                    if e & 1 == 0 {
-                        fi += o.force;
-                        ti += o.torque_i;
-                    } else {
-                        fi -= o.force;
-                        ti += o.torque_j;
-                    }
+                // Fixed order: j-side pairs, then i-side pairs, each ascending (inactive
+                // pairs' slots are zero).
+                for &p in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
+                    let o = &pforce[p as usize];
+                    fi -= o.force;
+                    ti += o.torque_j;
+                }
+                for o in &pforce[first[i] as usize..first[i + 1] as usize] {
+                    fi += o.force;
+                    ti += o.torque_i;
                 }
                 let (x, r, m) = (&pos[i], radius[i], mass[i]);
                 let mut todo = *near | *mask;

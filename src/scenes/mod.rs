@@ -6,9 +6,13 @@
 //! - [`output`]: CSV, VTK and ParaView series writers;
 //! - [`tilting_plane`]: the built-in tilting-plane friction experiment.
 
+pub mod aor;
 pub mod assemble;
+pub mod contact_table;
 pub mod format;
 pub mod output;
+pub mod powder_bulk_density;
+pub mod powder_mix;
 pub mod tilting_plane;
 
 use crate::error::InputError;

@@ -1,0 +1,350 @@
+//! The angle-of-repose scene (GB/T 11986-89 ≡ ISO 4324, paper Fig. 4), scaled down.
+//!
+//! **What is simulated.** The engine (src/dem) offers analytic planes and infinite
+//! cylinders, not yet cone (funnel) walls, so the funnel discharge is emulated by the
+//! *lifting-cylinder* variant of the fixed-funnel test — the same scene as the LIGGGHTS
+//! peer benchmark (`bench/liggghts/pour_pile.in`): the powder is inserted loose and at
+//! rest into a vertical cylinder of radius R_c standing on the glass plate (R_c plays the
+//! funnel outlet: R_c/d is a declared ratio), settles under gravity, the cylinder is
+//! removed and the column collapses into a cone on the plate. The heap is read by
+//! `crate::measure::angle_of_repose` (profile of the highest particle tops, straight line
+//! fitted between the base layer and the apex cap) in the four directions x+, x−, y+, y−
+//! of Table 12. Four far tray walls keep run-away rollers in the domain.
+//!
+//! **Reductions (each one a field of [`DemReduction`] / [`AorScene`] /
+//! [`super::powder_mix::MixScaling`]):**
+//! - stiffness: every Young's modulus × `stiffness_scale` (AOR is insensitive to E,
+//!   Zhou et al. 2001), with the surface energy rescaled as γ_sim = γ·s^{2/5}
+//!   (Kobayashi et al. 2013: keeps the JKR separation energy / sticking velocity);
+//! - coarse-graining by k: γ_cg = k^p·γ with p = `surface_energy_cg_exponent`
+//!   (p = 1: Thakur et al. 2016, scale-independent bulk response; p = 2: Bond-number
+//!   similarity);
+//! - particle count: the solid volume is `particles` × π d³/6 (d the median scaled PEEK
+//!   diameter), the column's aspect ratio H/R_c is kept;
+//! - time step: `dt_rayleigh_fraction` × the smallest standard Rayleigh time;
+//! - the run ends when every particle is slower than `rest_speed` (or at
+//!   `max_collapse_time`).
+
+use super::contact_table::{ContactTable, Phase};
+use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder};
+use crate::dem::clump::Bodies;
+use crate::dem::insertion::Region;
+use crate::dem::material::Material;
+use crate::dem::timestep::rayleigh_time;
+use crate::dem::{Particles, RollingModel, SimParams, Wall, WallShape, World, V3};
+use crate::error::{check_closed, check_positive, FieldError, Validate};
+use crate::measure::{angle_of_repose, AorParams, AorReading};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Solid-phase properties of one material (Table 1), SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solid {
+    /// Young's modulus, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson ratio.
+    pub poisson: f64,
+    /// Density, kg/m³.
+    pub density: f64,
+}
+
+/// The three solids: PEEK, CF, glass (Table 1, `pipeline.toml [materials]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solids {
+    /// PEEK.
+    pub peek: Solid,
+    /// Carbon fibre (transverse modulus, taken isotropic).
+    pub cf: Solid,
+    /// Glass plate / walls.
+    pub glass: Solid,
+}
+
+/// The model reductions shared by every powder scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemReduction {
+    /// Young's moduli are multiplied by this factor s (dimensionless, (0, 1]).
+    pub stiffness_scale: f64,
+    /// γ_sim = γ · s^{2/5} · k^p: this is p (1: Thakur et al. 2016; 2: Bond similarity).
+    pub surface_energy_cg_exponent: f64,
+    /// dt = this × the smallest standard Rayleigh time of the particles.
+    pub dt_rayleigh_fraction: f64,
+    /// Rolling resistance model: "cdt" (paper Eq. 17) or "epsd".
+    pub rolling_model: String,
+}
+
+impl Validate for DemReduction {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_closed("stiffness_scale", self.stiffness_scale, 1e-8, 1.0)?;
+        check_closed("surface_energy_cg_exponent", self.surface_energy_cg_exponent, 0.0, 3.0)?;
+        check_closed("dt_rayleigh_fraction", self.dt_rayleigh_fraction, 1e-3, 0.5)?;
+        if !matches!(self.rolling_model.as_str(), "cdt" | "epsd") {
+            return Err(FieldError::new("rolling_model", format!("must be \"cdt\" or \"epsd\", got {:?}", self.rolling_model)));
+        }
+        Ok(())
+    }
+}
+
+impl DemReduction {
+    /// Factor applied to every surface energy: s^{2/5} k^p.
+    pub fn gamma_scale(&self, coarse_graining: f64) -> f64 {
+        self.stiffness_scale.powf(0.4) * coarse_graining.powf(self.surface_energy_cg_exponent)
+    }
+
+    /// The engine's materials [PEEK, CF, glass] with the reduced moduli.
+    pub fn materials(&self, s: &Solids) -> [Material; 3] {
+        let m = |name: &str, x: &Solid| Material {
+            name: name.into(),
+            density: x.density,
+            youngs_modulus: x.youngs_modulus * self.stiffness_scale,
+            poisson: x.poisson,
+        };
+        [m("peek", &s.peek), m("cf", &s.cf), m("glass", &s.glass)]
+    }
+
+    /// The engine's rolling model.
+    pub fn rolling(&self) -> RollingModel {
+        if self.rolling_model == "epsd" {
+            RollingModel::Epsd { damping_ratio: 0.3 }
+        } else {
+            RollingModel::Cdt
+        }
+    }
+
+    /// Time step for `particles` made of `materials`: fraction × min Rayleigh time.
+    pub fn time_step(&self, particles: &Particles, materials: &[Material; 3]) -> f64 {
+        let mut t = f64::INFINITY;
+        for i in 0..particles.len() {
+            let m = &materials[particles.material[i] as usize];
+            t = t.min(rayleigh_time(particles.radius[i], m.density, m.youngs_modulus, m.poisson));
+        }
+        self.dt_rayleigh_fraction * t
+    }
+}
+
+/// Geometry and schedule of the AOR scene (lengths in units of d, the median scaled
+/// PEEK diameter).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AorScene {
+    /// Solid volume of the powder in units of π d³/6 (≈ the number of median PEEK spheres).
+    pub particles: f64,
+    /// Aspect ratio of the settled column, H/R_c (R_c follows from the solid volume with
+    /// a settled solid fraction of 0.55).
+    pub column_aspect: f64,
+    /// Solid fraction of the loose insertion region (the region's height follows).
+    pub insert_fraction: f64,
+    /// Half width of the square tray, in units of R_c.
+    pub tray_half_width: f64,
+    /// Time the column settles in the cylinder before the release, s.
+    pub settle_time: f64,
+    /// Longest simulated time after the release, s.
+    pub max_collapse_time: f64,
+    /// Shortest simulated time after the release, s.
+    pub min_collapse_time: f64,
+    /// The heap is at rest when every particle is slower than this, m/s.
+    pub rest_speed: f64,
+}
+
+impl Validate for AorScene {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_closed("particles", self.particles, 20.0, 1e7)?;
+        check_closed("column_aspect", self.column_aspect, 0.2, 20.0)?;
+        check_closed("insert_fraction", self.insert_fraction, 0.01, 0.4)?;
+        check_closed("tray_half_width", self.tray_half_width, 1.5, 100.0)?;
+        check_positive("settle_time", self.settle_time)?;
+        check_positive("max_collapse_time", self.max_collapse_time)?;
+        check_closed("min_collapse_time", self.min_collapse_time, 0.0, self.max_collapse_time)?;
+        check_positive("rest_speed", self.rest_speed)
+    }
+}
+
+/// The result of one AOR run.
+#[derive(Debug, Clone, Serialize)]
+pub struct AorRun {
+    /// The heap reading (four directions, average, overall fit).
+    pub reading: AorReading,
+    /// Final sphere centres (m) and radii (m) and material index, for figures.
+    pub spheres: Vec<([f64; 3], f64, u16)>,
+    /// Median scaled PEEK diameter d, m.
+    pub d: f64,
+    /// Column radius R_c, m.
+    pub column_radius: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time after the release, s.
+    pub collapse_time: f64,
+    /// Whether the rest criterion was met before `max_collapse_time`.
+    pub at_rest: bool,
+    /// Grains placed.
+    pub placed: PlacedSummary,
+}
+
+/// What was placed (counts and masses).
+#[derive(Debug, Clone, Serialize)]
+pub struct PlacedSummary {
+    /// PEEK spheres.
+    pub peek_spheres: usize,
+    /// CF clumps.
+    pub cf_fibres: usize,
+    /// Member spheres of the CF clumps.
+    pub cf_spheres: usize,
+    /// CF mass fraction actually placed.
+    pub cf_mass_fraction: f64,
+}
+
+impl From<&Placed> for PlacedSummary {
+    fn from(p: &Placed) -> Self {
+        Self {
+            peek_spheres: p.n_spheres,
+            cf_fibres: p.n_fibres,
+            cf_spheres: p.n_fibre_spheres,
+            cf_mass_fraction: p.cf_mass / (p.cf_mass + p.peek_mass).max(1e-300),
+        }
+    }
+}
+
+/// Sum of the grains' bounding-sphere volumes, m³.
+pub fn bounding_volume(grains: &[super::powder_mix::Grain]) -> f64 {
+    grains.iter().map(|g| 4.0 / 3.0 * PI * g.bounding_radius().powi(3)).sum()
+}
+
+/// Build the tray walls (floor and four sides, glass) around the origin.
+pub fn tray(half: f64) -> Vec<Wall> {
+    let g = Phase::Glass.index();
+    let plane = |p: V3, n: V3| Wall { shape: WallShape::Plane { point: p, normal: n }, material: g, until_step: None };
+    vec![
+        plane(V3::zeros(), V3::z()),
+        plane(V3::new(-half, 0.0, 0.0), V3::x()),
+        plane(V3::new(half, 0.0, 0.0), -V3::x()),
+        plane(V3::new(0.0, -half, 0.0), V3::y()),
+        plane(V3::new(0.0, half, 0.0), -V3::y()),
+    ]
+}
+
+/// Largest particle speed, m/s (free spheres and clump members alike).
+pub fn max_speed(w: &World) -> f64 {
+    let mut v: f64 = w.particles.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    for b in &w.bodies.vel {
+        v = v.max(b.norm());
+    }
+    v
+}
+
+/// Run one AOR case. `progress(done, total)` is called with simulated-time fractions
+/// in per-mille.
+#[allow(clippy::too_many_arguments)]
+pub fn run_aor(
+    scene: &AorScene,
+    red: &DemReduction,
+    mix: &MixScaling,
+    solids: &Solids,
+    powder: &Powder,
+    contacts: &ContactTable,
+    reading: &AorParams,
+    seed: u64,
+) -> anyhow::Result<AorRun> {
+    scene.validate().map_err(|e| anyhow::anyhow!("aor scene: {e}"))?;
+    let d = peek_median_diameter(powder, mix);
+    anyhow::ensure!(d.is_finite() && d > 0.0, "no PEEK diameter within the cut-offs");
+    let solid_volume = scene.particles * PI / 6.0 * d * d * d;
+    let rc = (solid_volume / (0.55 * PI * scene.column_aspect)).cbrt();
+    let grains = draw_grains(powder, mix, solid_volume, seed)?;
+    let rmax = grains.iter().map(|g| g.bounding_radius()).fold(0.0, f64::max);
+    // The insertion places bounding spheres: size the loose region on their volume.
+    let region_h = bounding_volume(&grains) / (scene.insert_fraction * PI * rc * rc);
+    anyhow::ensure!(rmax < 0.5 * rc, "column radius {rc} m too small for a grain of bounding radius {rmax} m");
+    let region = Region::Cylinder { center: V3::zeros(), radius: rc, z_min: 0.0, z_max: region_h + 2.0 * rmax };
+    let mut particles = Particles::default();
+    let mut bodies = Bodies::default();
+    let placed = place_grains(&grains, &region, (powder.peek_density, powder.cf_density), seed, &mut particles, &mut bodies)?;
+    let materials = red.materials(solids);
+    let dt = red.time_step(&particles, &materials);
+    let settle_steps = (scene.settle_time / dt).ceil() as u64;
+    let mut walls = tray(scene.tray_half_width * rc);
+    walls.push(Wall {
+        shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::z(), radius: rc },
+        material: Phase::Glass.index(),
+        until_step: Some(settle_steps),
+    });
+    let table = contacts.interaction_table(materials.clone(), red.gamma_scale(mix.coarse_graining));
+    let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
+    let mut w = World::with_bodies(particles, bodies, walls, table, params)?;
+    for _ in 0..settle_steps {
+        w.step()?;
+    }
+    let max_steps = (scene.max_collapse_time / dt).ceil() as u64;
+    let min_steps = (scene.min_collapse_time / dt).ceil() as u64;
+    let check = 200u64;
+    let mut k = 0u64;
+    let mut at_rest = false;
+    while k < max_steps {
+        w.step()?;
+        k += 1;
+        if k >= min_steps && k.is_multiple_of(check) && max_speed(&w) < scene.rest_speed {
+            at_rest = true;
+            break;
+        }
+    }
+    w.check()?;
+    let p = &w.particles;
+    let pos: Vec<[f64; 3]> = p.pos.iter().map(|x| [x.x, x.y, x.z]).collect();
+    let mut rp = reading.clone();
+    rp.diameter = Some(d);
+    rp.floor_z = 0.0;
+    let top = pos.iter().zip(&p.radius).map(|(x, r)| x[2] + r).fold(0.0, f64::max);
+    let r = angle_of_repose(&pos, &p.radius, &rp).map_err(|e| {
+        anyhow::anyhow!(
+            "AOR reading failed ({e}); highest top {:.2} d, column radius {:.2} d, {:.3} s after release, at rest: {at_rest}",
+            top / d,
+            rc / d,
+            k as f64 * dt
+        )
+    })?;
+    let mut spheres: Vec<(u32, [f64; 3], f64, u16)> =
+        (0..p.len()).map(|i| (p.id[i], pos[i], p.radius[i], p.material[i])).collect();
+    spheres.sort_by_key(|s| s.0);
+    Ok(AorRun {
+        reading: r,
+        spheres: spheres.into_iter().map(|s| (s.1, s.2, s.3)).collect(),
+        d,
+        column_radius: rc,
+        dt,
+        steps: w.step_count(),
+        collapse_time: k as f64 * dt,
+        at_rest,
+        placed: PlacedSummary::from(&placed),
+    })
+}
+
+/// Estimated particle-steps of one AOR case (for the run-time estimate printed before
+/// long profiles): sphere count × the maximum number of steps.
+pub fn estimated_particle_steps(scene: &AorScene, red: &DemReduction, mix: &MixScaling, solids: &Solids, powder: &Powder) -> f64 {
+    let d = peek_median_diameter(powder, mix);
+    let dmin = powder
+        .peek_diameters_um
+        .iter()
+        .cloned()
+        .filter(|&x| x >= mix.peek_min_diameter_um)
+        .fold(f64::INFINITY, f64::min)
+        * 1e-6
+        * mix.coarse_graining;
+    let r_cf = 0.5 * mix.cf_fibre_diameter_um * 1e-6 * mix.coarse_graining * mix.cf_extra_coarse_graining;
+    let mut r_min = 0.5 * dmin;
+    let mut e_rho = solids.peek.youngs_modulus / solids.peek.density;
+    if powder.cf_mass_fraction > 0.0 && r_cf < r_min {
+        r_min = r_cf;
+        e_rho = solids.cf.youngs_modulus / solids.cf.density;
+    }
+    let t_r = rayleigh_time(r_min, 1.0, e_rho * red.stiffness_scale, 0.3);
+    let dt = red.dt_rayleigh_fraction * t_r;
+    let steps = (scene.settle_time + scene.max_collapse_time) / dt;
+    let mean_sphere_vol_ratio = 0.6; // number-mean volume / median volume, typical of the PEEK fit
+    let n = scene.particles / mean_sphere_vol_ratio * (1.0 + 2.0 * powder.cf_mass_fraction);
+    let _ = d;
+    n * steps
+}

@@ -1,0 +1,137 @@
+//! AOR scene on a tiny powder: a heap forms, its angle is finite and plausible, and a
+//! higher rolling friction gives a steeper heap (Zhou et al. 1999/2001: AOR rises with
+//! μ_r). Also the bulk-density scene gives a packing fraction of a random loose packing.
+
+use repro::dem::material::PairCoefficients;
+use repro::measure::AorParams;
+use repro::scenes::aor::{run_aor, AorScene, DemReduction, Solid, Solids};
+use repro::scenes::contact_table::ContactTable;
+use repro::scenes::powder_bulk_density::{run_bulk_density, BulkScene};
+use repro::scenes::powder_mix::{MixScaling, Powder};
+
+fn solids() -> Solids {
+    Solids {
+        peek: Solid { youngs_modulus: 3.6e9, poisson: 0.38, density: 1300.0 },
+        cf: Solid { youngs_modulus: 15e9, poisson: 0.2, density: 1760.0 },
+        glass: Solid { youngs_modulus: 61e9, poisson: 0.2, density: 2230.0 },
+    }
+}
+
+/// A narrow deterministic PEEK size list (40–55 µm) and CF lengths (10–40 µm).
+fn powder(cf: f64) -> Powder {
+    Powder {
+        peek_diameters_um: (0..50).map(|i| 40.0 + 0.3 * i as f64).collect(),
+        cf_lengths_um: (0..30).map(|i| 10.0 + i as f64).collect(),
+        cf_mass_fraction: cf,
+        peek_density: 1300.0,
+        cf_density: 1760.0,
+    }
+}
+
+fn mix() -> MixScaling {
+    MixScaling {
+        coarse_graining: 40.0,
+        cf_extra_coarse_graining: 4.0,
+        cf_fibre_diameter_um: 7.0,
+        cf_min_length_um: 7.0,
+        cf_max_spheres: 6,
+        peek_min_diameter_um: 10.0,
+        peek_max_diameter_um: 300.0,
+    }
+}
+
+fn red() -> DemReduction {
+    DemReduction {
+        stiffness_scale: 1e-4,
+        surface_energy_cg_exponent: 1.0,
+        dt_rayleigh_fraction: 0.25,
+        rolling_model: "cdt".into(),
+    }
+}
+
+fn scene() -> AorScene {
+    AorScene {
+        particles: 1500.0,
+        column_aspect: 3.0,
+        insert_fraction: 0.3,
+        tray_half_width: 6.0,
+        settle_time: 0.1,
+        max_collapse_time: 0.5,
+        min_collapse_time: 0.1,
+        rest_speed: 0.01,
+    }
+}
+
+fn reading() -> AorParams {
+    AorParams { base_cut: 1.0, cap_fraction: 0.85, ..AorParams::default() }
+}
+
+fn contacts(mu_r: f64) -> ContactTable {
+    ContactTable::uniform(PairCoefficients {
+        restitution: 0.3,
+        sliding_friction: 0.47,
+        rolling_friction: mu_r,
+        surface_energy: 0.0,
+    })
+}
+
+#[test]
+fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
+    let t = std::time::Instant::now();
+    let lo = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.0), &contacts(0.08), &reading(), 7).unwrap();
+    let hi = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.0), &contacts(0.3), &reading(), 7).unwrap();
+    eprintln!(
+        "mu_r 0.08: {:.2} deg (overall {:.2}), H = {:.2} d, rest {}; mu_r 0.3: {:.2} deg (overall {:.2}), H = {:.2} d, rest {}; {} steps; {:.1?}",
+        lo.reading.direction_mean_deg,
+        lo.reading.overall.angle_deg,
+        lo.reading.overall.h_max / lo.d,
+        lo.at_rest,
+        hi.reading.direction_mean_deg,
+        hi.reading.overall.angle_deg,
+        hi.reading.overall.h_max / hi.d,
+        hi.at_rest,
+        hi.steps,
+        t.elapsed()
+    );
+    for r in [&lo, &hi] {
+        let a = r.reading.overall.angle_deg;
+        assert!(a.is_finite() && a > 3.0 && a < 70.0, "implausible angle {a}");
+        // A heap above the base layer: the fitted heap is at least 3 diameters high.
+        assert!(r.reading.overall.h_max > 3.0 * r.d, "no heap: H = {}", r.reading.overall.h_max);
+    }
+    assert!(
+        hi.reading.overall.angle_deg > lo.reading.overall.angle_deg + 2.0,
+        "rolling friction 0.3 should steepen the heap: {} vs {}",
+        hi.reading.overall.angle_deg,
+        lo.reading.overall.angle_deg
+    );
+}
+
+#[test]
+fn cf_mixture_places_the_mass_fraction_and_reads_a_heap() {
+    let r = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.3), &contacts(0.1), &reading(), 3).unwrap();
+    eprintln!("CF30: {:?}, angle {:.2}", r.placed, r.reading.overall.angle_deg);
+    assert!(r.placed.cf_fibres > 0);
+    // The last grain of each phase may overshoot: a few per cent.
+    assert!((r.placed.cf_mass_fraction - 0.3).abs() < 0.05, "{:?}", r.placed);
+    assert!(r.reading.overall.angle_deg.is_finite());
+}
+
+#[test]
+fn poured_bulk_density_is_a_loose_random_packing() {
+    let s = BulkScene {
+        cup_radius: 5.0,
+        cup_height: 8.0,
+        overfill: 1.3,
+        insert_fraction: 0.3,
+        drop_height: 2.0,
+        max_time: 0.4,
+        min_time: 0.1,
+        rest_speed: 0.01,
+    };
+    let r = run_bulk_density(&s, &red(), &mix(), &solids(), &powder(0.0), &contacts(0.1), 5).unwrap();
+    eprintln!("bulk: {:?}", r.reading);
+    // Narrow spheres with friction poured into a cup of 10 d: random loose packing
+    // 0.50-0.60 in the bulk, lowered by the wall layer (Scott & Kilgour 1969 wall effect).
+    assert!(r.reading.packing_fraction > 0.40 && r.reading.packing_fraction < 0.64, "{:?}", r.reading);
+}

@@ -2,8 +2,14 @@
 //! physics and statistics modules and writes that stage's outputs. The
 //! physics modules know nothing of these.
 
+pub mod aor_verify;
 pub mod audit;
+pub mod bbd;
+pub mod bulk_density;
+pub mod calibration;
+pub mod ga;
 pub mod incline;
+pub mod pb;
 pub mod psd;
 pub mod restitution;
 
@@ -12,5 +18,11 @@ use crate::pipeline::Stage;
 /// Every stage the binary knows, in no particular order (`pipeline.toml`
 /// declares which run and in what DAG).
 pub fn registry() -> Vec<Box<dyn Stage>> {
-    vec![Box::new(psd::Psd), Box::new(incline::Incline), Box::new(restitution::Restitution), Box::new(audit::Audit)]
+    vec![Box::new(psd::Psd), Box::new(incline::Incline), Box::new(restitution::Restitution), Box::new(audit::Audit),
+        Box::new(pb::Pb),
+        Box::new(bbd::Bbd),
+        Box::new(ga::Ga),
+        Box::new(aor_verify::AorVerify),
+        Box::new(bulk_density::BulkDensity),
+    ]
 }

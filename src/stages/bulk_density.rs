@@ -1,0 +1,117 @@
+//! `bulk_density` stage: Table 5 — the measured bulk densities recomputed from the
+//! printed masses ((full − empty)/volume), and the DEM's own poured bulk density of the
+//! three powders with the calibrated model (cup filled by free fall and struck off, see
+//! `crate::scenes::powder_bulk_density`).
+//!
+//! Outputs: `bulk_density.csv`, `bulk_density.svg`, `verify.json`
+//! (`Table 5 / <powder> / Bulk density (from masses)` and `… / Bulk density (DEM)`).
+
+use super::calibration::{contact_table, read_factors, ModelFile};
+use crate::error::{check_positive, FieldError, InputError, Validate};
+use crate::pipeline::records::VerifyRecord;
+use crate::pipeline::{Params, Stage, StageContext};
+use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel};
+use crate::scenes::powder_bulk_density::{run_bulk_density, BulkRun, BulkScene};
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::fmt::Write as _;
+
+/// Parameters (`stages/bulk_density.toml`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BulkDensityStageParams {
+    /// The cup scene.
+    pub scene: BulkScene,
+    /// Packing seed.
+    pub seed: u64,
+    /// Relative tolerance of the masses-derived density (printed to 4 decimals).
+    pub mass_tolerance: f64,
+    /// Relative tolerance of the DEM bulk density.
+    pub dem_tolerance: f64,
+    /// Table 1 solids (declared input; must equal the model's copy).
+    pub materials: crate::scenes::aor::Solids,
+}
+
+impl Validate for BulkDensityStageParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        self.scene.validate().map_err(|e| e.within("scene"))?;
+        check_positive("mass_tolerance", self.mass_tolerance)?;
+        check_positive("dem_tolerance", self.dem_tolerance)
+    }
+}
+
+#[derive(Deserialize)]
+struct Table5Row {
+    powder: String,
+    empty_g: f64,
+    full_g: f64,
+    volume_ml: f64,
+    bulk_density_g_cm3: f64,
+}
+
+/// The bulk-density stage.
+pub struct BulkDensity;
+
+impl Stage for BulkDensity {
+    fn name(&self) -> &'static str {
+        "bulk_density"
+    }
+
+    fn code_deps(&self) -> &'static [&'static str] {
+        &["stages/bulk_density.rs", "stages/calibration.rs", "stages/aor_verify.rs", "scenes", "dem", "measure", "plots", "paper"]
+    }
+
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<BulkDensityStageParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let p: BulkDensityStageParams = ctx.params().parse()?;
+        let model = ModelFile::read(&ctx.input("ga", "model.json")?)?;
+        anyhow::ensure!(model.inputs.solids == p.materials, "pipeline.toml [materials] changed since the calibration (pb) ran");
+        let choice: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(ctx.input("ga", "ga_choice.json")?)?)?;
+        let values: Vec<f64> = serde_json::from_value(choice["values"].clone())?;
+        let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
+        let table = contact_table(&model.inputs, &factors, &values)?;
+        let t5: Vec<Table5Row> = crate::paper::read_csv(&ctx.paper_table("table05_bulk_density.csv"))?;
+        let fr: Vec<f64> = t5
+            .iter()
+            .map(|r| super::aor_verify::cf_fraction(&r.powder).ok_or_else(|| anyhow::anyhow!("powder label {}", r.powder)))
+            .collect::<anyhow::Result<_>>()?;
+        let bar = ctx.progress(fr.len() as u64, "bulk_density: pours");
+        let m = &model.model;
+        let runs: Vec<anyhow::Result<BulkRun>> = fr
+            .par_iter()
+            .with_max_len(1)
+            .map(|&w| {
+                let r = run_bulk_density(&p.scene, &m.reduction, &m.mix, &model.inputs.solids, &model.powder(w), &table, p.seed);
+                bar.inc(1);
+                r
+            })
+            .collect();
+        bar.finish_and_clear();
+        let runs: Vec<BulkRun> = runs.into_iter().collect::<anyhow::Result<_>>()?;
+        let mut csv = String::from("powder,paper_g_cm3,from_masses_g_cm3,dem_g_cm3,dem_packing_fraction,dem_particles_kept,at_rest\n");
+        let mut records = Vec::new();
+        for (row, run) in t5.iter().zip(&runs) {
+            let from_masses = (row.full_g - row.empty_g) / row.volume_ml;
+            let dem = run.reading.mass_bulk_density * 1e-3; // kg/m³ → g/cm³
+            writeln!(csv, "{},{},{from_masses},{dem},{},{},{}", row.powder, row.bulk_density_g_cm3, run.reading.packing_fraction, run.reading.kept, run.at_rest)?;
+            records.push(VerifyRecord::new(format!("Table 5 / {} / Bulk density (from masses)", row.powder), row.bulk_density_g_cm3, from_masses, p.mass_tolerance));
+            records.push(VerifyRecord::new(format!("Table 5 / {} / Bulk density (DEM)", row.powder), row.bulk_density_g_cm3, dem, p.dem_tolerance));
+        }
+        std::fs::write(ctx.out("bulk_density.csv")?, csv)?;
+        let chart = BarChart {
+            title: "Poured bulk density (Table 5)".into(),
+            groups: t5.iter().map(|r| r.powder.clone()).collect(),
+            x_label: "powder".into(),
+            y: Axis::linear("bulk density (g/cm³)"),
+            series: vec![
+                BarSeries { label: "this DEM".into(), values: runs.iter().map(|r| r.reading.mass_bulk_density * 1e-3).collect(), errors: None, paper: false },
+                BarSeries { label: "paper (Table 5)".into(), values: t5.iter().map(|r| r.bulk_density_g_cm3).collect(), errors: None, paper: true },
+            ],
+        };
+        Figure::new(vec![Panel::Bar(chart)], 1).write_svg(&ctx.out("bulk_density.svg")?)?;
+        ctx.write_verify(&records)
+    }
+}

@@ -1,0 +1,306 @@
+//! Shared glue of the calibration chain (pb → bbd → ga → aor_verify, bulk_density):
+//!
+//! - [`DemModel`]: the one DEM model of the chain (AOR scene, reductions, powder
+//!   scaling, heap reading), declared once in `stages/pb.toml` and carried downstream in
+//!   `model.json` together with the measured inputs it was built from (psd samples,
+//!   μ per pair from `incline`, e per pair from `restitution`, Table 1 solids), so that
+//!   calibration and verification cannot drift apart.
+//! - [`Factor`]: Table 2's factors (X0…X7), read from `paper_tables/table02_pb_factors.csv`
+//!   (the DOE box is an input of the method), and the factor ↔ pair-parameter mapping.
+//! - [`run_cases`]: a batch of independent AOR cases in parallel (rayon; results in input
+//!   order, each case deterministic, so the batch is bit-identical at any thread count).
+
+use crate::dem::material::PairCoefficients;
+use crate::measure::AorParams;
+use crate::pipeline::StageContext;
+use crate::scenes::aor::{run_aor, AorRun, AorScene, DemReduction, Solids};
+use crate::scenes::contact_table::{pair_label, parse_pair, ContactTable, Phase, PAIRS};
+use crate::scenes::powder_mix::{MixScaling, Powder};
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The DEM model of the calibration chain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemModel {
+    /// AOR scene geometry and schedule.
+    pub scene: AorScene,
+    /// Stiffness / surface-energy / time-step reductions.
+    pub reduction: DemReduction,
+    /// Powder scaling (coarse-graining, CF fibre, cut-offs).
+    pub mix: MixScaling,
+    /// Heap reading (lengths in units of d, the median scaled PEEK diameter).
+    pub reading: AorParams,
+    /// Engine throughput used for the printed run-time estimate, particle-steps/s per core.
+    pub throughput: f64,
+}
+
+/// Everything measured upstream that a case needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelInputs {
+    /// Table 1 solids.
+    pub solids: Solids,
+    /// Sliding friction per pair label (incline stage).
+    pub mu: BTreeMap<String, f64>,
+    /// Restitution per pair label (restitution stage).
+    pub e: BTreeMap<String, f64>,
+    /// PEEK diameters, µm (psd stage).
+    pub peek_diameters_um: Vec<f64>,
+    /// CF lengths, µm (psd stage).
+    pub cf_lengths_um: Vec<f64>,
+}
+
+/// `model.json`: the model and its inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelFile {
+    /// The DEM model.
+    pub model: DemModel,
+    /// Its measured inputs.
+    pub inputs: ModelInputs,
+}
+
+impl ModelFile {
+    /// Read `model.json`.
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        Ok(serde_json::from_str(&std::fs::read_to_string(path)?)?)
+    }
+
+    /// Write `model.json` (deterministic: sorted maps, shortest floats).
+    pub fn write(&self, path: &Path) -> anyhow::Result<()> {
+        std::fs::write(path, serde_json::to_string(self)? + "\n")?;
+        Ok(())
+    }
+
+    /// The powder at CF mass fraction `w`.
+    pub fn powder(&self, w: f64) -> Powder {
+        Powder {
+            peek_diameters_um: self.inputs.peek_diameters_um.clone(),
+            cf_lengths_um: self.inputs.cf_lengths_um.clone(),
+            cf_mass_fraction: w,
+            peek_density: self.inputs.solids.peek.density,
+            cf_density: self.inputs.solids.cf.density,
+        }
+    }
+}
+
+/// Read a one-column-of-interest CSV (header row) into the values of column `col`.
+pub fn read_column(path: &Path, col: &str) -> anyhow::Result<Vec<f64>> {
+    let mut r = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(path)?;
+    let h = r.headers()?.clone();
+    let k = h.iter().position(|x| x.trim() == col).ok_or_else(|| anyhow::anyhow!("{}: no column `{col}`", path.display()))?;
+    let mut out = Vec::new();
+    for rec in r.records() {
+        let rec = rec?;
+        out.push(rec.get(k).unwrap_or("").trim().parse::<f64>()?);
+    }
+    Ok(out)
+}
+
+/// Read `pair` → `col` from a per-pair CSV, keyed by the canonical pair label.
+pub fn read_pair_column(path: &Path, col: &str) -> anyhow::Result<BTreeMap<String, f64>> {
+    let mut r = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(path)?;
+    let h = r.headers()?.clone();
+    let kp = h.iter().position(|x| x.trim() == "pair").ok_or_else(|| anyhow::anyhow!("{}: no column `pair`", path.display()))?;
+    let kv = h.iter().position(|x| x.trim() == col).ok_or_else(|| anyhow::anyhow!("{}: no column `{col}`", path.display()))?;
+    let mut out = BTreeMap::new();
+    for rec in r.records() {
+        let rec = rec?;
+        let label = rec.get(kp).unwrap_or("");
+        let p = parse_pair(label).ok_or_else(|| anyhow::anyhow!("{}: unknown pair `{label}`", path.display()))?;
+        out.insert(pair_label(p).to_string(), rec.get(kv).unwrap_or("").trim().parse::<f64>()?);
+    }
+    Ok(out)
+}
+
+/// Gather the model inputs from the upstream stages psd, incline and restitution.
+pub fn load_inputs(ctx: &StageContext, solids: Solids) -> anyhow::Result<ModelInputs> {
+    let peek = read_column(&ctx.input("psd", "peek_samples.csv")?, "size_um")?;
+    let cf = read_column(&ctx.input("psd", "cf_samples.csv")?, "size_um")?;
+    let mu = read_pair_column(&ctx.input("incline", "incline.csv")?, "mu")?;
+    let e = read_pair_column(&ctx.input("restitution", "restitution.csv")?, "e")?;
+    for p in PAIRS {
+        let l = pair_label(p);
+        anyhow::ensure!(mu.contains_key(l), "incline.csv has no pair {l}");
+        anyhow::ensure!(e.contains_key(l), "restitution.csv has no pair {l}");
+    }
+    Ok(ModelInputs { solids, mu, e, peek_diameters_um: peek, cf_lengths_um: cf })
+}
+
+/// Which pair parameter a factor sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FactorKind {
+    /// Rolling friction μ_r (dimensionless).
+    RollingFriction,
+    /// Surface energy γ (J/m²).
+    SurfaceEnergy,
+}
+
+/// One DOE factor (a row of Table 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Factor {
+    /// Symbol, `X0`…`X7`.
+    pub symbol: String,
+    /// Parameter set.
+    pub kind: FactorKind,
+    /// Pair label (canonical).
+    pub pair: String,
+    /// Low level (real units).
+    pub low: f64,
+    /// High level (real units).
+    pub high: f64,
+}
+
+#[derive(Deserialize)]
+struct Table2Row {
+    symbol: String,
+    parameter: String,
+    pair: String,
+    low: f64,
+    high: f64,
+}
+
+/// Read Table 2's factors.
+pub fn read_factors(path: &Path) -> anyhow::Result<Vec<Factor>> {
+    let rows: Vec<Table2Row> = crate::paper::read_csv(path)?;
+    rows.into_iter()
+        .map(|r| {
+            let kind = match r.parameter.as_str() {
+                "rolling_friction" => FactorKind::RollingFriction,
+                "surface_energy" => FactorKind::SurfaceEnergy,
+                other => anyhow::bail!("{}: unknown parameter `{other}`", path.display()),
+            };
+            let p = parse_pair(&r.pair).ok_or_else(|| anyhow::anyhow!("{}: unknown pair `{}`", path.display(), r.pair))?;
+            Ok(Factor { symbol: r.symbol, kind, pair: pair_label(p).to_string(), low: r.low, high: r.high })
+        })
+        .collect()
+}
+
+/// The contact table for factor values `values` (real units, one per factor): μ and e
+/// per pair from the inputs; μ_r and γ from the factors; pairs without a γ factor
+/// (PEEK–glass, CF–glass: Table 2 lists none) have γ = 0.
+pub fn contact_table(inputs: &ModelInputs, factors: &[Factor], values: &[f64]) -> anyhow::Result<ContactTable> {
+    anyhow::ensure!(values.len() == factors.len(), "{} values for {} factors", values.len(), factors.len());
+    let mut t = ContactTable::uniform(PairCoefficients { restitution: 1.0, sliding_friction: 0.0, rolling_friction: 0.0, surface_energy: 0.0 });
+    for p in PAIRS {
+        let l = pair_label(p);
+        let c = t.get_mut(p).expect("powder pair");
+        c.sliding_friction = inputs.mu[l];
+        // e must be in (0, 1] for the damping law; the FEM may round to 1 + ε.
+        c.restitution = inputs.e[l].clamp(1e-6, 1.0);
+    }
+    for (f, &v) in factors.iter().zip(values) {
+        let p = parse_pair(&f.pair).ok_or_else(|| anyhow::anyhow!("bad pair {}", f.pair))?;
+        let c = t.get_mut(p).ok_or_else(|| anyhow::anyhow!("factor {} on a non-powder pair", f.symbol))?;
+        match f.kind {
+            FactorKind::RollingFriction => c.rolling_friction = v,
+            FactorKind::SurfaceEnergy => c.surface_energy = v,
+        }
+    }
+    Ok(t)
+}
+
+/// The factor values a contact table holds (inverse of [`contact_table`] on the factors).
+pub fn factor_values(table: &ContactTable, factors: &[Factor]) -> Vec<f64> {
+    factors
+        .iter()
+        .map(|f| {
+            let p = parse_pair(&f.pair).unwrap_or((Phase::Glass, Phase::Glass));
+            let c = table.get(p);
+            match f.kind {
+                FactorKind::RollingFriction => c.rolling_friction,
+                FactorKind::SurfaceEnergy => c.surface_energy,
+            }
+        })
+        .collect()
+}
+
+/// The value a factor takes when it is not varied: `fixed_rolling` or `fixed_energy`.
+pub fn fixed_value(f: &Factor, fixed_rolling: f64, fixed_energy: f64) -> f64 {
+    match f.kind {
+        FactorKind::RollingFriction => fixed_rolling,
+        FactorKind::SurfaceEnergy => fixed_energy,
+    }
+}
+
+/// One AOR case of a batch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// CF mass fraction of the powder.
+    pub cf_mass_fraction: f64,
+    /// Factor values (real units, one per Table 2 factor).
+    pub values: Vec<f64>,
+    /// Packing seed.
+    pub seed: u64,
+}
+
+/// Run `cases` in parallel; `bar` advances by one per finished case.
+pub fn run_cases(m: &ModelFile, factors: &[Factor], cases: &[Case], bar: &ProgressBar) -> anyhow::Result<Vec<AorRun>> {
+    let out: Vec<anyhow::Result<AorRun>> = cases
+        .par_iter()
+        .with_max_len(1)
+        .map(|c| {
+            let table = contact_table(&m.inputs, factors, &c.values)?;
+            let r = run_aor(
+                &m.model.scene,
+                &m.model.reduction,
+                &m.model.mix,
+                &m.inputs.solids,
+                &m.powder(c.cf_mass_fraction),
+                &table,
+                &m.model.reading,
+                c.seed,
+            );
+            bar.inc(1);
+            r
+        })
+        .collect();
+    out.into_iter().collect()
+}
+
+/// Estimated wall time (s) of `n` AOR cases at CF fraction `w` on `threads` cores.
+pub fn estimated_seconds(m: &ModelFile, n: usize, w: f64, threads: usize) -> f64 {
+    let ps = crate::scenes::aor::estimated_particle_steps(
+        &m.model.scene,
+        &m.model.reduction,
+        &m.model.mix,
+        &m.inputs.solids,
+        &m.powder(w),
+    );
+    ps * n as f64 / (m.model.throughput * threads.max(1) as f64)
+}
+
+/// Print the run-time estimate of a stage before it starts (unless quiet).
+pub fn announce(ctx: &StageContext, stage: &str, m: &ModelFile, n: usize, w: f64) {
+    if !ctx.quiet() {
+        let t = estimated_seconds(m, n, w, rayon::current_num_threads());
+        eprintln!("  {stage}: {n} DEM AOR cases, estimated {:.0} s (upper bound at {:.1e} particle-steps/s per core)", t, m.model.throughput);
+    }
+}
+
+/// The BBD factor choice: the factors whose p-value is below `alpha`, ranked by F
+/// (descending); when fewer than `min` are significant, the top `min` by F; at most `max`.
+/// `ranked` holds (symbol, F, p). Returns (chosen symbols, rule applied).
+pub fn choose_bbd_factors(ranked: &[(String, f64, f64)], alpha: f64, min: usize, max: usize) -> (Vec<String>, String) {
+    let mut r: Vec<&(String, f64, f64)> = ranked.iter().filter(|x| x.1.is_finite()).collect();
+    r.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let sig: Vec<String> = r.iter().filter(|x| x.2 < alpha).map(|x| x.0.clone()).collect();
+    if sig.len() >= min {
+        let n = sig.len().min(max);
+        let rule = if sig.len() > max {
+            format!("{} factors with p < {alpha}; the {max} with the largest F kept", sig.len())
+        } else {
+            format!("the {} factors with p < {alpha}", sig.len())
+        };
+        (sig[..n].to_vec(), rule)
+    } else {
+        let n = min.min(r.len());
+        (
+            r[..n].iter().map(|x| x.0.clone()).collect(),
+            format!("only {} factor(s) with p < {alpha}: the top {min} by F taken", sig.len()),
+        )
+    }
+}

@@ -1,0 +1,175 @@
+//! `ga` stage: Eq. 27 and Table 10 — minimise (ROE_cod − θ_exp)² over the coded box
+//! [−1, 1]^k with the reduced response surface of `bbd` and the measured AOR θ_exp of
+//! PEEK/CF_30wt% (34.23°, read from `paper_tables/table11_aor_experiment.csv`: the
+//! experimental target is an input of the method), with `crate::ga` from several seeds.
+//!
+//! Eq. 27 has a whole level set of exact solutions, so the choice among them is a rule:
+//! **the GA solution nearest (Euclidean, coded units) to the box centre** — the least
+//! extreme parameter set that hits the target. Decoding is Eq. 23 with OUR box
+//! (x = x0 + X·Δx, the Table 2 ranges of each factor); the audit found the paper decoded
+//! X5 with a [0.01, 0.30]-type range (docs/audit.md), which we do not repeat.
+//! Then ONE DEM run at the chosen point confirms the surrogate.
+//!
+//! Outputs: `model.json` (copied), `ga_solutions.csv`, `ga_choice.json` (coded and real
+//! values, all eight factors, surrogate vs DEM), `ga_solutions.svg`, `verify.json`.
+
+use super::bbd::BbdModel;
+use super::calibration::{read_factors, run_cases, Case, ModelFile};
+use super::pb::aor_value;
+use crate::error::{check_closed, check_positive, FieldError, InputError, Validate};
+use crate::ga::{figure::solution_figure, multi::minimize_many, params::GaParams};
+use crate::pipeline::records::VerifyRecord;
+use crate::pipeline::{Params, Stage, StageContext};
+use serde::Deserialize;
+use std::fmt::Write as _;
+
+/// Parameters (`stages/ga.toml`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaStageParams {
+    /// GA seeds (one run per seed).
+    pub seeds: Vec<u64>,
+    /// GA settings (MATLAB-like defaults, see `crate::ga::params`).
+    #[serde(default)]
+    pub ga: GaParams,
+    /// Packing seed of the confirmation DEM run.
+    pub seed: u64,
+    /// CF mass fraction of the target powder (0.3).
+    pub cf_mass_fraction: f64,
+    /// Relative tolerance of Table 10 values.
+    pub tolerance: f64,
+    /// Relative tolerance of the surrogate-vs-DEM record.
+    pub confirm_tolerance: f64,
+}
+
+impl Validate for GaStageParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        if self.seeds.is_empty() || self.seeds.len() > 1000 {
+            return Err(FieldError::new("seeds", "must hold 1..=1000 seeds"));
+        }
+        self.ga.check(3).map_err(|e| FieldError::new("ga", e))?;
+        check_closed("cf_mass_fraction", self.cf_mass_fraction, 0.0, 1.0)?;
+        check_positive("tolerance", self.tolerance)?;
+        check_positive("confirm_tolerance", self.confirm_tolerance)
+    }
+}
+
+#[derive(Deserialize)]
+struct Table11Row {
+    powder: String,
+    average_deg: f64,
+}
+
+#[derive(Deserialize)]
+struct Table10Row {
+    coded: String,
+    real: String,
+    coded_optimal: f64,
+    real_value: f64,
+}
+
+/// The GA stage.
+pub struct Ga;
+
+impl Stage for Ga {
+    fn name(&self) -> &'static str {
+        "ga"
+    }
+
+    fn code_deps(&self) -> &'static [&'static str] {
+        &["stages/ga.rs", "stages/bbd.rs", "stages/pb.rs", "stages/calibration.rs", "scenes", "dem", "measure", "ga", "doe", "plots", "paper"]
+    }
+
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<GaStageParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let p: GaStageParams = ctx.params().parse()?;
+        let model = ModelFile::read(&ctx.input("bbd", "model.json")?)?;
+        model.write(&ctx.out("model.json")?)?;
+        let bm: BbdModel = serde_json::from_str(&std::fs::read_to_string(ctx.input("bbd", "bbd_model.json")?)?)?;
+        let t11: Vec<Table11Row> = crate::paper::read_csv(&ctx.paper_table("table11_aor_experiment.csv"))?;
+        let target = t11
+            .iter()
+            .find(|r| r.powder.starts_with("PEEK/CF_30"))
+            .ok_or_else(|| anyhow::anyhow!("table11: no PEEK/CF_30wt% row"))?
+            .average_deg;
+        let k = bm.symbols.len();
+        p.ga.check(k).map_err(|e| anyhow::anyhow!("ga: {e}"))?;
+        let f = |c: &[f64]| {
+            let d = bm.predict_coded(c) - target;
+            d * d
+        };
+        let (lo, hi) = (vec![-1.0; k], vec![1.0; k]);
+        let set = minimize_many(&f, &lo, &hi, &p.ga, &p.seeds);
+        let mut csv = String::from("seed");
+        for s in &bm.symbols {
+            write!(csv, ",{s}_coded")?;
+        }
+        for s in &bm.symbols {
+            write!(csv, ",{s}_real")?;
+        }
+        csv.push_str(",predicted_aor_deg,objective,generations\n");
+        for r in &set.runs {
+            write!(csv, "{}", r.seed)?;
+            for v in r.best_x.iter().chain(bm.decode(&r.best_x).iter()) {
+                write!(csv, ",{v}")?;
+            }
+            writeln!(csv, ",{},{},{}", bm.predict_coded(&r.best_x), r.best_f, r.generations)?;
+        }
+        std::fs::write(ctx.out("ga_solutions.csv")?, csv)?;
+        // Rule: the solution nearest to the box centre (ties: lowest seed order).
+        let best = set
+            .runs
+            .iter()
+            .min_by(|a, b| {
+                let na: f64 = a.best_x.iter().map(|x| x * x).sum();
+                let nb: f64 = b.best_x.iter().map(|x| x * x).sum();
+                na.total_cmp(&nb)
+            })
+            .expect("at least one seed");
+        let coded = best.best_x.clone();
+        let real = bm.decode(&coded);
+        let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
+        let mut values = bm.fixed.clone();
+        for (s, v) in bm.symbols.iter().zip(&real) {
+            let j = factors.iter().position(|f| &f.symbol == s).ok_or_else(|| anyhow::anyhow!("unknown factor {s}"))?;
+            values[j] = *v;
+        }
+        let predicted = bm.predict_coded(&coded);
+        super::calibration::announce(ctx, "ga (confirmation run)", &model, 1, p.cf_mass_fraction);
+        let bar = ctx.progress(1, "ga: confirmation DEM run");
+        let runs = run_cases(&model, &factors, &[Case { cf_mass_fraction: p.cf_mass_fraction, values: values.clone(), seed: p.seed }], &bar)?;
+        bar.finish_and_clear();
+        let dem = aor_value(&runs[0]);
+        let choice = serde_json::json!({
+            "target_deg": target,
+            "rule": "GA solution nearest (Euclidean, coded) to the box centre",
+            "decoding": "Eq. 23 with the Table 2 box of each factor: x = x0 + X*dx",
+            "symbols": bm.symbols,
+            "coded": coded,
+            "real": real,
+            "factors": factors.iter().map(|f| f.symbol.clone()).collect::<Vec<_>>(),
+            "values": values,
+            "surrogate_aor_deg": predicted,
+            "dem_aor_deg": dem,
+            "dem_minus_surrogate_deg": dem - predicted,
+            "spread": {"min": set.spread.min, "max": set.spread.max, "mean": set.spread.mean, "std": set.spread.std},
+        });
+        std::fs::write(ctx.out("ga_choice.json")?, serde_json::to_string_pretty(&choice)? + "\n")?;
+        let names: Vec<&str> = bm.symbols.iter().map(|s| s.as_str()).collect();
+        let fig = solution_figure(&set, &names, &lo, &hi, None);
+        fig.write_svg(&ctx.out("ga_solutions.svg")?)?;
+
+        let mut records = vec![VerifyRecord::new("Eq. 27 / DEM AOR at the GA optimum (vs target)", target, dem, p.confirm_tolerance)];
+        let t10: Vec<Table10Row> = crate::paper::read_csv(&ctx.paper_table("table10_ga_optimum.csv"))?;
+        for row in &t10 {
+            if let Some(i) = bm.symbols.iter().position(|s| *s == row.real) {
+                records.push(VerifyRecord::new(format!("Table 10 / {} / coded optimal", row.coded), row.coded_optimal, coded[i], p.tolerance));
+                records.push(VerifyRecord::new(format!("Table 10 / {} / real value", row.real), row.real_value, real[i], p.tolerance));
+            }
+        }
+        ctx.write_verify(&records)
+    }
+}

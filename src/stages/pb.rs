@@ -1,0 +1,249 @@
+//! `pb` stage: Tables 2, 6, 7 — the 12-run cyclic Plackett–Burman screening of the eight
+//! Table 2 factors (+ 3 dummy columns), one DEM AOR run of PEEK/CF_30wt% per row, the
+//! main-effect ANOVA, a Pareto chart of the effects and the significant factors.
+//!
+//! Outputs: `model.json` (the DEM model of the chain, see [`super::calibration`]),
+//! `pb_design.csv` (run, X0…X7 real, A B C coded, our AOR and its four directions, the
+//! paper's AOR), `pb_anova.csv`, `pb_significant.json`, `pb_pareto.svg`, `verify.json`
+//! (`Table 6 / run N / AOR`, `Table 7 / <source> / F-value` and `/ P-value`).
+
+use super::calibration::{announce, choose_bbd_factors, load_inputs, read_factors, run_cases, Case, DemModel, ModelFile};
+use crate::doe::plackett_burman::{main_effect_anova, plackett_burman};
+use crate::error::{check_closed, check_positive, FieldError, InputError, Validate};
+use crate::pipeline::records::VerifyRecord;
+use crate::pipeline::{Params, Stage, StageContext};
+use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel};
+use crate::scenes::aor::{AorRun, Solids};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// Parameters (`stages/pb.toml`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PbParams {
+    /// The DEM model of the whole calibration chain.
+    pub model: DemModel,
+    /// CF mass fraction of the screened powder (0.3: PEEK/CF_30wt%).
+    pub cf_mass_fraction: f64,
+    /// Packing seed of run 1; run i uses seed + i − 1.
+    pub seed: u64,
+    /// Significance level of the screening.
+    pub alpha: f64,
+    /// Relative tolerance of `Table 6 / run N / AOR`.
+    pub aor_tolerance: f64,
+    /// Relative tolerance of the Table 7 F- and p-values.
+    pub anova_tolerance: f64,
+    /// Table 1 solids (pipeline.toml [materials]).
+    pub materials: Solids,
+}
+
+impl Validate for PbParams {
+    fn validate(&self) -> Result<(), FieldError> {
+        validate_model(&self.model).map_err(|e| e.within("model"))?;
+        check_closed("cf_mass_fraction", self.cf_mass_fraction, 0.0, 1.0)?;
+        check_closed("alpha", self.alpha, 1e-6, 0.5)?;
+        check_positive("aor_tolerance", self.aor_tolerance)?;
+        check_positive("anova_tolerance", self.anova_tolerance)
+    }
+}
+
+/// Validate every part of a [`DemModel`].
+pub fn validate_model(m: &DemModel) -> Result<(), FieldError> {
+    m.scene.validate().map_err(|e| e.within("scene"))?;
+    m.reduction.validate().map_err(|e| e.within("reduction"))?;
+    m.mix.validate().map_err(|e| e.within("mix"))?;
+    m.reading.validate().map_err(|e| e.within("reading"))?;
+    check_positive("throughput", m.throughput)
+}
+
+/// The AOR of a run as the paper reports it: the mean of the four directions (Table 12
+/// "Average"); the all-round fit when no direction could be fitted.
+pub fn aor_value(r: &AorRun) -> f64 {
+    if r.reading.direction_mean_deg.is_finite() {
+        r.reading.direction_mean_deg
+    } else {
+        r.reading.overall.angle_deg
+    }
+}
+
+/// Direction angles x+, x−, y+, y− (NaN where the wedge could not be fitted).
+pub fn directions(r: &AorRun) -> [f64; 4] {
+    let mut out = [f64::NAN; 4];
+    for (k, d) in r.reading.directions.iter().enumerate().take(4) {
+        out[k] = d.fit.as_ref().map(|f| f.angle_deg).unwrap_or(f64::NAN);
+    }
+    out
+}
+
+#[derive(Deserialize)]
+struct Table6Row {
+    run: usize,
+    aor_deg: f64,
+}
+
+#[derive(Deserialize)]
+struct AnovaRowPaper {
+    source: String,
+    f_value: Option<f64>,
+    p_value: Option<f64>,
+}
+
+/// The Plackett–Burman screening stage.
+pub struct Pb;
+
+impl Stage for Pb {
+    fn name(&self) -> &'static str {
+        "pb"
+    }
+
+    fn code_deps(&self) -> &'static [&'static str] {
+        &[
+            "stages/pb.rs",
+            "stages/calibration.rs",
+            "scenes/aor.rs",
+            "scenes/powder_mix.rs",
+            "scenes/contact_table.rs",
+            "dem",
+            "measure",
+            "doe",
+            "stats",
+            "plots",
+            "paper",
+        ]
+    }
+
+    fn check(&self, params: &Params) -> Result<(), InputError> {
+        params.parse::<PbParams>().map(|_| ())
+    }
+
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        let p: PbParams = ctx.params().parse()?;
+        let inputs = load_inputs(ctx, p.materials)?;
+        let model = ModelFile { model: p.model.clone(), inputs };
+        model.write(&ctx.out("model.json")?)?;
+        let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
+        let k = factors.len();
+        let design = plackett_burman(12).map_err(|e| anyhow::anyhow!(e))?;
+        let (coded, dummies) = design.split(k);
+        let cases: Vec<Case> = coded
+            .iter()
+            .enumerate()
+            .map(|(i, row)| Case {
+                cf_mass_fraction: p.cf_mass_fraction,
+                values: factors.iter().zip(row).map(|(f, &c)| if c > 0.0 { f.high } else { f.low }).collect(),
+                seed: p.seed + i as u64,
+            })
+            .collect();
+        announce(ctx, "pb", &model, cases.len(), p.cf_mass_fraction);
+        let bar = ctx.progress(cases.len() as u64, "pb: AOR runs");
+        let runs = run_cases(&model, &factors, &cases, &bar)?;
+        bar.finish_and_clear();
+        let y: Vec<f64> = runs.iter().map(aor_value).collect();
+        anyhow::ensure!(y.iter().all(|v| v.is_finite()), "a PB run gave no AOR: {y:?}");
+
+        let paper6: Vec<Table6Row> = crate::paper::read_csv(&ctx.paper_table("table06_pb_design.csv"))?;
+        let paper6: BTreeMap<usize, f64> = paper6.into_iter().map(|r| (r.run, r.aor_deg)).collect();
+        let mut records = Vec::new();
+        let mut csv = String::from("run");
+        for f in &factors {
+            write!(csv, ",{}", f.symbol)?;
+        }
+        csv.push_str(",A,B,C,aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,at_rest,paper_aor_deg\n");
+        for (i, (case, run)) in cases.iter().zip(&runs).enumerate() {
+            write!(csv, "{}", i + 1)?;
+            for v in &case.values {
+                write!(csv, ",{v}")?;
+            }
+            for d in &dummies[i] {
+                write!(csv, ",{d}")?;
+            }
+            let dir = directions(run);
+            let pa = paper6.get(&(i + 1)).copied().unwrap_or(f64::NAN);
+            writeln!(
+                csv,
+                ",{},{},{},{},{},{},{},{},{}",
+                y[i],
+                dir[0],
+                dir[1],
+                dir[2],
+                dir[3],
+                run.reading.overall.angle_deg,
+                run.reading.overall.h_max / run.d,
+                run.at_rest,
+                pa
+            )?;
+            if pa.is_finite() {
+                records.push(VerifyRecord::new(format!("Table 6 / run {} / AOR", i + 1), pa, y[i], p.aor_tolerance));
+            }
+        }
+        std::fs::write(ctx.out("pb_design.csv")?, csv)?;
+
+        let names: Vec<&str> = factors.iter().map(|f| f.symbol.as_str()).collect();
+        let anova = main_effect_anova(&coded, &y, &names)?;
+        let mut a = String::from("source,sum_sq,df,mean_sq,f_value,p_value\n");
+        let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+        for r in &anova.rows {
+            writeln!(a, "{},{},{},{},{},{}", r.source, r.sum_sq, r.df, opt(r.mean_sq), opt(r.f_value), opt(r.p_value))?;
+        }
+        writeln!(a, "R2,{},,,,", anova.r2)?;
+        writeln!(a, "AdjR2,{},,,,", anova.adj_r2)?;
+        std::fs::write(ctx.out("pb_anova.csv")?, a)?;
+
+        let paper7: Vec<AnovaRowPaper> = crate::paper::read_csv(&ctx.paper_table("table07_pb_anova.csv"))?;
+        for pr in &paper7 {
+            if let Some(our) = anova.row(&pr.source) {
+                if let (Some(pf), Some(of)) = (pr.f_value, our.f_value) {
+                    records.push(VerifyRecord::new(format!("Table 7 / {} / F-value", pr.source), pf, of, p.anova_tolerance));
+                }
+                if let (Some(pp), Some(op)) = (pr.p_value, our.p_value) {
+                    records.push(VerifyRecord::new(format!("Table 7 / {} / P-value", pr.source), pp, op, p.anova_tolerance));
+                }
+            }
+        }
+
+        // Effects: 2 × coefficient (high − low mean difference); t = √F with sign.
+        let mut ranked: Vec<(String, f64, f64)> = Vec::new();
+        let mut effects = Vec::new();
+        for (j, f) in factors.iter().enumerate() {
+            let row = anova.row(&f.symbol);
+            let fv = row.and_then(|r| r.f_value).unwrap_or(f64::NAN);
+            let pv = row.and_then(|r| r.p_value).unwrap_or(f64::NAN);
+            ranked.push((f.symbol.clone(), fv, pv));
+            effects.push((f.symbol.clone(), 2.0 * anova.fit.coefficients[j + 1], fv, pv));
+        }
+        let (chosen, rule) = choose_bbd_factors(&ranked, p.alpha, 3, 3);
+        let sig: Vec<&String> = ranked.iter().filter(|r| r.2 < p.alpha).map(|r| &r.0).collect();
+        let json = serde_json::json!({
+            "alpha": p.alpha,
+            "significant": sig,
+            "bbd_factors": chosen,
+            "rule": rule,
+            "factors": effects.iter().map(|(s, e, f, pv)| serde_json::json!({"symbol": s, "effect_deg": e, "f_value": f, "p_value": pv})).collect::<Vec<_>>(),
+            "r2": anova.r2,
+            "adj_r2": anova.adj_r2,
+        });
+        std::fs::write(ctx.out("pb_significant.json")?, serde_json::to_string_pretty(&json)? + "\n")?;
+
+        // Pareto chart: |effect| sorted, ours beside the paper's (from Table 6 by the same ANOVA).
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &b| effects[b].1.abs().total_cmp(&effects[a].1.abs()));
+        let paper_y: Vec<f64> = (1..=12).map(|r| paper6.get(&r).copied().unwrap_or(f64::NAN)).collect();
+        let paper_eff: Vec<f64> = match main_effect_anova(&coded, &paper_y, &names) {
+            Ok(pa) => (0..k).map(|j| 2.0 * pa.fit.coefficients[j + 1]).collect(),
+            Err(_) => vec![f64::NAN; k],
+        };
+        let chart = BarChart {
+            title: "PB main effects on the AOR (Pareto order)".into(),
+            groups: order.iter().map(|&j| factors[j].symbol.clone()).collect(),
+            x_label: "factor".into(),
+            y: Axis::linear("|effect| (°)"),
+            series: vec![
+                BarSeries { label: "this DEM".into(), values: order.iter().map(|&j| effects[j].1.abs()).collect(), errors: None, paper: false },
+                BarSeries { label: "paper (Table 6)".into(), values: order.iter().map(|&j| paper_eff[j].abs()).collect(), errors: None, paper: true },
+            ],
+        };
+        Figure::new(vec![Panel::Bar(chart)], 1).write_svg(&ctx.out("pb_pareto.svg")?)?;
+        ctx.write_verify(&records)
+    }
+}

@@ -82,39 +82,39 @@ fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
     let hi = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.0), &contacts(0.3), &reading(), 7).unwrap();
     eprintln!(
         "mu_r 0.08: {:.2} deg (overall {:.2}), H = {:.2} d, rest {}; mu_r 0.3: {:.2} deg (overall {:.2}), H = {:.2} d, rest {}; {} steps; {:.1?}",
-        lo.reading.direction_mean_deg,
-        lo.reading.overall.angle_deg,
-        lo.reading.overall.h_max / lo.d,
+        lo.angle_deg,
+        lo.reading.as_ref().unwrap().overall.angle_deg,
+        lo.reading.as_ref().unwrap().overall.h_max / lo.d,
         lo.at_rest,
-        hi.reading.direction_mean_deg,
-        hi.reading.overall.angle_deg,
-        hi.reading.overall.h_max / hi.d,
+        hi.angle_deg,
+        hi.reading.as_ref().unwrap().overall.angle_deg,
+        hi.reading.as_ref().unwrap().overall.h_max / hi.d,
         hi.at_rest,
         hi.steps,
         t.elapsed()
     );
     for r in [&lo, &hi] {
-        let a = r.reading.overall.angle_deg;
+        let a = r.reading.as_ref().unwrap().overall.angle_deg;
         assert!(a.is_finite() && a > 3.0 && a < 70.0, "implausible angle {a}");
         // A heap above the base layer: the fitted heap is at least 3 diameters high.
-        assert!(r.reading.overall.h_max > 3.0 * r.d, "no heap: H = {}", r.reading.overall.h_max);
+        assert!(r.reading.as_ref().unwrap().overall.h_max > 3.0 * r.d, "no heap: H = {}", r.reading.as_ref().unwrap().overall.h_max);
     }
     assert!(
-        hi.reading.overall.angle_deg > lo.reading.overall.angle_deg + 2.0,
+        hi.reading.as_ref().unwrap().overall.angle_deg > lo.reading.as_ref().unwrap().overall.angle_deg + 2.0,
         "rolling friction 0.3 should steepen the heap: {} vs {}",
-        hi.reading.overall.angle_deg,
-        lo.reading.overall.angle_deg
+        hi.reading.as_ref().unwrap().overall.angle_deg,
+        lo.reading.as_ref().unwrap().overall.angle_deg
     );
 }
 
 #[test]
 fn cf_mixture_places_the_mass_fraction_and_reads_a_heap() {
     let r = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.3), &contacts(0.1), &reading(), 3).unwrap();
-    eprintln!("CF30: {:?}, angle {:.2}", r.placed, r.reading.overall.angle_deg);
+    eprintln!("CF30: {:?}, angle {:.2}", r.placed, r.reading.as_ref().unwrap().overall.angle_deg);
     assert!(r.placed.cf_fibres > 0);
     // The last grain of each phase may overshoot: a few per cent.
     assert!((r.placed.cf_mass_fraction - 0.3).abs() < 0.05, "{:?}", r.placed);
-    assert!(r.reading.overall.angle_deg.is_finite());
+    assert!(r.reading.as_ref().unwrap().overall.angle_deg.is_finite());
 }
 
 #[test]

@@ -164,8 +164,14 @@ impl Validate for AorScene {
 /// The result of one AOR run.
 #[derive(Debug, Clone, Serialize)]
 pub struct AorRun {
-    /// The heap reading (four directions, average, overall fit).
-    pub reading: AorReading,
+    /// The heap reading (four directions, average, overall fit); `None` when the profile
+    /// fit failed and the ISO reading was used.
+    pub reading: Option<AorReading>,
+    /// The AOR: the mean of the four directions (Table 12 "Average"), the all-round fit
+    /// when no direction fits, or the ISO 4324 reading atan(h/R_base) when no fit exists.
+    pub angle_deg: f64,
+    /// Which reading gave `angle_deg`.
+    pub method: String,
     /// Final sphere centres (m) and radii (m) and material index, for figures.
     pub spheres: Vec<([f64; 3], f64, u16)>,
     /// Median scaled PEEK diameter d, m.
@@ -206,6 +212,33 @@ impl From<&Placed> for PlacedSummary {
             cf_mass_fraction: p.cf_mass / (p.cf_mass + p.peek_mass).max(1e-300),
         }
     }
+}
+
+/// The ISO 4324 reading of a heap: h = highest particle top, R_base = the radius
+/// (from the centre of the particles above `base_cut`) beyond which no particle top is
+/// above `base_cut`, both from bins of width d; returns (angle in degrees, h, R_base).
+pub fn iso_angle(pos: &[[f64; 3]], radii: &[f64], d: f64, base_cut: f64) -> (f64, f64, f64) {
+    let heap: Vec<usize> = (0..pos.len()).filter(|&i| pos[i][2] + radii[i] > base_cut).collect();
+    if heap.is_empty() {
+        return (f64::NAN, 0.0, 0.0);
+    }
+    let n = heap.len() as f64;
+    let cx = heap.iter().map(|&i| pos[i][0]).sum::<f64>() / n;
+    let cy = heap.iter().map(|&i| pos[i][1]).sum::<f64>() / n;
+    let h = heap.iter().map(|&i| pos[i][2] + radii[i]).fold(0.0, f64::max);
+    // Occupied radial bins above the base cut; R_base = outer edge of the contiguous run from the axis.
+    let mut occ = Vec::new();
+    for &i in &heap {
+        let r = (pos[i][0] - cx).hypot(pos[i][1] - cy);
+        let b = (r / d) as usize;
+        if occ.len() <= b {
+            occ.resize(b + 1, false);
+        }
+        occ[b] = true;
+    }
+    let run = occ.iter().take_while(|&&o| o).count().max(1);
+    let rb = run as f64 * d;
+    ((h / rb).atan().to_degrees(), h, rb)
 }
 
 /// Sum of the grains' bounding-sphere volumes, m³.
@@ -296,20 +329,26 @@ pub fn run_aor(
     let mut rp = reading.clone();
     rp.diameter = Some(d);
     rp.floor_z = 0.0;
-    let top = pos.iter().zip(&p.radius).map(|(x, r)| x[2] + r).fold(0.0, f64::max);
-    let r = angle_of_repose(&pos, &p.radius, &rp).map_err(|e| {
-        anyhow::anyhow!(
-            "AOR reading failed ({e}); highest top {:.2} d, column radius {:.2} d, {:.3} s after release, at rest: {at_rest}",
-            top / d,
-            rc / d,
-            k as f64 * dt
-        )
-    })?;
+    let (reading, angle_deg, method) = match angle_of_repose(&pos, &p.radius, &rp) {
+        Ok(r) => {
+            let a = if r.direction_mean_deg.is_finite() { r.direction_mean_deg } else { r.overall.angle_deg };
+            (Some(r), a, "profile fit (four directions)".to_string())
+        }
+        Err(e) => {
+            // No straight flank between the base layer and the cap (e.g. a cohesive column
+            // that barely slumped): fall back to the ISO 4324 reading tan a = h / R_base.
+            let (a, h, rb) = iso_angle(&pos, &p.radius, d, rp.base_cut * d);
+            anyhow::ensure!(a.is_finite(), "AOR reading failed ({e}) and no heap for the ISO reading");
+            (None, a, format!("ISO 4324 tan a = h/R_base (h {:.2} d, R_base {:.2} d): profile fit failed: {e}", h / d, rb / d))
+        }
+    };
     let mut spheres: Vec<(u32, [f64; 3], f64, u16)> =
         (0..p.len()).map(|i| (p.id[i], pos[i], p.radius[i], p.material[i])).collect();
     spheres.sort_by_key(|s| s.0);
     Ok(AorRun {
-        reading: r,
+        reading,
+        angle_deg,
+        method,
         spheres: spheres.into_iter().map(|s| (s.1, s.2, s.3)).collect(),
         d,
         column_radius: rc,

@@ -68,14 +68,17 @@ pub fn cf_fraction(label: &str) -> Option<f64> {
 
 /// Side view (x–z) of a heap: sphere centres in a slab |y − y_c| < d, and the x± fitted lines.
 pub fn side_view(title: &str, r: &AorRun) -> XyChart {
-    let [cx, cy] = r.reading.centre;
+    let Some(reading) = &r.reading else {
+        return XyChart::new(format!("{title} (ISO reading: {})", r.method), Axis::linear("x (mm)"), Axis::linear("z (mm)"));
+    };
+    let [cx, cy] = reading.centre;
     let d = r.d;
     let mm = 1e3;
     let slab: Vec<(f64, f64)> =
         r.spheres.iter().filter(|(x, _, _)| (x[1] - cy).abs() < d).map(|(x, _, _)| ((x[0] - cx) * mm, x[2] * mm)).collect();
     let mut ch = XyChart::new(title, Axis::linear("x (mm)"), Axis::linear("z (mm)"))
         .with_series(Series::new("particles (slab |y| < d)", slab, SeriesStyle::Scatter).with_colour(0));
-    for (k, dr) in r.reading.directions.iter().enumerate() {
+    for (k, dr) in reading.directions.iter().enumerate() {
         let sign = match dr.direction {
             crate::measure::Direction::XPlus => 1.0,
             crate::measure::Direction::XMinus => -1.0,
@@ -142,7 +145,7 @@ impl Stage for AorVerify {
                 exp.average_deg,
                 paper.map(|r| r.average_deg).unwrap_or(f64::NAN),
                 paper.map(|r| r.error_pct).unwrap_or(f64::NAN),
-                run.reading.overall.h_max * 1e3,
+                run.reading.as_ref().map(|x| x.overall.h_max * 1e3).unwrap_or(f64::NAN),
                 run.at_rest
             )?;
             if let Some(pr) = paper {

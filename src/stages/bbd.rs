@@ -196,7 +196,7 @@ impl Stage for Bbd {
             for v in a.iter().chain(c) {
                 write!(csv, ",{v}")?;
             }
-            writeln!(csv, ",{},{},{}", y[i], r.reading.overall.angle_deg, cases[i].seed)?;
+            writeln!(csv, ",{},{},{}", y[i], r.reading.as_ref().map(|x| x.overall.angle_deg).unwrap_or(f64::NAN), cases[i].seed)?;
         }
         std::fs::write(ctx.out("bbd_design.csv")?, csv)?;
 

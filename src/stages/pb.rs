@@ -60,17 +60,14 @@ pub fn validate_model(m: &DemModel) -> Result<(), FieldError> {
 /// The AOR of a run as the paper reports it: the mean of the four directions (Table 12
 /// "Average"); the all-round fit when no direction could be fitted.
 pub fn aor_value(r: &AorRun) -> f64 {
-    if r.reading.direction_mean_deg.is_finite() {
-        r.reading.direction_mean_deg
-    } else {
-        r.reading.overall.angle_deg
-    }
+    r.angle_deg
 }
 
 /// Direction angles x+, x−, y+, y− (NaN where the wedge could not be fitted).
 pub fn directions(r: &AorRun) -> [f64; 4] {
     let mut out = [f64::NAN; 4];
-    for (k, d) in r.reading.directions.iter().enumerate().take(4) {
+    let Some(reading) = &r.reading else { return out };
+    for (k, d) in reading.directions.iter().enumerate().take(4) {
         out[k] = d.fit.as_ref().map(|f| f.angle_deg).unwrap_or(f64::NAN);
     }
     out
@@ -149,7 +146,7 @@ impl Stage for Pb {
         for f in &factors {
             write!(csv, ",{}", f.symbol)?;
         }
-        csv.push_str(",A,B,C,aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,at_rest,paper_aor_deg\n");
+        csv.push_str(",A,B,C,aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,at_rest,paper_aor_deg,reading\n");
         for (i, (case, run)) in cases.iter().zip(&runs).enumerate() {
             write!(csv, "{}", i + 1)?;
             for v in &case.values {
@@ -162,16 +159,17 @@ impl Stage for Pb {
             let pa = paper6.get(&(i + 1)).copied().unwrap_or(f64::NAN);
             writeln!(
                 csv,
-                ",{},{},{},{},{},{},{},{},{}",
+                ",{},{},{},{},{},{},{},{},{},\"{}\"",
                 y[i],
                 dir[0],
                 dir[1],
                 dir[2],
                 dir[3],
-                run.reading.overall.angle_deg,
-                run.reading.overall.h_max / run.d,
+                run.reading.as_ref().map(|x| x.overall.angle_deg).unwrap_or(f64::NAN),
+                run.reading.as_ref().map(|x| x.overall.h_max / run.d).unwrap_or(f64::NAN),
                 run.at_rest,
-                pa
+                pa,
+                run.method
             )?;
             if pa.is_finite() {
                 records.push(VerifyRecord::new(format!("Table 6 / run {} / AOR", i + 1), pa, y[i], p.aor_tolerance));

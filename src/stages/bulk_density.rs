@@ -58,7 +58,16 @@ impl Stage for BulkDensity {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/bulk_density.rs", "stages/calibration.rs", "stages/aor_verify.rs", "scenes", "dem", "measure", "plots", "paper"]
+        &[
+            "stages/bulk_density.rs",
+            "stages/calibration.rs",
+            "stages/aor_verify.rs",
+            "scenes",
+            "dem",
+            "measure",
+            "plots",
+            "paper",
+        ]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {
@@ -68,15 +77,24 @@ impl Stage for BulkDensity {
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         let p: BulkDensityStageParams = ctx.params().parse()?;
         let model = ModelFile::read(&ctx.input("ga", "model.json")?)?;
-        anyhow::ensure!(model.inputs.solids == p.materials, "pipeline.toml [materials] changed since the calibration (pb) ran");
-        let choice: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(ctx.input("ga", "ga_choice.json")?)?)?;
+        anyhow::ensure!(
+            model.inputs.solids == p.materials,
+            "pipeline.toml [materials] changed since the calibration (pb) ran"
+        );
+        let choice: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(
+            ctx.input("ga", "ga_choice.json")?,
+        )?)?;
         let values: Vec<f64> = serde_json::from_value(choice["values"].clone())?;
         let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
         let table = contact_table(&model.inputs, &factors, &values)?;
-        let t5: Vec<Table5Row> = crate::paper::read_csv(&ctx.paper_table("table05_bulk_density.csv"))?;
+        let t5: Vec<Table5Row> =
+            crate::paper::read_csv(&ctx.paper_table("table05_bulk_density.csv"))?;
         let fr: Vec<f64> = t5
             .iter()
-            .map(|r| super::aor_verify::cf_fraction(&r.powder).ok_or_else(|| anyhow::anyhow!("powder label {}", r.powder)))
+            .map(|r| {
+                super::aor_verify::cf_fraction(&r.powder)
+                    .ok_or_else(|| anyhow::anyhow!("powder label {}", r.powder))
+            })
             .collect::<anyhow::Result<_>>()?;
         let bar = ctx.progress(fr.len() as u64, "bulk_density: pours");
         let m = &model.model;
@@ -84,7 +102,15 @@ impl Stage for BulkDensity {
             .par_iter()
             .with_max_len(1)
             .map(|&w| {
-                let r = run_bulk_density(&p.scene, &m.reduction, &m.mix, &model.inputs.solids, &model.powder(w), &table, p.seed);
+                let r = run_bulk_density(
+                    &p.scene,
+                    &m.reduction,
+                    &m.mix,
+                    &model.inputs.solids,
+                    &model.powder(w),
+                    &table,
+                    p.seed,
+                );
                 bar.inc(1);
                 r
             })
@@ -96,9 +122,27 @@ impl Stage for BulkDensity {
         for (row, run) in t5.iter().zip(&runs) {
             let from_masses = (row.full_g - row.empty_g) / row.volume_ml;
             let dem = run.reading.mass_bulk_density * 1e-3; // kg/m³ → g/cm³
-            writeln!(csv, "{},{},{from_masses},{dem},{},{},{}", row.powder, row.bulk_density_g_cm3, run.reading.packing_fraction, run.reading.kept, run.at_rest)?;
-            records.push(VerifyRecord::new(format!("Table 5 / {} / Bulk density (from masses)", row.powder), row.bulk_density_g_cm3, from_masses, p.mass_tolerance));
-            records.push(VerifyRecord::new(format!("Table 5 / {} / Bulk density (DEM)", row.powder), row.bulk_density_g_cm3, dem, p.dem_tolerance));
+            writeln!(
+                csv,
+                "{},{},{from_masses},{dem},{},{},{}",
+                row.powder,
+                row.bulk_density_g_cm3,
+                run.reading.packing_fraction,
+                run.reading.kept,
+                run.at_rest
+            )?;
+            records.push(VerifyRecord::new(
+                format!("Table 5 / {} / Bulk density (from masses)", row.powder),
+                row.bulk_density_g_cm3,
+                from_masses,
+                p.mass_tolerance,
+            ));
+            records.push(VerifyRecord::new(
+                format!("Table 5 / {} / Bulk density (DEM)", row.powder),
+                row.bulk_density_g_cm3,
+                dem,
+                p.dem_tolerance,
+            ));
         }
         std::fs::write(ctx.out("bulk_density.csv")?, csv)?;
         let chart = BarChart {
@@ -107,8 +151,21 @@ impl Stage for BulkDensity {
             x_label: "powder".into(),
             y: Axis::linear("bulk density (g/cm³)"),
             series: vec![
-                BarSeries { label: "this DEM".into(), values: runs.iter().map(|r| r.reading.mass_bulk_density * 1e-3).collect(), errors: None, paper: false },
-                BarSeries { label: "paper (Table 5)".into(), values: t5.iter().map(|r| r.bulk_density_g_cm3).collect(), errors: None, paper: true },
+                BarSeries {
+                    label: "this DEM".into(),
+                    values: runs
+                        .iter()
+                        .map(|r| r.reading.mass_bulk_density * 1e-3)
+                        .collect(),
+                    errors: None,
+                    paper: false,
+                },
+                BarSeries {
+                    label: "paper (Table 5)".into(),
+                    values: t5.iter().map(|r| r.bulk_density_g_cm3).collect(),
+                    errors: None,
+                    paper: true,
+                },
             ],
         };
         Figure::new(vec![Panel::Bar(chart)], 1).write_svg(&ctx.out("bulk_density.svg")?)?;

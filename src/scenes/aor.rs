@@ -424,7 +424,7 @@ pub fn run_aor(
         }
     };
     let mut spheres: Vec<(u32, [f64; 3], f64, u16)> = (0..p.len())
-        .map(|i| (p.id[i], pos[i], p.radius[i], p.material[i]))
+        .map(|i| (p.id[i], pos_all[i], p.radius[i], p.material[i]))
         .collect();
     spheres.sort_by_key(|s| s.0);
     Ok(AorRun {

@@ -237,35 +237,41 @@ impl From<&Placed> for PlacedSummary {
     }
 }
 
-/// The ISO 4324 reading of a heap: h = highest particle top, R_base = the radius
-/// (from the centre of the particles above `base_cut`) beyond which no particle top is
-/// above `base_cut`, both from bins of width d; returns (angle in degrees, h, R_base).
-pub fn iso_angle(pos: &[[f64; 3]], radii: &[f64], d: f64, base_cut: f64) -> (f64, f64, f64) {
+/// The ISO 4324 reading of a heap about the axis `centre`: R_base = the outer edge of the
+/// contiguous run of radial bins (width d) from the axis holding a particle top above
+/// `base_cut`, h = the highest top within R_base; returns (angle in degrees, h, R_base),
+/// 0° for a flat spread.
+pub fn iso_angle(
+    pos: &[[f64; 3]],
+    radii: &[f64],
+    d: f64,
+    base_cut: f64,
+    centre: [f64; 2],
+) -> (f64, f64, f64) {
+    let (cx, cy) = (centre[0], centre[1]);
     let heap: Vec<usize> = (0..pos.len())
         .filter(|&i| pos[i][2] + radii[i] > base_cut)
         .collect();
-    if heap.is_empty() {
-        return (f64::NAN, 0.0, 0.0);
-    }
-    let n = heap.len() as f64;
-    let cx = heap.iter().map(|&i| pos[i][0]).sum::<f64>() / n;
-    let cy = heap.iter().map(|&i| pos[i][1]).sum::<f64>() / n;
-    let h = heap
-        .iter()
-        .map(|&i| pos[i][2] + radii[i])
-        .fold(0.0, f64::max);
     // Occupied radial bins above the base cut; R_base = outer edge of the contiguous run from the axis.
     let mut occ = Vec::new();
     for &i in &heap {
-        let r = (pos[i][0] - cx).hypot(pos[i][1] - cy);
-        let b = (r / d) as usize;
+        let b = ((pos[i][0] - cx).hypot(pos[i][1] - cy) / d) as usize;
         if occ.len() <= b {
             occ.resize(b + 1, false);
         }
         occ[b] = true;
     }
-    let run = occ.iter().take_while(|&&o| o).count().max(1);
+    let run = occ.iter().take_while(|&&o| o).count();
+    if run == 0 {
+        // Nothing above the base layer at the axis: a flat spread, angle 0.
+        return (0.0, 0.0, 0.0);
+    }
     let rb = run as f64 * d;
+    let h = heap
+        .iter()
+        .filter(|&&i| (pos[i][0] - cx).hypot(pos[i][1] - cy) < rb)
+        .map(|&i| pos[i][2] + radii[i])
+        .fold(0.0, f64::max);
     ((h / rb).atan().to_degrees(), h, rb)
 }
 
@@ -397,12 +403,16 @@ pub fn run_aor(
     let pos_all: Vec<[f64; 3]> = p.pos.iter().map(|x| [x.x, x.y, x.z]).collect();
     // Read the heap from the particles that have come to rest: still-flying or bouncing
     // ones (near-elastic e keeps a few in the air for long) are left out.
-    let slow: Vec<usize> = (0..p.len()).filter(|&i| p.vel[i].norm() < scene.measure_speed).collect();
+    let slow: Vec<usize> = (0..p.len())
+        .filter(|&i| p.vel[i].norm() < scene.measure_speed)
+        .collect();
     let pos: Vec<[f64; 3]> = slow.iter().map(|&i| pos_all[i]).collect();
     let rad: Vec<f64> = slow.iter().map(|&i| p.radius[i]).collect();
     let mut rp = reading.clone();
     rp.diameter = Some(d);
     rp.floor_z = 0.0;
+    // The heap axis is the column's axis (x = y = 0) unless the reading fixes another.
+    rp.axis = rp.axis.or(Some([0.0, 0.0]));
     let (reading, angle_deg, method) = match angle_of_repose(&pos, &rad, &rp) {
         Ok(r) => {
             let a = if r.direction_mean_deg.is_finite() {
@@ -415,7 +425,13 @@ pub fn run_aor(
         Err(e) => {
             // No straight flank between the base layer and the cap (e.g. a cohesive column
             // that barely slumped): fall back to the ISO 4324 reading tan a = h / R_base.
-            let (a, h, rb) = iso_angle(&pos, &rad, d, rp.base_cut * d);
+            let (a, h, rb) = iso_angle(
+                &pos,
+                &rad,
+                d,
+                rp.base_cut * d,
+                rp.axis.unwrap_or([0.0, 0.0]),
+            );
             anyhow::ensure!(
                 a.is_finite(),
                 "AOR reading failed ({e}) and no heap for the ISO reading"

@@ -239,6 +239,6 @@ impl Stage for AorVerify {
         }
         std::fs::write(ctx.out("aor_verify.csv")?, csv)?;
         Figure::new(panels, 3).write_svg(&ctx.out("fig10.svg")?)?;
-        ctx.write_verify(&records)
+        super::calibration::write_finite_verify(ctx, records)
     }
 }

@@ -351,7 +351,7 @@ impl Stage for Bbd {
                 ));
             }
         }
-        ctx.write_verify(&records)?;
+        super::calibration::write_finite_verify(ctx, records)?;
 
         // Response-surface figure: AOR along each design factor with another at −1, 0, +1.
         let mut panels = Vec::new();

@@ -169,6 +169,6 @@ impl Stage for BulkDensity {
             ],
         };
         Figure::new(vec![Panel::Bar(chart)], 1).write_svg(&ctx.out("bulk_density.svg")?)?;
-        ctx.write_verify(&records)
+        super::calibration::write_finite_verify(ctx, records)
     }
 }

@@ -370,3 +370,14 @@ pub fn choose_bbd_factors(
         )
     }
 }
+
+/// Write `verify.json` with the records whose reproduced value is finite (a reading that
+/// could not be made, e.g. a direction without a fittable flank, has no record: JSON has
+/// no NaN).
+pub fn write_finite_verify(
+    ctx: &StageContext,
+    mut records: Vec<crate::pipeline::records::VerifyRecord>,
+) -> anyhow::Result<()> {
+    records.retain(|r| r.reproduced.is_finite());
+    ctx.write_verify(&records)
+}

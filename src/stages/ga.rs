@@ -222,6 +222,6 @@ impl Stage for Ga {
                 ));
             }
         }
-        ctx.write_verify(&records)
+        super::calibration::write_finite_verify(ctx, records)
     }
 }

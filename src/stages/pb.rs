@@ -312,6 +312,6 @@ impl Stage for Pb {
             ],
         };
         Figure::new(vec![Panel::Bar(chart)], 1).write_svg(&ctx.out("pb_pareto.svg")?)?;
-        ctx.write_verify(&records)
+        super::calibration::write_finite_verify(ctx, records)
     }
 }

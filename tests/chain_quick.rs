@@ -72,6 +72,17 @@ fn quick_profile_runs_the_whole_pipeline_with_verify_records_for_tables_5_to_12(
         &std::fs::read_to_string(dir.path().join("results/pb/pb_significant.json")).unwrap(),
     )
     .unwrap();
+    let chosen: Vec<String> = serde_json::from_value(sig["bbd_factors"].clone()).unwrap();
+    // Table 10 rows exist for the paper's X0, X1, X5: a record for each we also chose.
+    if chosen
+        .iter()
+        .any(|s| ["X0", "X1", "X5"].contains(&s.as_str()))
+    {
+        assert!(
+            locs.iter().any(|l| l.starts_with("Table 10 /")),
+            "no verify record for Table 10"
+        );
+    }
     if sig["bbd_factors"] == serde_json::json!(["X0", "X1", "X5"]) {
         for t in ["Table 8 /", "Table 9 /"] {
             assert!(

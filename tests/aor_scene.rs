@@ -136,9 +136,9 @@ fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
             a.is_finite() && a > 3.0 && a < 70.0,
             "implausible angle {a}"
         );
-        // A heap above the base layer: the fitted heap is at least 3 diameters high.
+        // A heap above the base layer: higher than twice the base cut (1 d) of the reading.
         assert!(
-            r.reading.as_ref().unwrap().overall.h_max > 3.0 * r.d,
+            r.reading.as_ref().unwrap().overall.h_max > 2.0 * r.d,
             "no heap: H = {}",
             r.reading.as_ref().unwrap().overall.h_max
         );

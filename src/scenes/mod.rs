@@ -7,10 +7,14 @@
 //! - [`tilting_plane`]: the built-in tilting-plane friction experiment;
 //! - [`deposition`]: blade deposition of a powder layer over a groove (Section 3.2).
 
+pub mod aor;
 pub mod assemble;
 pub mod deposition;
+pub mod contact_table;
 pub mod format;
 pub mod output;
+pub mod powder_bulk_density;
+pub mod powder_mix;
 pub mod tilting_plane;
 
 use crate::error::InputError;

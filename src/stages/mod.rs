@@ -2,9 +2,15 @@
 //! physics and statistics modules and writes that stage's outputs. The
 //! physics modules know nothing of these.
 
+pub mod aor_verify;
 pub mod audit;
 pub mod deposition;
+pub mod bbd;
+pub mod bulk_density;
+pub mod calibration;
+pub mod ga;
 pub mod incline;
+pub mod pb;
 pub mod psd;
 pub mod report;
 pub mod restitution;
@@ -20,6 +26,11 @@ pub fn registry() -> Vec<Box<dyn Stage>> {
         Box::new(incline::Incline),
         Box::new(restitution::Restitution),
         Box::new(audit::Audit),
+        Box::new(pb::Pb),
+        Box::new(bbd::Bbd),
+        Box::new(ga::Ga),
+        Box::new(aor_verify::AorVerify),
+        Box::new(bulk_density::BulkDensity),
         Box::new(stability::Stability),
         Box::new(deposition::Deposition),
         Box::new(report::Report),

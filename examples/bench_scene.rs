@@ -16,6 +16,5 @@ fn main() -> Result<()> {
         [f, o, d] if o == "--out" => (f, d),
         _ => bail!("usage: bench_scene FILE.toml --out DIR"),
     };
-    repro::scenes::run_scene_file(Path::new(file), Path::new(out), false)
-        .with_context(|| format!("scene {file}"))
+    repro::scenes::run_scene_file(Path::new(file), Path::new(out), false).with_context(|| format!("scene {file}"))
 }

@@ -10,9 +10,7 @@
 //! rolling friction and surface energy from `[contacts]`. Prints one line of results.
 
 use repro::scenes::deposition::layer::{self, LayerGeometry, LayerParams};
-use repro::scenes::deposition::{
-    self as dep, Contacts, DepositionParams, PairContact, Powder, Solids,
-};
+use repro::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids};
 use std::time::Instant;
 
 #[derive(serde::Deserialize)]
@@ -24,21 +22,14 @@ struct Row {
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    anyhow::ensure!(
-        args.len() >= 4,
-        "usage: deposition_scale PSD_DIR CF_FRACTION SEED [scene.key=value ...]"
-    );
+    anyhow::ensure!(args.len() >= 4, "usage: deposition_scale PSD_DIR CF_FRACTION SEED [scene.key=value ...]");
     let psd = std::path::Path::new(&args[1]);
     let cf: f64 = args[2].parse()?;
     let seed: u64 = args[3].parse()?;
     let mut t: toml::Table = toml::from_str(&std::fs::read_to_string("stages/deposition.toml")?)?;
     for a in &args[4..] {
-        let (k, v) = a
-            .split_once('=')
-            .ok_or_else(|| anyhow::anyhow!("bad override {a}"))?;
-        let (sec, key) = k
-            .split_once('.')
-            .ok_or_else(|| anyhow::anyhow!("bad key {k}"))?;
+        let (k, v) = a.split_once('=').ok_or_else(|| anyhow::anyhow!("bad override {a}"))?;
+        let (sec, key) = k.split_once('.').ok_or_else(|| anyhow::anyhow!("bad key {k}"))?;
         let val: toml::Table = toml::from_str(&format!("v = {v}"))?;
         t.get_mut(sec)
             .and_then(|s| s.as_table_mut())
@@ -49,24 +40,13 @@ fn main() -> anyhow::Result<()> {
     let lp: LayerParams = t["layer"].clone().try_into()?;
     let c = t["contacts"].as_table().unwrap();
     let g = |k: &str| c[k].as_float().unwrap();
-    let rows: Vec<Row> = repro::paper::read_csv(std::path::Path::new(
-        "paper_tables/table04_friction_restitution.csv",
-    ))?;
+    let rows: Vec<Row> = repro::paper::read_csv(std::path::Path::new("paper_tables/table04_friction_restitution.csv"))?;
     let pr = |p: &str, mu_r: f64, gamma: f64| {
         let r = rows.iter().find(|r| r.pair == p).unwrap();
-        PairContact {
-            mu: r.mu,
-            e: r.e,
-            mu_r,
-            gamma,
-        }
+        PairContact { mu: r.mu, e: r.e, mu_r, gamma }
     };
     let contacts = Contacts {
-        peek_peek: pr(
-            "PEEK-PEEK",
-            g("peek_peek_rolling"),
-            g("peek_peek_surface_energy"),
-        ),
+        peek_peek: pr("PEEK-PEEK", g("peek_peek_rolling"), g("peek_peek_surface_energy")),
         peek_cf: pr("CF-PEEK", g("peek_cf_rolling"), g("peek_cf_surface_energy")),
         cf_cf: pr("CF-CF", g("cf_cf_rolling"), g("cf_cf_surface_energy")),
         peek_glass: pr("PEEK-glass", g("peek_glass_rolling"), 0.0),
@@ -86,18 +66,10 @@ fn main() -> anyhow::Result<()> {
     };
     let peek = repro::stages::psd::read_samples(&psd.join("peek_samples.csv"))?;
     let cfl = repro::stages::psd::read_samples(&psd.join("cf_samples.csv"))?;
-    let powder = Powder {
-        name: format!("cf{cf}"),
-        cf_mass_fraction: cf,
-    };
+    let powder = Powder { name: format!("cf{cf}"), cf_mass_fraction: cf };
     let t0 = Instant::now();
     let sc = dep::build(&scene, &solids, &contacts, &powder, &peek, &cfl, seed)?;
-    let geom = LayerGeometry {
-        x0: sc.plate.x0,
-        x1: sc.plate.x1,
-        depth: sc.plate.depth,
-        width: sc.width,
-    };
+    let geom = LayerGeometry { x0: sc.plate.x0, x1: sc.plate.x1, depth: sc.plate.depth, width: sc.width };
     let steps = sc.total_steps();
     let n = sc.world.particles.len();
     let counts = sc.counts;

@@ -35,11 +35,7 @@ fn spec(v: f64, plate: bool, per_a: f64) -> (ImpactSpec, SolverParams) {
     let mut s = ImpactSpec {
         ball: peek(),
         ball_radius: 1e-3,
-        plate: plate.then(|| PlateSpec {
-            material: glass(),
-            radius: 4e-3,
-            thickness: 2e-3,
-        }),
+        plate: plate.then(|| PlateSpec { material: glass(), radius: 4e-3, thickness: 2e-3 }),
         velocity: v,
         element_size: 1.0,
         fine_extent: None,
@@ -49,21 +45,11 @@ fn spec(v: f64, plate: bool, per_a: f64) -> (ImpactSpec, SolverParams) {
     let h = s.hertz();
     s.element_size = h.max_contact_radius / per_a;
     s.fine_extent = Some(2.0 * h.max_contact_radius);
-    (
-        s,
-        SolverParams {
-            end_time: 3.0 * h.duration,
-            ..SolverParams::default()
-        },
-    )
+    (s, SolverParams { end_time: 3.0 * h.duration, ..SolverParams::default() })
 }
 
 fn main() -> anyhow::Result<()> {
-    let out = std::path::PathBuf::from(
-        std::env::args()
-            .nth(1)
-            .unwrap_or_else(|| "results/bench/fem".into()),
-    );
+    let out = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "results/bench/fem".into()));
     std::fs::create_dir_all(&out)?;
 
     // 1. mesh convergence, PEEK ball on a glass plate at 1.98 m/s (the stage's PEEK-glass pair)
@@ -77,13 +63,7 @@ fn main() -> anyhow::Result<()> {
         let wall = t0.elapsed().as_secs_f64();
         eprintln!(
             "a/h = {n:>4}: h = {:.2e} m, {} elements, {} steps, e = {:.5}, t_c = {:.4e} s, F = {:.4} N, {:.2} s",
-            s.element_size,
-            r.n_elements,
-            r.steps,
-            r.e,
-            r.contact_duration,
-            r.max_contact_force,
-            wall
+            s.element_size, r.n_elements, r.steps, r.e, r.contact_duration, r.max_contact_force, wall
         );
         rows.push((
             n,
@@ -121,10 +101,7 @@ fn main() -> anyhow::Result<()> {
         "PEEK on glass, 1.98 m/s: error vs the finest mesh (a/h = 16) against wall time (one core)",
         "wall time per run (s)",
         "relative difference (%)",
-        &[
-            ("e".into(), err_e, BLUE, true),
-            ("contact duration".into(), err_t, RED, true),
-        ],
+        &[("e".into(), err_e, BLUE, true), ("contact duration".into(), err_t, RED, true)],
         true,
     )?;
 
@@ -140,18 +117,8 @@ fn main() -> anyhow::Result<()> {
         let r = simulate(&s.problem(), &sp, &mut |_, _| {})?;
         let th = theory::thornton_restitution(x * vy, vy);
         let pf = r.history.last().unwrap().plastic / r.initial_energy;
-        eprintln!(
-            "V/V_y = {x:>5}: e = {:.4} (Thornton {:.4}), plastic {:.3}",
-            r.e, th, pf
-        );
-        csv.push_str(&format!(
-            "{x},{:.5},{:.6},{:.6},{:.6},{:.3}\n",
-            x * vy,
-            r.e,
-            th,
-            pf,
-            t0.elapsed().as_secs_f64()
-        ));
+        eprintln!("V/V_y = {x:>5}: e = {:.4} (Thornton {:.4}), plastic {:.3}", r.e, th, pf);
+        csv.push_str(&format!("{x},{:.5},{:.6},{:.6},{:.6},{:.3}\n", x * vy, r.e, th, pf, t0.elapsed().as_secs_f64()));
         fem_pts.push((x, r.e));
     }
     std::fs::write(out.join("e_vs_vy.csv"), csv)?;
@@ -159,10 +126,8 @@ fn main() -> anyhow::Result<()> {
         .map(|i| 0.5 * 50f64.powf(i as f64 / 200.0))
         .map(|x| (x, theory::thornton_restitution(x, 1.0)))
         .collect();
-    let asym: Vec<(f64, f64)> = (0..=100)
-        .map(|i| 2.0 * 10f64.powf(i as f64 / 100.0))
-        .map(|x| (x, 1.185 * x.powf(-0.25)))
-        .collect();
+    let asym: Vec<(f64, f64)> =
+        (0..=100).map(|i| 2.0 * 10f64.powf(i as f64 / 100.0)).map(|x| (x, 1.185 * x.powf(-0.25))).collect();
     figures::line_chart(
         &out.join("e_vs_vy.svg"),
         &format!("e vs V/V_y: elastic-perfectly-plastic PEEK (Y = 95 MPa) on a rigid flat, V_y = {vy:.3} m/s"),

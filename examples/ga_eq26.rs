@@ -48,10 +48,7 @@ fn parse_term(t: &str, letters: &mut Vec<char>) -> anyhow::Result<Vec<(usize, u3
     if t.eq_ignore_ascii_case("intercept") || t == "1" || t.eq_ignore_ascii_case("const") {
         return Ok(vec![]);
     }
-    let chars: Vec<char> = t
-        .chars()
-        .filter(|c| !c.is_whitespace() && *c != '*' && *c != '·')
-        .collect();
+    let chars: Vec<char> = t.chars().filter(|c| !c.is_whitespace() && *c != '*' && *c != '·').collect();
     let mut out: Vec<(usize, u32)> = Vec::new();
     let mut i = 0;
     while i < chars.len() {
@@ -80,18 +77,11 @@ fn parse_term(t: &str, letters: &mut Vec<char>) -> anyhow::Result<Vec<(usize, u3
 
 fn main() -> anyhow::Result<()> {
     let a = Args::parse();
-    let mut rdr = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .from_path(&a.coeffs)?;
+    let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_path(&a.coeffs)?;
     let head = rdr.headers()?.clone();
-    let col = |names: &[&str]| {
-        head.iter()
-            .position(|h| names.iter().any(|n| h.eq_ignore_ascii_case(n)))
-    };
+    let col = |names: &[&str]| head.iter().position(|h| names.iter().any(|n| h.eq_ignore_ascii_case(n)));
     let ti = col(&["term"]).ok_or_else(|| anyhow::anyhow!("no `term` column"))?;
-    let ci = col(&["coefficient", "coef", "value"])
-        .ok_or_else(|| anyhow::anyhow!("no `coefficient` column"))?;
+    let ci = col(&["coefficient", "coef", "value"]).ok_or_else(|| anyhow::anyhow!("no `coefficient` column"))?;
     let mut letters = Vec::new();
     let mut raw = Vec::new();
     for r in rdr.records() {
@@ -100,11 +90,8 @@ fn main() -> anyhow::Result<()> {
     }
     let mut order: Vec<char> = letters.clone();
     order.sort();
-    let remap: BTreeMap<usize, usize> = letters
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (i, order.iter().position(|o| o == l).expect("letter")))
-        .collect();
+    let remap: BTreeMap<usize, usize> =
+        letters.iter().enumerate().map(|(i, l)| (i, order.iter().position(|o| o == l).expect("letter"))).collect();
     let n = order.len();
     let terms: Vec<Term> = raw
         .into_iter()
@@ -117,25 +104,12 @@ fn main() -> anyhow::Result<()> {
         })
         .collect();
     let yhat = |x: &[f64]| -> f64 {
-        terms
-            .iter()
-            .map(|t| {
-                t.coef
-                    * t.powers
-                        .iter()
-                        .zip(x)
-                        .map(|(&p, xi)| xi.powi(p as i32))
-                        .product::<f64>()
-            })
-            .sum()
+        terms.iter().map(|t| t.coef * t.powers.iter().zip(x).map(|(&p, xi)| xi.powi(p as i32)).product::<f64>()).sum()
     };
     let target = a.target;
     let obj = |x: &[f64]| (yhat(x) - target).powi(2);
     let (lo, hi) = (vec![-1.0; n], vec![1.0; n]);
-    let params = GaParams {
-        function_tolerance: a.tolerance,
-        ..GaParams::default()
-    };
+    let params = GaParams { function_tolerance: a.tolerance, ..GaParams::default() };
     let seeds: Vec<u64> = (0..a.seeds).collect();
     let set = minimize_many(&obj, &lo, &hi, &params, &seeds);
     let names: Vec<String> = order.iter().map(|c| c.to_string()).collect();
@@ -143,46 +117,21 @@ fn main() -> anyhow::Result<()> {
     println!("seed,{},yhat,objective,generations,stop", names.join(","));
     for r in &set.runs {
         let xs: Vec<String> = r.best_x.iter().map(|v| format!("{v:.4}")).collect();
-        println!(
-            "{},{},{:.5},{:.3e},{},{:?}",
-            r.seed,
-            xs.join(","),
-            yhat(&r.best_x),
-            r.best_f,
-            r.generations,
-            r.stop
-        );
+        println!("{},{},{:.5},{:.3e},{},{:?}", r.seed, xs.join(","), yhat(&r.best_x), r.best_f, r.generations, r.stop);
     }
     for (i, nm) in names.iter().enumerate() {
         let s = &set.spread;
-        println!(
-            "{nm}: min {:.3} max {:.3} mean {:.3} std {:.3}",
-            s.min[i], s.max[i], s.mean[i], s.std[i]
-        );
+        println!("{nm}: min {:.3} max {:.3} mean {:.3} std {:.3}", s.min[i], s.max[i], s.mean[i], s.std[i]);
     }
-    let reference: Option<Vec<f64>> = a
-        .reference
-        .as_deref()
-        .map(|s| s.split(',').map(|v| v.trim().parse()).collect())
-        .transpose()?;
+    let reference: Option<Vec<f64>> =
+        a.reference.as_deref().map(|s| s.split(',').map(|v| v.trim().parse()).collect()).transpose()?;
     if let Some(r) = &reference {
         anyhow::ensure!(r.len() == n, "--reference needs {n} values");
-        println!(
-            "reference {r:?}: yhat {:.5}, objective {:.3e}",
-            yhat(r),
-            obj(r)
-        );
+        println!("reference {r:?}: yhat {:.5}, objective {:.3e}", yhat(r), obj(r));
     }
     if let Some(p) = &a.svg {
         let nm: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
-        solution_figure(
-            &set,
-            &nm,
-            &lo,
-            &hi,
-            reference.as_deref().map(|r| ("paper (Table 10)", r)),
-        )
-        .write_svg(p)?;
+        solution_figure(&set, &nm, &lo, &hi, reference.as_deref().map(|r| ("paper (Table 10)", r))).write_svg(p)?;
     }
     Ok(())
 }

@@ -2,22 +2,10 @@
 //! seeds: `cargo run --release --example ga_tune`.
 use repro::ga::{minimize, Crossover, GaParams};
 fn main() {
-    let sphere = |x: &[f64]| -> f64 {
-        x.iter()
-            .zip([0.3, -0.45, 0.7])
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum()
-    };
+    let sphere = |x: &[f64]| -> f64 { x.iter().zip([0.3, -0.45, 0.7]).map(|(a, b)| (a - b) * (a - b)).sum() };
     let rosen = |x: &[f64]| (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2);
-    for op in [
-        Crossover::Scattered,
-        Crossover::Blend { alpha: 0.5 },
-        Crossover::Sbx { eta: 10.0 },
-    ] {
-        let d = GaParams {
-            crossover: op,
-            ..GaParams::default()
-        };
+    for op in [Crossover::Scattered, Crossover::Blend { alpha: 0.5 }, Crossover::Sbx { eta: 10.0 }] {
+        let d = GaParams { crossover: op, ..GaParams::default() };
         let p = GaParams {
             population: Some(100),
             max_generations: Some(1000),
@@ -29,11 +17,7 @@ fn main() {
         for seed in 0..50 {
             let r = minimize(&sphere, &[-1.0; 3], &[1.0; 3], &d, seed);
             ws = ws.max(r.best_f);
-            if r.best_x
-                .iter()
-                .zip([0.3, -0.45, 0.7])
-                .any(|(x, c)| (x - c).abs() >= 5e-3)
-            {
+            if r.best_x.iter().zip([0.3, -0.45, 0.7]).any(|(x, c)| (x - c).abs() >= 5e-3) {
                 fails_s += 1;
             }
             let r = minimize(&rosen, &[-2.0; 2], &[2.0; 2], &p, seed);

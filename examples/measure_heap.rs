@@ -15,46 +15,26 @@ use std::collections::HashMap;
 
 fn read_dump(text: &str) -> Result<(Vec<[f64; 3]>, Vec<f64>)> {
     let lines: Vec<&str> = text.lines().collect();
-    let s = lines
-        .iter()
-        .rposition(|l| l.starts_with("ITEM: TIMESTEP"))
-        .context("no ITEM: TIMESTEP")?;
+    let s = lines.iter().rposition(|l| l.starts_with("ITEM: TIMESTEP")).context("no ITEM: TIMESTEP")?;
     let n: usize = lines[s + 3].trim().parse()?;
-    let h = (s..lines.len())
-        .find(|&i| lines[i].starts_with("ITEM: ATOMS"))
-        .context("no ITEM: ATOMS")?;
+    let h = (s..lines.len()).find(|&i| lines[i].starts_with("ITEM: ATOMS")).context("no ITEM: ATOMS")?;
     let cols: Vec<&str> = lines[h].split_whitespace().skip(2).collect();
-    let col = |c: &str| {
-        cols.iter()
-            .position(|&x| x == c)
-            .with_context(|| format!("no column {c}"))
-    };
+    let col = |c: &str| cols.iter().position(|&x| x == c).with_context(|| format!("no column {c}"));
     let (ix, iy, iz, ir) = (col("x")?, col("y")?, col("z")?, col("radius")?);
     let mut pos = Vec::with_capacity(n);
     let mut rad = Vec::with_capacity(n);
     for l in &lines[h + 1..h + 1 + n] {
-        let v: Vec<f64> = l
-            .split_whitespace()
-            .map(|t| t.parse())
-            .collect::<Result<_, _>>()?;
+        let v: Vec<f64> = l.split_whitespace().map(|t| t.parse()).collect::<Result<_, _>>()?;
         pos.push([v[ix], v[iy], v[iz]]);
         rad.push(v[ir]);
     }
     Ok((pos, rad))
 }
 
-fn read_repro_csv(
-    path: &str,
-    radius: Option<f64>,
-    radii: Option<&str>,
-) -> Result<(Vec<[f64; 3]>, Vec<f64>)> {
+fn read_repro_csv(path: &str, radius: Option<f64>, radii: Option<&str>) -> Result<(Vec<[f64; 3]>, Vec<f64>)> {
     let mut rdr = csv::Reader::from_path(path)?;
     let hdr = rdr.headers()?.clone();
-    let c = |name: &str| {
-        hdr.iter()
-            .position(|h| h == name)
-            .with_context(|| format!("{path}: no column {name}"))
-    };
+    let c = |name: &str| hdr.iter().position(|h| h == name).with_context(|| format!("{path}: no column {name}"));
     let (cs, ci, cx, cy, cz) = (c("step")?, c("id")?, c("x")?, c("y")?, c("z")?);
     let mut last: Option<u64> = None;
     let mut rows: Vec<(usize, [f64; 3])> = Vec::new();
@@ -65,10 +45,7 @@ fn read_repro_csv(
             last = Some(step);
             rows.clear();
         }
-        rows.push((
-            r[ci].parse()?,
-            [r[cx].parse()?, r[cy].parse()?, r[cz].parse()?],
-        ));
+        rows.push((r[ci].parse()?, [r[cx].parse()?, r[cy].parse()?, r[cz].parse()?]));
     }
     rows.sort_by_key(|r| r.0);
     let rad: Vec<f64> = match (radius, radii) {
@@ -76,14 +53,8 @@ fn read_repro_csv(
         (None, Some(f)) => {
             let mut rr = csv::Reader::from_path(f)?;
             let h = rr.headers()?.clone();
-            let k = h
-                .iter()
-                .position(|x| x == "radius")
-                .context("radii file: no radius column")?;
-            let all: Vec<f64> = rr
-                .records()
-                .map(|r| Ok(r?[k].parse()?))
-                .collect::<Result<_>>()?;
+            let k = h.iter().position(|x| x == "radius").context("radii file: no radius column")?;
+            let all: Vec<f64> = rr.records().map(|r| Ok(r?[k].parse()?)).collect::<Result<_>>()?;
             rows.iter().map(|(i, _)| all[*i]).collect()
         }
         _ => bail!("a particles.csv needs --radius or --radii"),
@@ -93,9 +64,7 @@ fn read_repro_csv(
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let file = args
-        .first()
-        .context("usage: measure_heap FILE [--radius R | --radii CSV] [--json OUT]")?;
+    let file = args.first().context("usage: measure_heap FILE [--radius R | --radii CSV] [--json OUT]")?;
     let mut opt: HashMap<&str, &str> = HashMap::new();
     for w in args[1..].chunks(2) {
         if w.len() == 2 {
@@ -114,13 +83,7 @@ fn main() -> Result<()> {
         .directions
         .iter()
         .map(|d| {
-            format!(
-                "{} {}",
-                d.direction.label(),
-                d.fit
-                    .as_ref()
-                    .map_or("-".into(), |f| format!("{:.2}", f.angle_deg))
-            )
+            format!("{} {}", d.direction.label(), d.fit.as_ref().map_or("-".into(), |f| format!("{:.2}", f.angle_deg)))
         })
         .collect();
     println!(

@@ -165,10 +165,7 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
 fn report_error(e: &anyhow::Error) {
     // Bad input: exactly one line naming file and key.
     if let Some(ie) = e.chain().find_map(|c| c.downcast_ref::<InputError>()) {
-        let ctx = e
-            .chain()
-            .take_while(|c| c.downcast_ref::<InputError>().is_none())
-            .map(|c| c.to_string());
+        let ctx = e.chain().take_while(|c| c.downcast_ref::<InputError>().is_none()).map(|c| c.to_string());
         let ctx: Vec<String> = ctx.collect();
         if ctx.is_empty() {
             eprintln!("repro: {ie}");
@@ -185,14 +182,9 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
         if n == 0 {
             return Err(InputError::new("command line", "--threads", "must be >= 1, got 0").into());
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()?;
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
     }
-    let options = RunOptions {
-        quiet: cli.quiet,
-        wait_for_lock: !cli.no_wait,
-    };
+    let options = RunOptions { quiet: cli.quiet, wait_for_lock: !cli.no_wait };
     let load = || -> anyhow::Result<Pipeline> {
         Ok(Pipeline::load(&cli.root, cli.profile.as_deref(), registry())?.with_options(options))
     };
@@ -218,13 +210,7 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
             } else {
                 let w = st.iter().map(|s| s.stage.len()).max().unwrap_or(0);
                 for s in &st {
-                    println!(
-                        "{:<w$}  {:<7}  {}  {}",
-                        s.stage,
-                        s.state.to_string(),
-                        &s.key[..12],
-                        s.reason
-                    );
+                    println!("{:<w$}  {:<7}  {}  {}", s.stage, s.state.to_string(), &s.key[..12], s.reason);
                 }
                 let n = st.iter().filter(|s| s.state != State::Fresh).count();
                 if !cli.quiet {
@@ -246,11 +232,7 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
             let p = load()?;
             let removed = p.clean(all)?;
             if !cli.quiet {
-                eprintln!(
-                    "removed {} store entr{}",
-                    removed.len(),
-                    if removed.len() == 1 { "y" } else { "ies" }
-                );
+                eprintln!("removed {} store entr{}", removed.len(), if removed.len() == 1 { "y" } else { "ies" });
             }
             Ok(0)
         }
@@ -263,8 +245,7 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
                 let ok = finish_run(&report) == 0;
                 (p.verify_records(Some(&report))?, ok)
             };
-            let flat: Vec<&crate::pipeline::VerifyRecord> =
-                records.iter().flat_map(|(_, r)| r).collect();
+            let flat: Vec<&crate::pipeline::VerifyRecord> = records.iter().flat_map(|(_, r)| r).collect();
             if json {
                 println!("{}", serde_json::to_string_pretty(&flat)?);
             } else {
@@ -272,11 +253,7 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
             }
             let bad = flat.iter().filter(|r| !r.ok).count();
             if !cli.quiet {
-                eprintln!(
-                    "{} records from {} stages, {bad} outside tolerance",
-                    flat.len(),
-                    records.len()
-                );
+                eprintln!("{} records from {} stages, {bad} outside tolerance", flat.len(), records.len());
             }
             Ok(if bad > 0 || !built_ok { 1 } else { 0 })
         }
@@ -330,11 +307,7 @@ fn finish_run(report: &RunReport) -> i32 {
 /// Format a number with about 5 significant digits, in a fixed width.
 fn num(v: f64) -> String {
     if v == 0.0 || (v.abs() >= 1e-3 && v.abs() < 1e6) {
-        let digits = if v == 0.0 {
-            0
-        } else {
-            (4 - v.abs().log10().floor() as i32).clamp(0, 8) as usize
-        };
+        let digits = if v == 0.0 { 0 } else { (4 - v.abs().log10().floor() as i32).clamp(0, 8) as usize };
         format!("{v:.digits$}")
     } else if v.is_finite() {
         format!("{v:.4e}")
@@ -344,16 +317,8 @@ fn num(v: f64) -> String {
 }
 
 fn print_verify_table(recs: &[&crate::pipeline::VerifyRecord]) {
-    let w = recs
-        .iter()
-        .map(|r| r.location.len())
-        .max()
-        .unwrap_or(8)
-        .max(8);
-    println!(
-        "{:<w$}  {:>12}  {:>12}  {:>10}  {:>9}  ok",
-        "location", "paper", "reproduced", "rel_diff", "tolerance"
-    );
+    let w = recs.iter().map(|r| r.location.len()).max().unwrap_or(8).max(8);
+    println!("{:<w$}  {:>12}  {:>12}  {:>10}  {:>9}  ok", "location", "paper", "reproduced", "rel_diff", "tolerance");
     for r in recs {
         println!(
             "{:<w$}  {:>12}  {:>12}  {:>10}  {:>9}  {}",
@@ -369,16 +334,8 @@ fn print_verify_table(recs: &[&crate::pipeline::VerifyRecord]) {
 
 fn print_audit_table(recs: &[crate::pipeline::AuditRecord]) {
     use crate::pipeline::AuditStatus;
-    let w = recs
-        .iter()
-        .map(|r| r.location.len())
-        .max()
-        .unwrap_or(8)
-        .max(8);
-    println!(
-        "{:<w$}  {:>12}  {:>12}  {:<16}  note",
-        "location", "paper", "recomputed", "status"
-    );
+    let w = recs.iter().map(|r| r.location.len()).max().unwrap_or(8).max(8);
+    println!("{:<w$}  {:>12}  {:>12}  {:<16}  note", "location", "paper", "recomputed", "status");
     for r in recs {
         let status = match r.status {
             AuditStatus::Agrees => "agrees",

@@ -11,21 +11,9 @@ use repro::scenes::powder_mix::{MixScaling, Powder};
 
 fn solids() -> Solids {
     Solids {
-        peek: Solid {
-            youngs_modulus: 3.6e9,
-            poisson: 0.38,
-            density: 1300.0,
-        },
-        cf: Solid {
-            youngs_modulus: 15e9,
-            poisson: 0.2,
-            density: 1760.0,
-        },
-        glass: Solid {
-            youngs_modulus: 61e9,
-            poisson: 0.2,
-            density: 2230.0,
-        },
+        peek: Solid { youngs_modulus: 3.6e9, poisson: 0.38, density: 1300.0 },
+        cf: Solid { youngs_modulus: 15e9, poisson: 0.2, density: 1760.0 },
+        glass: Solid { youngs_modulus: 61e9, poisson: 0.2, density: 2230.0 },
     }
 }
 
@@ -76,11 +64,7 @@ fn scene() -> AorScene {
 }
 
 fn reading() -> AorParams {
-    AorParams {
-        base_cut: 1.0,
-        cap_fraction: 0.85,
-        ..AorParams::default()
-    }
+    AorParams { base_cut: 1.0, cap_fraction: 0.85, ..AorParams::default() }
 }
 
 fn contacts(mu_r: f64) -> ContactTable {
@@ -95,28 +79,8 @@ fn contacts(mu_r: f64) -> ContactTable {
 #[test]
 fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
     let t = std::time::Instant::now();
-    let lo = run_aor(
-        &scene(),
-        &red(),
-        &mix(),
-        &solids(),
-        &powder(0.0),
-        &contacts(0.08),
-        &reading(),
-        7,
-    )
-    .unwrap();
-    let hi = run_aor(
-        &scene(),
-        &red(),
-        &mix(),
-        &solids(),
-        &powder(0.0),
-        &contacts(0.3),
-        &reading(),
-        7,
-    )
-    .unwrap();
+    let lo = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.0), &contacts(0.08), &reading(), 7).unwrap();
+    let hi = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.0), &contacts(0.3), &reading(), 7).unwrap();
     eprintln!(
         "mu_r 0.08: {:.2} deg (overall {:.2}), H = {:.2} d, rest {}; mu_r 0.3: {:.2} deg (overall {:.2}), H = {:.2} d, rest {}; {} steps; {:.1?}",
         lo.angle_deg,
@@ -132,10 +96,7 @@ fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
     );
     for r in [&lo, &hi] {
         let a = r.reading.as_ref().unwrap().overall.angle_deg;
-        assert!(
-            a.is_finite() && a > 3.0 && a < 70.0,
-            "implausible angle {a}"
-        );
+        assert!(a.is_finite() && a > 3.0 && a < 70.0, "implausible angle {a}");
         // A heap above the base layer: higher than twice the base cut (1 d) of the reading.
         assert!(
             r.reading.as_ref().unwrap().overall.h_max > 2.0 * r.d,
@@ -144,8 +105,7 @@ fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
         );
     }
     assert!(
-        hi.reading.as_ref().unwrap().overall.angle_deg
-            > lo.reading.as_ref().unwrap().overall.angle_deg + 2.0,
+        hi.reading.as_ref().unwrap().overall.angle_deg > lo.reading.as_ref().unwrap().overall.angle_deg + 2.0,
         "rolling friction 0.3 should steepen the heap: {} vs {}",
         hi.reading.as_ref().unwrap().overall.angle_deg,
         lo.reading.as_ref().unwrap().overall.angle_deg
@@ -154,29 +114,11 @@ fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
 
 #[test]
 fn cf_mixture_places_the_mass_fraction_and_reads_a_heap() {
-    let r = run_aor(
-        &scene(),
-        &red(),
-        &mix(),
-        &solids(),
-        &powder(0.3),
-        &contacts(0.1),
-        &reading(),
-        3,
-    )
-    .unwrap();
-    eprintln!(
-        "CF30: {:?}, angle {:.2}",
-        r.placed,
-        r.reading.as_ref().unwrap().overall.angle_deg
-    );
+    let r = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.3), &contacts(0.1), &reading(), 3).unwrap();
+    eprintln!("CF30: {:?}, angle {:.2}", r.placed, r.reading.as_ref().unwrap().overall.angle_deg);
     assert!(r.placed.cf_fibres > 0);
     // The last grain of each phase may overshoot: a few per cent.
-    assert!(
-        (r.placed.cf_mass_fraction - 0.3).abs() < 0.05,
-        "{:?}",
-        r.placed
-    );
+    assert!((r.placed.cf_mass_fraction - 0.3).abs() < 0.05, "{:?}", r.placed);
     assert!(r.reading.as_ref().unwrap().overall.angle_deg.is_finite());
 }
 
@@ -192,22 +134,9 @@ fn poured_bulk_density_is_a_loose_random_packing() {
         min_time: 0.1,
         rest_speed: 0.01,
     };
-    let r = run_bulk_density(
-        &s,
-        &red(),
-        &mix(),
-        &solids(),
-        &powder(0.0),
-        &contacts(0.1),
-        5,
-    )
-    .unwrap();
+    let r = run_bulk_density(&s, &red(), &mix(), &solids(), &powder(0.0), &contacts(0.1), 5).unwrap();
     eprintln!("bulk: {:?}", r.reading);
     // Narrow spheres with friction poured into a cup of 10 d: random loose packing
     // 0.50-0.60 in the bulk, lowered by the wall layer (Scott & Kilgour 1969 wall effect).
-    assert!(
-        r.reading.packing_fraction > 0.40 && r.reading.packing_fraction < 0.64,
-        "{:?}",
-        r.reading
-    );
+    assert!(r.reading.packing_fraction > 0.40 && r.reading.packing_fraction < 0.64, "{:?}", r.reading);
 }

@@ -40,21 +40,14 @@ fn coded(inp: &PaperInputs) -> Vec<Vec<i8>> {
 fn table6_is_the_cyclic_plackett_burman_design() {
     let inp = inputs();
     let c = coded(&inp);
-    let g: Vec<i8> = "++-+++---+-"
-        .chars()
-        .map(|ch| if ch == '+' { 1 } else { -1 })
-        .collect();
+    let g: Vec<i8> = "++-+++---+-".chars().map(|ch| if ch == '+' { 1 } else { -1 }).collect();
     for (r, row) in c.iter().enumerate().take(11) {
         let want: Vec<i8> = (0..11).map(|j| g[(j + 11 - r) % 11]).collect();
         assert_eq!(row, &want, "run {}", r + 1);
     }
     assert!(c[11].iter().all(|&v| v == -1));
     let recs = run(&inp, &AuditParams::default()).unwrap().records;
-    let st = recs
-        .iter()
-        .find(|r| r.location.starts_with("Table 6 / rows equal"))
-        .unwrap()
-        .status;
+    let st = recs.iter().find(|r| r.location.starts_with("Table 6 / rows equal")).unwrap().status;
     assert_eq!(st, AuditStatus::Agrees);
 }
 
@@ -77,18 +70,10 @@ fn table7_from_contrasts_agrees_only_within_the_rounding_of_the_printed_aor() {
     let ms_res = (sst - ss_model) / 3.0;
     let mut beyond_print = 0;
     for (j, (contrast, s)) in ss.iter().enumerate() {
-        let printed = inp
-            .pb_anova
-            .iter()
-            .find(|r| r.source == format!("X{j}"))
-            .unwrap();
+        let printed = inp.pb_anova.iter().find(|r| r.source == format!("X{j}")).unwrap();
         // |d SS| <= 2 |contrast| / n * sum |x_i| * 0.005 = |contrast| * 0.01 (worst case).
         let bound = contrast.abs() * 0.01 + printed.sum_sq.half_ulp();
-        assert!(
-            (s - printed.sum_sq.value).abs() <= bound,
-            "X{j}: {s} vs {}",
-            printed.sum_sq.value
-        );
+        assert!((s - printed.sum_sq.value).abs() <= bound, "X{j}: {s} vs {}", printed.sum_sq.value);
         if (s - printed.sum_sq.value).abs() > printed.sum_sq.half_ulp() {
             beyond_print += 1;
         }
@@ -98,19 +83,13 @@ fn table7_from_contrasts_agrees_only_within_the_rounding_of_the_printed_aor() {
         assert!((p - pp.value).abs() < 0.002, "X{j}: p {p} vs {}", pp.value);
     }
     // The paper's sums of squares were not computed from the 2-decimal AORs of Table 6.
-    assert!(
-        beyond_print >= 5,
-        "only {beyond_print} SS differ beyond print precision"
-    );
+    assert!(beyond_print >= 5, "only {beyond_print} SS differ beyond print precision");
     // R^2 and adjusted R^2.
     let r2 = ss_model / sst;
     assert!((r2 - 0.9756).abs() < 2e-4);
     assert!(((1.0 - (1.0 - r2) * 11.0 / 3.0) - 0.9106).abs() < 3e-4);
     let recs = run(&inp, &AuditParams::default()).unwrap().records;
-    let t7: Vec<_> = recs
-        .iter()
-        .filter(|r| r.location.starts_with("Table 7"))
-        .collect();
+    let t7: Vec<_> = recs.iter().filter(|r| r.location.starts_with("Table 7")).collect();
     assert!(t7.len() > 50);
     for r in t7 {
         assert_eq!(r.status, AuditStatus::Agrees, "{}: {}", r.location, r.note);

@@ -16,32 +16,17 @@ fn stage_writes_records_and_tables() {
     let p = params(&toml_text);
     Audit.check(&p).unwrap();
     let out = tempfile::tempdir().unwrap();
-    let ctx = StageContext::new(
-        p,
-        out.path().to_path_buf(),
-        BTreeMap::new(),
-        root.join("paper_tables"),
-        true,
-    );
+    let ctx = StageContext::new(p, out.path().to_path_buf(), BTreeMap::new(), root.join("paper_tables"), true);
     Audit.run(&ctx).unwrap();
     let recs: Vec<AuditRecord> =
-        serde_json::from_str(&std::fs::read_to_string(out.path().join("audit.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("audit.json")).unwrap()).unwrap();
     assert!(recs.len() > 100);
     for r in &recs {
-        assert!(
-            r.location.starts_with("Table ") || r.location.starts_with("Eq. "),
-            "{}",
-            r.location
-        );
+        assert!(r.location.starts_with("Table ") || r.location.starts_with("Eq. "), "{}", r.location);
         assert!(!r.note.is_empty(), "{}", r.location);
     }
     let n = |s: AuditStatus| recs.iter().filter(|r| r.status == s).count();
-    assert!(
-        n(AuditStatus::Agrees) > 0
-            && n(AuditStatus::Disagrees) > 0
-            && n(AuditStatus::CannotReproduce) > 0
-    );
+    assert!(n(AuditStatus::Agrees) > 0 && n(AuditStatus::Disagrees) > 0 && n(AuditStatus::CannotReproduce) > 0);
     for f in [
         "audit.md",
         "audit/records.csv",
@@ -50,8 +35,7 @@ fn stage_writes_records_and_tables() {
         "audit/eq25_eq26.csv",
         "audit/table09_coefficients.csv",
     ] {
-        let t =
-            std::fs::read_to_string(out.path().join(f)).unwrap_or_else(|_| panic!("missing {f}"));
+        let t = std::fs::read_to_string(out.path().join(f)).unwrap_or_else(|_| panic!("missing {f}"));
         assert!(t.lines().count() > 3, "{f}");
     }
     // Deterministic: a second run writes identical bytes.

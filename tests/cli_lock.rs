@@ -15,11 +15,7 @@ fn project() -> tempfile::TempDir {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
     if let Ok(rd) = std::fs::read_dir(repo.join("paper_tables")) {
         for e in rd.flatten() {
-            std::fs::copy(
-                e.path(),
-                dir.path().join("paper_tables").join(e.file_name()),
-            )
-            .unwrap();
+            std::fs::copy(e.path(), dir.path().join("paper_tables").join(e.file_name())).unwrap();
         }
     }
     let f = repo.join("stages/audit.toml");
@@ -54,17 +50,9 @@ fn no_wait_refuses_while_the_lock_is_held() {
         assert!(err.contains("results/.lock"), "{err}");
     }
     // Read-only verbs do not need the lock.
-    let out = Command::new(env!("CARGO_BIN_EXE_repro"))
-        .arg("--root")
-        .arg(dir.path())
-        .arg("status")
-        .output()
-        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_repro")).arg("--root").arg(dir.path()).arg("status").output().unwrap();
     assert_eq!(out.status.code(), Some(0));
-    assert!(
-        !dir.path().join("results/store").exists(),
-        "a refused run touched nothing"
-    );
+    assert!(!dir.path().join("results/store").exists(), "a refused run touched nothing");
     drop(lock);
 }
 
@@ -82,14 +70,8 @@ fn without_no_wait_it_waits_then_proceeds() {
     let mut err = BufReader::new(child.stderr.take().unwrap());
     let mut first = String::new();
     err.read_line(&mut first).unwrap();
-    assert_eq!(
-        first.trim_end(),
-        "waiting for another repro holding results/.lock"
-    );
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "still waiting while the lock is held"
-    );
+    assert_eq!(first.trim_end(), "waiting for another repro holding results/.lock");
+    assert!(child.try_wait().unwrap().is_none(), "still waiting while the lock is held");
     drop(lock);
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(0));

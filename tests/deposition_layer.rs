@@ -5,37 +5,20 @@
 use repro::error::Validate;
 use repro::pipeline::Params;
 use repro::pipeline::Stage;
-use repro::scenes::deposition::layer::{
-    improvement, mean_std, read_layer, LayerGeometry, LayerParams,
-};
+use repro::scenes::deposition::layer::{improvement, mean_std, read_layer, LayerGeometry, LayerParams};
 
 fn params() -> LayerParams {
     // two sections, at y = 30 and 170 µm: centre lines of lattice columns (r = 10 µm)
-    LayerParams {
-        sections: 2,
-        section_margin_mm: 0.05,
-        wall_margin_um: 30.0,
-        spacing_um: 0.1,
-        packing_bins: 4,
-    }
+    LayerParams { sections: 2, section_margin_mm: 0.05, wall_margin_um: 30.0, spacing_um: 0.1, packing_bins: 4 }
 }
 
-const G: LayerGeometry = LayerGeometry {
-    x0: 0.0,
-    x1: 1.0e-3,
-    depth: 0.2e-3,
-    width: 0.2e-3,
-};
+const G: LayerGeometry = LayerGeometry { x0: 0.0, x1: 1.0e-3, depth: 0.2e-3, width: 0.2e-3 };
 
 /// A square lattice of spheres of radius r filling the groove up to the top z = 0, the
 /// top row's centres raised by `bump(i)` µm.
 fn layer(r: f64, bump: impl Fn(usize) -> f64) -> (Vec<[f64; 3]>, Vec<f64>) {
     let d = 2.0 * r;
-    let (nx, ny, nz) = (
-        (G.x1 / d) as usize,
-        (G.width / d) as usize,
-        (G.depth / d) as usize,
-    );
+    let (nx, ny, nz) = ((G.x1 / d) as usize, (G.width / d) as usize, (G.depth / d) as usize);
     let mut pos = Vec::new();
     for k in 0..nz {
         for j in 0..ny {
@@ -62,20 +45,11 @@ fn flat_layer_has_only_the_cap_ripple_and_roughness_is_monotone() {
     // resolves the square-root valleys to 0.5 %)
     let ripple = r * (2.0 / 3.0 - std::f64::consts::PI.powi(2) / 16.0).sqrt();
     for s in &flat.sections {
-        assert!(
-            ((s.std - ripple) / ripple).abs() < 0.01,
-            "flat layer σ {} vs ripple {}",
-            s.std,
-            ripple
-        );
+        assert!(((s.std - ripple) / ripple).abs() < 0.01, "flat layer σ {} vs ripple {}", s.std, ripple);
         assert!(s.covered > 0.99);
         // mean height of the caps: top centres at −r, mean cap π r/4 above them
         let mean = -r + std::f64::consts::PI * r / 4.0;
-        assert!(
-            (s.mean - mean).abs() < 0.02 * r,
-            "mean {} vs {mean}",
-            s.mean
-        );
+        assert!((s.mean - mean).abs() < 0.02 * r, "mean {} vs {mean}", s.mean);
     }
     // rough layers: every other column raised by a, σ grows with a
     let mut last = flat.sections.iter().map(|s| s.std).fold(0.0, f64::max);
@@ -89,10 +63,7 @@ fn flat_layer_has_only_the_cap_ripple_and_roughness_is_monotone() {
     // the simple cubic packing fraction π/6 in the full slabs
     let inner = &flat.packing[..];
     let mean = inner.iter().sum::<f64>() / inner.len() as f64;
-    assert!(
-        (mean - std::f64::consts::PI / 6.0).abs() < 0.01,
-        "packing {mean}"
-    );
+    assert!((mean - std::f64::consts::PI / 6.0).abs() < 0.01, "packing {mean}");
 }
 
 #[test]
@@ -129,9 +100,7 @@ fn stage_parameter_errors_name_the_key() {
     .unwrap();
     t.insert("materials".into(), materials["materials"].clone());
     let stage = repro::stages::deposition::Deposition;
-    stage
-        .check(&Params::new(t.clone(), "stages/deposition.toml"))
-        .expect("shipped parameters are valid");
+    stage.check(&Params::new(t.clone(), "stages/deposition.toml")).expect("shipped parameters are valid");
     let cases: [(&str, &str, toml::Value); 4] = [
         ("scene", "blade_angle_deg", toml::Value::Float(200.0)),
         ("scene", "fibre_min_length_um", toml::Value::Float(1.0)),
@@ -141,21 +110,11 @@ fn stage_parameter_errors_name_the_key() {
     for (sec, key, v) in cases {
         let mut bad = t.clone();
         bad[sec].as_table_mut().unwrap().insert(key.into(), v);
-        let e = stage
-            .check(&Params::new(bad, "stages/deposition.toml"))
-            .unwrap_err()
-            .to_string();
+        let e = stage.check(&Params::new(bad, "stages/deposition.toml")).unwrap_err().to_string();
         assert!(e.contains(&format!("{sec}.{key}")), "{sec}.{key}: {e}");
     }
     // unknown keys are refused
     let mut bad = t.clone();
-    bad["scene"]
-        .as_table_mut()
-        .unwrap()
-        .insert("blade_sped".into(), toml::Value::Float(1.0));
-    assert!(stage
-        .check(&Params::new(bad, "f"))
-        .unwrap_err()
-        .to_string()
-        .contains("blade_sped"));
+    bad["scene"].as_table_mut().unwrap().insert("blade_sped".into(), toml::Value::Float(1.0));
+    assert!(stage.check(&Params::new(bad, "f")).unwrap_err().to_string().contains("blade_sped"));
 }

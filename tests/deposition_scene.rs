@@ -5,9 +5,7 @@
 
 use repro::dem::Material;
 use repro::scenes::deposition::layer::{read_layer, LayerGeometry, LayerParams};
-use repro::scenes::deposition::{
-    self as dep, Contacts, DepositionParams, PairContact, Powder, Solids, CF,
-};
+use repro::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids, CF};
 
 fn scene() -> DepositionParams {
     let text = std::fs::read_to_string("stages/deposition.toml").unwrap();
@@ -24,12 +22,8 @@ fn scene() -> DepositionParams {
 }
 
 fn solids() -> Solids {
-    let m = |n: &str, e: f64, nu: f64, rho: f64| Material {
-        name: n.into(),
-        density: rho,
-        youngs_modulus: e,
-        poisson: nu,
-    };
+    let m =
+        |n: &str, e: f64, nu: f64, rho: f64| Material { name: n.into(), density: rho, youngs_modulus: e, poisson: nu };
     Solids {
         peek: m("peek", 3.6e9, 0.38, 1300.0),
         cf: m("cf", 15e9, 0.2, 1760.0),
@@ -52,25 +46,12 @@ fn contacts() -> Contacts {
 fn tiny_run_fills_the_groove_to_its_top() {
     let p = scene();
     let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect(); // 30–50 µm
-    let powder = Powder {
-        name: "PEEK".into(),
-        cf_mass_fraction: 0.0,
-    };
+    let powder = Powder { name: "PEEK".into(), cf_mass_fraction: 0.0 };
     let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[40.0], 7).unwrap();
-    let geom = LayerGeometry {
-        x0: sc.plate.x0,
-        x1: sc.plate.x1,
-        depth: sc.plate.depth,
-        width: sc.width,
-    };
+    let geom = LayerGeometry { x0: sc.plate.x0, x1: sc.plate.x1, depth: sc.plate.depth, width: sc.width };
     let res = sc.run(&mut |_, _| {}).unwrap();
-    let lp = LayerParams {
-        sections: 3,
-        section_margin_mm: 0.03,
-        wall_margin_um: 20.0,
-        spacing_um: 1.0,
-        packing_bins: 3,
-    };
+    let lp =
+        LayerParams { sections: 3, section_margin_mm: 0.03, wall_margin_um: 20.0, spacing_um: 1.0, packing_bins: 3 };
     let r = read_layer(&res.positions, &res.radii, &geom, &lp).unwrap();
     let d = 40e-6;
     for s in &r.sections {
@@ -79,30 +60,14 @@ fn tiny_run_fills_the_groove_to_its_top() {
         // empty), never above the plate by more than a radius (nothing passes under a
         // blade sliding on the plate)
         let depth = p.groove_depth_mm * 1e-3;
-        assert!(
-            s.mean > -0.5 * depth && s.mean < 0.5 * d,
-            "section y = {}: mean height {} m",
-            s.y,
-            s.mean
-        );
-        assert!(
-            s.covered > 0.9,
-            "holes down to the bottom: covered {}",
-            s.covered
-        );
+        assert!(s.mean > -0.5 * depth && s.mean < 0.5 * d, "section y = {}: mean height {} m", s.y, s.mean);
+        assert!(s.covered > 0.9, "holes down to the bottom: covered {}", s.covered);
     }
     // a poured, scraped layer: between random loose and random close packing (corrected
     // for the wall-excluded volume of a groove only 3 diameters deep)
-    assert!(
-        r.packing_mean > 0.35 && r.packing_mean < 0.64,
-        "packing {}",
-        r.packing_mean
-    );
+    assert!(r.packing_mean > 0.35 && r.packing_mean < 0.64, "packing {}", r.packing_mean);
     // every particle is accounted for: in the groove, on the plate or riding ahead
-    assert!(res
-        .positions
-        .iter()
-        .all(|x| x[2] > -p.groove_depth_mm * 1e-3 && x[1] > 0.0 && x[1] < p.width_mm * 1e-3));
+    assert!(res.positions.iter().all(|x| x[2] > -p.groove_depth_mm * 1e-3 && x[1] > 0.0 && x[1] < p.width_mm * 1e-3));
 }
 
 #[test]
@@ -110,10 +75,7 @@ fn cf_charge_is_made_of_fibres_at_the_mass_fraction() {
     let mut p = scene();
     p.fibre_diameter_um = 10.0;
     p.fibre_min_length_um = 10.0;
-    let powder = Powder {
-        name: "PEEK/CF_30wt%".into(),
-        cf_mass_fraction: 0.3,
-    };
+    let powder = Powder { name: "PEEK/CF_30wt%".into(), cf_mass_fraction: 0.3 };
     let sc = dep::build(&p, &solids(), &contacts(), &powder, &[40.0], &[30.0], 3).unwrap();
     let w = &sc.world;
     // a 30 µm fibre of 10 µm spheres at 5 µm spacing: 1 + (30 − 10)/5 = 5 members
@@ -123,10 +85,7 @@ fn cf_charge_is_made_of_fibres_at_the_mass_fraction() {
     }
     let m_cf: f64 = w.bodies.mass.iter().sum();
     let p_ = &w.particles;
-    let m_peek: f64 = (0..p_.len())
-        .filter(|&i| p_.material[i] != CF)
-        .map(|i| p_.mass[i])
-        .sum();
+    let m_peek: f64 = (0..p_.len()).filter(|&i| p_.material[i] != CF).map(|i| p_.mass[i]).sum();
     let w_cf = m_cf / (m_cf + m_peek);
     // sized by spherocylinder volume; the union of the spheres is a little smaller, and
     // each component may overshoot by one particle
@@ -140,27 +99,12 @@ fn tiny_cf_run_is_bit_identical_with_one_and_two_threads() {
     p.fibre_min_length_um = 20.0;
     p.groove_length_mm = 0.2;
     p.heap_length_mm = 0.2;
-    let powder = Powder {
-        name: "PEEK/CF_30wt%".into(),
-        cf_mass_fraction: 0.3,
-    };
+    let powder = Powder { name: "PEEK/CF_30wt%".into(), cf_mass_fraction: 0.3 };
     let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect();
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let sc = dep::build(
-                &p,
-                &solids(),
-                &contacts(),
-                &powder,
-                &sizes,
-                &[30.0, 60.0],
-                5,
-            )
-            .unwrap();
+            let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[30.0, 60.0], 5).unwrap();
             sc.run(&mut |_, _| {}).unwrap()
         })
     };

@@ -7,31 +7,16 @@ use repro::dem::{InteractionTable, Material, Particles, SimParams, World, V3};
 use repro::scenes::deposition::walls::{Blade, GroovePlate, SceneWalls};
 
 fn glassy() -> Material {
-    Material {
-        name: "m".into(),
-        density: 1300.0,
-        youngs_modulus: 1.0e6,
-        poisson: 0.3,
-    }
+    Material { name: "m".into(), density: 1300.0, youngs_modulus: 1.0e6, poisson: 0.3 }
 }
 
 fn world(pos: V3, r: f64, mu: f64, gravity: V3) -> World {
     let mut p = Particles::default();
     p.push(0, r, 1300.0, pos, V3::zeros(), V3::zeros());
-    let c = PairCoefficients {
-        restitution: 0.5,
-        sliding_friction: mu,
-        rolling_friction: 0.0,
-        surface_energy: 0.0,
-    };
+    let c = PairCoefficients { restitution: 0.5, sliding_friction: mu, rolling_friction: 0.0, surface_energy: 0.0 };
     let t = InteractionTable::single(glassy(), c);
     // the blow-up detector's reference speed knows nothing of the moving blade
-    let params = SimParams {
-        dt: 2.0e-7,
-        gravity,
-        blowup_factor: 1.0e3,
-        ..SimParams::default()
-    };
+    let params = SimParams { dt: 2.0e-7, gravity, blowup_factor: 1.0e3, ..SimParams::default() };
     World::new(p, vec![], t, params).unwrap()
 }
 
@@ -40,11 +25,7 @@ fn blade_moves_as_prescribed_and_a_struck_sphere_leaves_at_v_times_one_plus_e() 
     // no gravity: a sphere in front of a vertical blade moving at 0.05 m/s
     let r = 20e-6;
     let mut w = world(V3::new(30e-6, 0.0, 100e-6), r, 0.0, V3::zeros());
-    let plate = GroovePlate {
-        x0: 1.0,
-        x1: 2.0,
-        depth: 1e-3,
-    }; // groove far away
+    let plate = GroovePlate { x0: 1.0, x1: 2.0, depth: 1e-3 }; // groove far away
     let v = 0.05;
     let blade0 = Blade {
         x_edge: 0.0,
@@ -71,11 +52,7 @@ fn blade_moves_as_prescribed_and_a_struck_sphere_leaves_at_v_times_one_plus_e() 
     let vx = w.particles.vel[0].x;
     assert!(x > x_blade + r, "sphere at {x}, blade at {x_blade}");
     let e = 0.5;
-    assert!(
-        (vx - v * (1.0 + e)).abs() < 0.01 * v,
-        "sphere speed {vx} vs v(1+e) = {}",
-        v * (1.0 + e)
-    );
+    assert!((vx - v * (1.0 + e)).abs() < 0.01 * v, "sphere speed {vx} vs v(1+e) = {}", v * (1.0 + e));
     assert_eq!(walls.active[7], 0, "contact is over");
 }
 
@@ -86,18 +63,8 @@ fn sphere_in_the_inner_corner_touches_side_and_bottom() {
     // centre slightly closer than r to both the upstream side (x = 0) and the bottom
     let pos = V3::new(0.99 * r, 0.0, -depth + 0.99 * r);
     let mut w = world(pos, r, 0.0, V3::zeros());
-    let plate = GroovePlate {
-        x0: 0.0,
-        x1: 1e-3,
-        depth,
-    };
-    let blade = Blade {
-        x_edge: -1.0,
-        gap: 0.0,
-        angle: 1.0,
-        length: 1e-4,
-        velocity: V3::zeros(),
-    };
+    let plate = GroovePlate { x0: 0.0, x1: 1e-3, depth };
+    let blade = Blade { x_edge: -1.0, gap: 0.0, angle: 1.0, length: 1e-4, velocity: V3::zeros() };
     let mut walls = SceneWalls::new(plate, blade, 0, 1);
     walls.apply(&mut w);
     // features: 2 = upstream side, 3 = bottom; no edge, no plate top, no blade
@@ -114,24 +81,9 @@ fn groove_bottom_holds_a_sphere_at_the_hertz_overlap() {
     let r = 20e-6;
     let depth = 100e-6;
     let g = 9.81;
-    let mut w = world(
-        V3::new(0.5e-3, 0.0, -depth + r),
-        r,
-        0.3,
-        V3::new(0.0, 0.0, -g),
-    );
-    let plate = GroovePlate {
-        x0: 0.0,
-        x1: 1e-3,
-        depth,
-    };
-    let blade = Blade {
-        x_edge: -1.0,
-        gap: 0.0,
-        angle: 1.0,
-        length: 1e-4,
-        velocity: V3::zeros(),
-    };
+    let mut w = world(V3::new(0.5e-3, 0.0, -depth + r), r, 0.3, V3::new(0.0, 0.0, -g));
+    let plate = GroovePlate { x0: 0.0, x1: 1e-3, depth };
+    let blade = Blade { x_edge: -1.0, gap: 0.0, angle: 1.0, length: 1e-4, velocity: V3::zeros() };
     let mut walls = SceneWalls::new(plate, blade, 0, 1);
     for _ in 0..50000 {
         w.step().unwrap();
@@ -141,8 +93,5 @@ fn groove_bottom_holds_a_sphere_at_the_hertz_overlap() {
     let e_star = w.table.get(0, 0).e_star;
     let delta = (m * g / (4.0 / 3.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
     let got = -depth + r - w.particles.pos[0].z;
-    assert!(
-        ((got - delta) / delta).abs() < 0.01,
-        "overlap {got} vs Hertz {delta}"
-    );
+    assert!(((got - delta) / delta).abs() < 0.01, "overlap {got} vs Hertz {delta}");
 }

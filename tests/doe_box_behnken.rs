@@ -14,11 +14,7 @@ fn run_counts() {
             let centres = d.iter().filter(|r| r.iter().all(|&v| v == 0.0)).count();
             assert_eq!(centres, c);
             for r in d.iter().take(edge) {
-                assert_eq!(
-                    r.iter().filter(|&&v| v != 0.0).count(),
-                    2,
-                    "edge runs vary two factors"
-                );
+                assert_eq!(r.iter().filter(|&&v| v != 0.0).count(), 2, "edge runs vary two factors");
                 assert!(r.iter().all(|&v| v == 0.0 || v.abs() == 1.0));
             }
         }
@@ -64,8 +60,7 @@ fn full_quadratic_recovers_an_exact_surface_in_both_units() {
     let f = factors();
     // y = 30 + 4A - 2B + C + 1.5AB - 0.5AC + 0.8BC - 1.2A^2 + 0.3B^2 + 2C^2 (coded)
     let truth = |c: &[f64]| {
-        30.0 + 4.0 * c[0] - 2.0 * c[1] + c[2] + 1.5 * c[0] * c[1] - 0.5 * c[0] * c[2]
-            + 0.8 * c[1] * c[2]
+        30.0 + 4.0 * c[0] - 2.0 * c[1] + c[2] + 1.5 * c[0] * c[1] - 0.5 * c[0] * c[2] + 0.8 * c[1] * c[2]
             - 1.2 * c[0] * c[0]
             + 0.3 * c[1] * c[1]
             + 2.0 * c[2] * c[2]
@@ -90,27 +85,17 @@ fn full_quadratic_recovers_an_exact_surface_in_both_units() {
     let back = actual_to_coded(&act, &f);
     let coded_poly = rs.coded_polynomial();
     for (t, c) in &coded_poly {
-        assert!(
-            (back.get(t).copied().unwrap_or(0.0) - c).abs() < 1e-8,
-            "{t:?}"
-        );
+        assert!((back.get(t).copied().unwrap_or(0.0) - c).abs() < 1e-8, "{t:?}");
     }
     let _ = coded_to_actual(&coded_poly, &f);
-    assert!(
-        rs.equation_coded(4).starts_with("30 + 4 A - 2 B + 1 C"),
-        "{}",
-        rs.equation_coded(4)
-    );
+    assert!(rs.equation_coded(4).starts_with("30 + 4 A - 2 B + 1 C"), "{}", rs.equation_coded(4));
 }
 
 #[test]
 fn eq23_interaction_scaling_by_hand() {
     // A single AB term b*A*B in coded units is b/(dx0 dx1) * x0 x1 + lower terms in actual units.
     let f = factors();
-    let rs_terms = vec![
-        repro::stats::Term::intercept(3),
-        repro::stats::terms::Term::interaction(3, 0, 1),
-    ];
+    let rs_terms = vec![repro::stats::Term::intercept(3), repro::stats::terms::Term::interaction(3, 0, 1)];
     let coded = box_behnken(3, 1).unwrap();
     let pts: Vec<Vec<f64>> = coded.iter().map(|c| f.to_actual(c)).collect();
     let y: Vec<f64> = coded.iter().map(|c| 2.0 - 2.47 * c[0] * c[1]).collect();
@@ -126,14 +111,7 @@ fn prediction_refuses_to_extrapolate_unless_asked() {
     let coded = box_behnken(3, 2).unwrap();
     let pts: Vec<Vec<f64>> = coded.iter().map(|c| f.to_actual(c)).collect();
     let y: Vec<f64> = coded.iter().map(|c| 1.0 + c[0]).collect();
-    let rs = ResponseSurface::fit(
-        &f,
-        &["A", "B", "C"],
-        &pts,
-        &y,
-        &repro::stats::terms::main_effects(3),
-    )
-    .unwrap();
+    let rs = ResponseSurface::fit(&f, &["A", "B", "C"], &pts, &y, &repro::stats::terms::main_effects(3)).unwrap();
     let e = rs.predict_coded(&[1.2, 0.0, 0.0], false).unwrap_err();
     assert_eq!(e.factor, "A");
     assert!(e.to_string().contains("refusing to extrapolate"));
@@ -149,26 +127,13 @@ fn too_small_design_errors_clearly() {
     let pts: Vec<Vec<f64>> = coded.iter().take(8).map(|c| f.to_actual(c)).collect();
     let y = vec![1.0; 8];
     let e = ResponseSurface::full_quadratic(&f, &["A", "B", "C"], &pts, &y).unwrap_err();
-    assert!(
-        e.to_string()
-            .contains("too few runs for the model: 8 runs but 10 parameters"),
-        "{e}"
-    );
+    assert!(e.to_string().contains("too few runs for the model: 8 runs but 10 parameters"), "{e}");
     // Without centre points a BBD is singular for the full quadratic: on every edge run
     // A^2 + B^2 + C^2 = 2, so the intercept is aliased with the squares.
     let pts: Vec<Vec<f64>> = coded.iter().map(|c| f.to_actual(c)).collect();
     let y: Vec<f64> = (0..pts.len()).map(|i| i as f64).collect();
     let e = ResponseSurface::full_quadratic(&f, &["A", "B", "C"], &pts, &y).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            repro::stats::StatsError::Singular {
-                rank: 9,
-                params: 10
-            }
-        ),
-        "{e:?}"
-    );
+    assert!(matches!(e, repro::stats::StatsError::Singular { rank: 9, params: 10 }), "{e:?}");
     // One centre point is enough.
     let coded1 = box_behnken(3, 1).unwrap();
     let pts: Vec<Vec<f64>> = coded1.iter().map(|c| f.to_actual(c)).collect();
@@ -178,19 +143,13 @@ fn too_small_design_errors_clearly() {
 
 #[test]
 fn factor_validation_names_the_key() {
-    let bad = Factors(vec![
-        FactorRange::new("x0", 0.01, 0.2),
-        FactorRange::new("x5", 0.02, 0.001),
-    ]);
+    let bad = Factors(vec![FactorRange::new("x0", 0.01, 0.2), FactorRange::new("x5", 0.02, 0.001)]);
     let e = bad.validate().unwrap_err();
     assert!(e.key.contains("factors[1]") && e.key.contains("x5"), "{e}");
     assert!(e.message.contains("low must be < high"), "{e}");
     let eq = Factors(vec![FactorRange::new("x0", 0.1, 0.1)]);
     assert!(eq.validate().is_err());
-    let dup = Factors(vec![
-        FactorRange::new("a", 0.0, 1.0),
-        FactorRange::new("a", 0.0, 2.0),
-    ]);
+    let dup = Factors(vec![FactorRange::new("a", 0.0, 1.0), FactorRange::new("a", 0.0, 2.0)]);
     assert!(dup.validate().unwrap_err().message.contains("duplicate"));
     assert!(factors().validate().is_ok());
 }
@@ -213,18 +172,9 @@ fn design_params_parse_and_validate() {
     let mut c0 = ok.clone();
     c0.centre_points = 0;
     assert_eq!(c0.validate().unwrap_err().key, "centre_points");
-    assert!(toml::from_str::<BoxBehnkenParams>(
-        "centre_points = 5\ncenter_points = 1\nfactors = []"
-    )
-    .is_err());
-    let pb = PlackettBurmanParams {
-        runs: 10,
-        factors: ok.factors.clone(),
-    };
+    assert!(toml::from_str::<BoxBehnkenParams>("centre_points = 5\ncenter_points = 1\nfactors = []").is_err());
+    let pb = PlackettBurmanParams { runs: 10, factors: ok.factors.clone() };
     assert_eq!(pb.validate().unwrap_err().key, "runs");
-    let pb = PlackettBurmanParams {
-        runs: 12,
-        factors: ok.factors.clone(),
-    };
+    let pb = PlackettBurmanParams { runs: 12, factors: ok.factors.clone() };
     assert!(pb.validate().is_ok());
 }

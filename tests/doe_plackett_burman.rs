@@ -25,10 +25,7 @@ fn every_supported_design_is_orthogonal_and_cyclic() {
 
 #[test]
 fn n12_generator_is_plackett_burman_1946() {
-    let want: Vec<i8> = "++-+++---+-"
-        .chars()
-        .map(|c| if c == '+' { 1 } else { -1 })
-        .collect();
+    let want: Vec<i8> = "++-+++---+-".chars().map(|c| if c == '+' { 1 } else { -1 }).collect();
     assert_eq!(generator(12).unwrap(), want);
 }
 
@@ -54,11 +51,7 @@ fn main_effect_anova_with_dummies_as_error() {
     // the dummy's contribution must land in the residual, with 4 df.
     let d = plackett_burman(12).unwrap();
     let (f, dummies) = d.split(7);
-    let y: Vec<f64> = f
-        .iter()
-        .zip(&dummies)
-        .map(|(r, du)| 20.0 + 3.0 * r[0] - 1.5 * r[3] + 0.5 * du[0])
-        .collect();
+    let y: Vec<f64> = f.iter().zip(&dummies).map(|(r, du)| 20.0 + 3.0 * r[0] - 1.5 * r[3] + 0.5 * du[0]).collect();
     let names = ["X0", "X1", "X2", "X3", "X4", "X5", "X6"];
     let a = main_effect_anova(&f, &y, &names).unwrap();
     assert_eq!(a.df_residual, 4);

@@ -27,10 +27,7 @@ fn elastic_ball_on_rigid_flat_matches_hertz() {
     let h = spec.hertz();
     spec.element_size = h.max_contact_radius / 8.0;
     let p = spec.problem();
-    let sp = SolverParams {
-        end_time: 1.5 * h.duration,
-        ..SolverParams::default()
-    };
+    let sp = SolverParams { end_time: 1.5 * h.duration, ..SolverParams::default() };
     let t0 = std::time::Instant::now();
     let r = simulate(&p, &sp, &mut |_, _| {}).unwrap();
     println!(
@@ -63,11 +60,7 @@ fn elastic_ball_on_deformable_plate_matches_hertz() {
     let mut spec = ImpactSpec {
         ball: peek_elastic(),
         ball_radius: 1e-3,
-        plate: Some(PlateSpec {
-            material: peek_elastic(),
-            radius: 4e-3,
-            thickness: 2e-3,
-        }),
+        plate: Some(PlateSpec { material: peek_elastic(), radius: 4e-3, thickness: 2e-3 }),
         velocity: 0.2,
         element_size: 1.0,
         fine_extent: None,
@@ -76,10 +69,7 @@ fn elastic_ball_on_deformable_plate_matches_hertz() {
     };
     let h = spec.hertz();
     spec.element_size = h.max_contact_radius / 8.0;
-    let sp = SolverParams {
-        end_time: 1.5 * h.duration,
-        ..SolverParams::default()
-    };
+    let sp = SolverParams { end_time: 1.5 * h.duration, ..SolverParams::default() };
     let r = simulate(&spec.problem(), &sp, &mut |_, _| {}).unwrap();
     println!(
         "plate: t_c {:.4e} (Hertz {:.4e}) F {:.4e} (Hertz {:.4e}) e {:.4} err {:.2e} plate waves {:.2e} of E0",

@@ -30,8 +30,7 @@ fn input_error(text: &str) -> InputError {
     let dir = tempfile::tempdir().unwrap();
     let f = write(dir.path(), "bad.toml", text);
     let e = run_impact_file(&f, dir.path(), true).unwrap_err();
-    e.downcast::<InputError>()
-        .unwrap_or_else(|e| panic!("not an InputError: {e}"))
+    e.downcast::<InputError>().unwrap_or_else(|e| panic!("not an InputError: {e}"))
 }
 
 #[test]
@@ -41,25 +40,11 @@ fn runs_and_writes_history_and_summary() {
     run_impact_file(&f, dir.path(), true).unwrap();
     let h = std::fs::read_to_string(dir.path().join("history.csv")).unwrap();
     assert!(h.starts_with("time,ball_velocity,contact_force\n"));
-    let first: Vec<f64> = h
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap())
-        .collect();
+    let first: Vec<f64> = h.lines().nth(1).unwrap().split(',').map(|x| x.parse().unwrap()).collect();
     assert_eq!(first, vec![0.0, 1.0, 0.0]);
     let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
-            .unwrap();
-    for k in [
-        "v_app",
-        "v_off",
-        "e",
-        "contact_duration",
-        "max_contact_force",
-        "plastic_dissipation",
-    ] {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap()).unwrap();
+    for k in ["v_app", "v_off", "e", "contact_duration", "max_contact_force", "plastic_dissipation"] {
         assert!(s[k].is_number(), "{k}");
     }
     let e = s["e"].as_f64().unwrap();
@@ -72,10 +57,7 @@ fn bad_values_are_one_line_input_errors() {
     let e = input_error(&RIGID.replace("poisson = 0.38", "poisson = 0.5"));
     assert_eq!(e.key, "material[0].poisson");
     assert!(!e.to_string().contains('\n'));
-    assert_eq!(
-        input_error(&RIGID.replace("radius = 1.0e-3", "radius = -1.0e-3")).key,
-        "ball.radius"
-    );
+    assert_eq!(input_error(&RIGID.replace("radius = 1.0e-3", "radius = -1.0e-3")).key, "ball.radius");
     assert_eq!(
         input_error(&RIGID.replace("element_size = 2.0e-5", "element_size = -2.0e-5")).key,
         "impact.element_size"
@@ -118,30 +100,11 @@ fn time_step_past_cfl_blows_up_and_is_detected() {
         max_element_size: None,
     };
     let p = spec.problem();
-    let base = SolverParams {
-        end_time: 2e-5,
-        ..SolverParams::default()
-    };
+    let base = SolverParams { end_time: 2e-5, ..SolverParams::default() };
     let crit = repro::fem::solver::critical_dt(&p, &base);
-    let ok = simulate(
-        &p,
-        &SolverParams {
-            dt: Some(0.9 * crit),
-            ..base.clone()
-        },
-        &mut |_, _| {},
-    )
-    .unwrap();
-    assert!(
-        ok.max_energy_error < 0.01,
-        "stable step drifted: {}",
-        ok.max_energy_error
-    );
-    let sp = SolverParams {
-        dt: Some(1.5 * crit),
-        allow_unstable_dt: true,
-        ..base
-    };
+    let ok = simulate(&p, &SolverParams { dt: Some(0.9 * crit), ..base.clone() }, &mut |_, _| {}).unwrap();
+    assert!(ok.max_energy_error < 0.01, "stable step drifted: {}", ok.max_energy_error);
+    let sp = SolverParams { dt: Some(1.5 * crit), allow_unstable_dt: true, ..base };
     match simulate(&p, &sp, &mut |_, _| {}) {
         Err(FemError::BlowUp { .. }) => {}
         other => panic!("expected a detected blow-up, got {:?}", other.map(|r| r.e)),

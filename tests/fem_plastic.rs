@@ -35,10 +35,7 @@ fn run(v: f64, per_radius: f64) -> ImpactResult {
     let h = spec.hertz();
     spec.element_size = h.max_contact_radius / per_radius;
     spec.fine_extent = Some(2.5 * h.max_contact_radius);
-    let sp = SolverParams {
-        end_time: 3.0 * h.duration,
-        ..SolverParams::default()
-    };
+    let sp = SolverParams { end_time: 3.0 * h.duration, ..SolverParams::default() };
     simulate(&spec.problem(), &sp, &mut |_, _| {}).unwrap()
 }
 
@@ -66,16 +63,9 @@ fn restitution_falls_with_speed_and_lies_in_a_band_above_thornton() {
     for x in [2.5, 5.0, 10.0] {
         let r = run(x * vy, 8.0);
         let th = theory::thornton_restitution(x * vy, vy);
-        println!(
-            "V/Vy {x}: e {:.4} Thornton {:.4} energy error {:.1e}",
-            r.e, th, r.max_energy_error
-        );
+        println!("V/Vy {x}: e {:.4} Thornton {:.4} energy error {:.1e}", r.e, th, r.max_energy_error);
         assert!(r.e < prev, "e does not decrease with speed");
-        assert!(
-            r.e >= th - 0.01 && r.e <= th + 0.2,
-            "V/Vy {x}: e {} vs Thornton {th}",
-            r.e
-        );
+        assert!(r.e >= th - 0.01 && r.e <= th + 0.2, "V/Vy {x}: e {} vs Thornton {th}", r.e);
         assert!(r.max_energy_error < 0.01);
         prev = r.e;
     }

@@ -31,11 +31,9 @@ fn finds_the_rosenbrock_minimum_in_2d() {
     // stall in the valley from some seeds (measured over 50 seeds by
     // examples/ga_tune.rs: scattered 4/50, SBX 1/50), so they must succeed from
     // at least 8 of 10.
-    for (op, need) in [
-        (Crossover::Blend { alpha: 0.5 }, 10),
-        (Crossover::Scattered, 8),
-        (Crossover::Sbx { eta: 10.0 }, 8),
-    ] {
+    for (op, need) in
+        [(Crossover::Blend { alpha: 0.5 }, 10), (Crossover::Scattered, 8), (Crossover::Sbx { eta: 10.0 }, 8)]
+    {
         let p = GaParams {
             population: Some(100),
             max_generations: Some(1000),
@@ -57,21 +55,9 @@ fn finds_the_rosenbrock_minimum_in_2d() {
 #[test]
 fn same_seed_same_bits_for_any_thread_count_and_different_seeds_differ() {
     let run = |threads: usize, seed: u64, parallel: bool| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            minimize(
-                &rosenbrock,
-                &[-2.0, -2.0],
-                &[2.0, 2.0],
-                &GaParams {
-                    parallel,
-                    ..GaParams::default()
-                },
-                seed,
-            )
+            minimize(&rosenbrock, &[-2.0, -2.0], &[2.0, 2.0], &GaParams { parallel, ..GaParams::default() }, seed)
         })
     };
     let a = run(1, 42, true);
@@ -94,23 +80,13 @@ fn every_evaluated_point_respects_the_bounds() {
     // Unconstrained optimum at (2, 2, 2) lies outside the box [-1, 1]^3.
     let worst = AtomicU64::new(0f64.to_bits());
     let f = |x: &[f64]| {
-        let v = x
-            .iter()
-            .map(|a| (a.abs() - 1.0).max(0.0))
-            .fold(0.0, f64::max);
+        let v = x.iter().map(|a| (a.abs() - 1.0).max(0.0)).fold(0.0, f64::max);
         worst.fetch_max(v.to_bits(), Ordering::Relaxed);
         x.iter().map(|a| (a - 2.0) * (a - 2.0)).sum::<f64>()
     };
-    let p = GaParams {
-        crossover: Crossover::Blend { alpha: 0.5 },
-        ..GaParams::default()
-    };
+    let p = GaParams { crossover: Crossover::Blend { alpha: 0.5 }, ..GaParams::default() };
     let r = minimize(&f, &[-1.0; 3], &[1.0; 3], &p, 3);
-    assert_eq!(
-        f64::from_bits(worst.load(Ordering::Relaxed)),
-        0.0,
-        "a point outside the box was evaluated"
-    );
+    assert_eq!(f64::from_bits(worst.load(Ordering::Relaxed)), 0.0, "a point outside the box was evaluated");
     for x in &r.best_x {
         assert!((x - 1.0).abs() < 1e-3, "{:?}", r.best_x);
     }
@@ -119,37 +95,20 @@ fn every_evaluated_point_respects_the_bounds() {
 #[test]
 fn stall_and_fitness_limit_stop_the_run() {
     // A constant objective never improves: stall after exactly stall_generations.
-    let p = GaParams {
-        stall_generations: 7,
-        max_generations: Some(1000),
-        ..GaParams::default()
-    };
+    let p = GaParams { stall_generations: 7, max_generations: Some(1000), ..GaParams::default() };
     let r = minimize(&|_x: &[f64]| 1.0, &[0.0; 2], &[1.0; 2], &p, 1);
     assert_eq!(r.stop, StopReason::Stall);
     assert_eq!(r.generations, 7);
     let sz = p.sizes(2);
-    assert_eq!(
-        r.evaluations,
-        sz.population + 7 * (sz.population - sz.elite_count)
-    );
+    assert_eq!(r.evaluations, sz.population + 7 * (sz.population - sz.elite_count));
     // Fitness limit reached long before the generation limit.
-    let p = GaParams {
-        fitness_limit: 1e-2,
-        max_generations: Some(1000),
-        ..GaParams::default()
-    };
+    let p = GaParams { fitness_limit: 1e-2, max_generations: Some(1000), ..GaParams::default() };
     let r = minimize(&sphere, &[-1.0; 3], &[1.0; 3], &p, 2);
     assert_eq!(r.stop, StopReason::FitnessLimit);
     assert!(r.best_f <= 1e-2 && r.generations < 1000);
     // Otherwise the generation limit.
-    let p = GaParams {
-        max_generations: Some(3),
-        ..GaParams::default()
-    };
-    assert_eq!(
-        minimize(&sphere, &[-1.0; 3], &[1.0; 3], &p, 2).stop,
-        StopReason::MaxGenerations
-    );
+    let p = GaParams { max_generations: Some(3), ..GaParams::default() };
+    assert_eq!(minimize(&sphere, &[-1.0; 3], &[1.0; 3], &p, 2).stop, StopReason::MaxGenerations);
 }
 
 #[test]
@@ -164,52 +123,33 @@ fn one_equation_in_three_unknowns_gives_a_spread_of_exact_solutions() {
     };
     let seeds: Vec<u64> = (0..16).collect();
     // A tight tolerance so the stall rule does not stop at f ≈ 1e-6 (|a·x − t| ≈ 1e-3).
-    let p = GaParams {
-        function_tolerance: 1e-14,
-        ..GaParams::default()
-    };
+    let p = GaParams { function_tolerance: 1e-14, ..GaParams::default() };
     let set = minimize_many(&f, &[-1.0; 3], &[1.0; 3], &p, &seeds);
     for r in &set.runs {
         let s: f64 = r.best_x.iter().zip(a).map(|(xi, ai)| xi * ai).sum();
         assert!((s - t).abs() < 1e-5, "seed {}: a·x = {s}", r.seed);
     }
     for i in 0..3 {
-        assert!(
-            set.spread.std[i] > 0.05,
-            "variable {i} does not spread: {:?}",
-            set.spread
-        );
+        assert!(set.spread.std[i] > 0.05, "variable {i} does not spread: {:?}", set.spread);
         assert!(set.spread.min[i] >= -1.0 && set.spread.max[i] <= 1.0);
     }
 }
 
 #[test]
 fn invalid_parameters_are_reported() {
-    assert!(GaParams {
-        crossover_fraction: 1.5,
-        ..GaParams::default()
-    }
-    .check(2)
-    .is_err());
-    assert!(GaParams {
-        population: Some(10),
-        elite_count: Some(10),
-        ..GaParams::default()
-    }
-    .check(2)
-    .is_err());
+    assert!(GaParams { crossover_fraction: 1.5, ..GaParams::default() }.check(2).is_err());
+    assert!(GaParams { population: Some(10), elite_count: Some(10), ..GaParams::default() }.check(2).is_err());
     assert!(GaParams::default().check(3).is_ok());
     let s = GaParams::default().sizes(3);
-    assert_eq!(
-        (s.population, s.max_generations, s.elite_count),
-        (50, 300, 3)
-    );
+    assert_eq!((s.population, s.max_generations, s.elite_count), (50, 300, 3));
 }
 
 #[test]
 fn parameters_parse_from_toml_and_reject_unknown_keys() {
     use repro::error::Validate;
-    let p: GaParams = toml::from_str("population = 80\ncrossover = { kind = \"blend\", alpha = 0.3 }\nmutation_adapt = [1.0, 1.0]").unwrap();
+    let p: GaParams =
+        toml::from_str("population = 80\ncrossover = { kind = \"blend\", alpha = 0.3 }\nmutation_adapt = [1.0, 1.0]")
+            .unwrap();
     assert_eq!(p.population, Some(80));
     assert_eq!(p.crossover, Crossover::Blend { alpha: 0.3 });
     assert_eq!(p.crossover_fraction, 0.8);

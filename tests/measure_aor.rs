@@ -52,26 +52,13 @@ fn cone(alpha_deg: f64, height: f64) -> impl Fn(f64, f64) -> f64 {
 fn perfect_cone_skin_gives_its_angle() {
     for alpha in [20.0, 30.0, 40.0] {
         let h = 20.0 * D;
-        let (pos, radii) = skin(
-            cone(alpha, h),
-            h / alpha.to_radians().tan() + 2.0 * D,
-            0.1 * D,
-        );
+        let (pos, radii) = skin(cone(alpha, h), h / alpha.to_radians().tan() + 2.0 * D, 0.1 * D);
         let a = angle_of_repose(&pos, &radii, &AorParams::default()).unwrap();
-        assert!(
-            (a.overall.angle_deg - alpha).abs() < 1e-6,
-            "alpha {alpha}: got {}",
-            a.overall.angle_deg
-        );
+        assert!((a.overall.angle_deg - alpha).abs() < 1e-6, "alpha {alpha}: got {}", a.overall.angle_deg);
         assert!(a.overall.r2 > 0.999_999);
         for d in &a.directions {
             let f = d.fit.as_ref().unwrap();
-            assert!(
-                (f.angle_deg - alpha).abs() < 1e-6,
-                "{:?}: {}",
-                d.direction,
-                f.angle_deg
-            );
+            assert!((f.angle_deg - alpha).abs() < 1e-6, "{:?}: {}", d.direction, f.angle_deg);
         }
         assert!((a.direction_mean_deg - alpha).abs() < 1e-6);
         assert!(a.direction_std_deg < 1e-6);
@@ -102,11 +89,7 @@ fn base_layer_and_rounded_cap_are_left_out() {
     base_layer(r_base + 8.0 * D, &mut pos, &mut radii);
     let a = angle_of_repose(&pos, &radii, &AorParams::default()).unwrap();
     // the cap lowers H to about 0.88 H, so the 0.8 H cap cut lies below the kink at 0.85 H
-    assert!(
-        (a.overall.angle_deg - alpha).abs() < 1e-6,
-        "got {}",
-        a.overall.angle_deg
-    );
+    assert!((a.overall.angle_deg - alpha).abs() < 1e-6, "got {}", a.overall.angle_deg);
     // the base layer's particles do not count as heap particles
     assert!(a.n_heap < a.n_particles);
     assert!(a.overall.h_lo >= 2.0 * D - 1e-12);
@@ -136,16 +119,8 @@ fn lattice_filled_cone_reads_its_angle() {
     }
     let radii = vec![R; pos.len()];
     let a = angle_of_repose(&pos, &radii, &AorParams::default()).unwrap();
-    assert!(
-        (a.overall.angle_deg - alpha).abs() < 0.5,
-        "got {}",
-        a.overall.angle_deg
-    );
-    assert!(
-        (a.direction_mean_deg - alpha).abs() < 0.5,
-        "got {}",
-        a.direction_mean_deg
-    );
+    assert!((a.overall.angle_deg - alpha).abs() < 0.5, "got {}", a.overall.angle_deg);
+    assert!((a.direction_mean_deg - alpha).abs() < 0.5, "got {}", a.direction_mean_deg);
 }
 
 #[test]
@@ -166,19 +141,11 @@ fn asymmetric_heap_directions() {
     };
 
     // with the true axis, each direction reads its own slope exactly
-    let p = AorParams {
-        axis: Some([0.0, 0.0]),
-        ..AorParams::default()
-    };
+    let p = AorParams { axis: Some([0.0, 0.0]), ..AorParams::default() };
     let a = angle_of_repose(&pos, &radii, &p).unwrap();
     for d in &a.directions {
         let f = d.fit.as_ref().unwrap();
-        assert!(
-            (f.angle_deg - expect(d.direction)).abs() < 1e-6,
-            "{:?}: {}",
-            d.direction,
-            f.angle_deg
-        );
+        assert!((f.angle_deg - expect(d.direction)).abs() < 1e-6, "{:?}: {}", d.direction, f.angle_deg);
     }
     assert!((a.direction_mean_deg - 32.5).abs() < 1e-6);
     let std = (((7.5f64).powi(2) * 2.0 + (2.5f64).powi(2) * 2.0) / 4.0).sqrt();
@@ -189,21 +156,8 @@ fn asymmetric_heap_directions() {
     // with the centre-of-mass axis (the default), the axis moves towards the shallow
     // side, but the order of the directions is kept
     let b = angle_of_repose(&pos, &radii, &AorParams::default()).unwrap();
-    let ang = |d: Direction| {
-        b.directions
-            .iter()
-            .find(|x| x.direction == d)
-            .unwrap()
-            .fit
-            .as_ref()
-            .unwrap()
-            .angle_deg
-    };
-    assert!(
-        b.centre[0] < 0.0 && b.centre[1] < 0.0,
-        "centre {:?}",
-        b.centre
-    );
+    let ang = |d: Direction| b.directions.iter().find(|x| x.direction == d).unwrap().fit.as_ref().unwrap().angle_deg;
+    assert!(b.centre[0] < 0.0 && b.centre[1] < 0.0, "centre {:?}", b.centre);
     assert!(ang(Direction::XPlus) > ang(Direction::YPlus));
     assert!(ang(Direction::YPlus) > ang(Direction::XMinus));
     assert!(ang(Direction::XMinus) > ang(Direction::YMinus));
@@ -215,10 +169,7 @@ fn no_heap_and_bad_params_are_errors() {
     let mut radii = Vec::new();
     base_layer(10.0 * D, &mut pos, &mut radii);
     assert!(angle_of_repose(&pos, &radii, &AorParams::default()).is_err());
-    let bad = AorParams {
-        cap_fraction: 1.5,
-        ..AorParams::default()
-    };
+    let bad = AorParams { cap_fraction: 1.5, ..AorParams::default() };
     assert!(angle_of_repose(&pos, &radii, &bad).is_err());
     assert!(angle_of_repose(&pos, &radii[1..], &AorParams::default()).is_err());
 }

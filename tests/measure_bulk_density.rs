@@ -1,11 +1,7 @@
 //! Bulk density and sphere-volume cuts against closed forms.
 
-use repro::measure::sphere_volume::{
-    circle_intersection_area, sphere_cylinder_volume, sphere_slab_volume,
-};
-use repro::measure::{
-    bulk_density, packing_profile_z, BulkDensityParams, CylinderRegion, XyWindow,
-};
+use repro::measure::sphere_volume::{circle_intersection_area, sphere_cylinder_volume, sphere_slab_volume};
+use repro::measure::{bulk_density, packing_profile_z, BulkDensityParams, CylinderRegion, XyWindow};
 use std::f64::consts::PI;
 
 fn ball(r: f64) -> f64 {
@@ -46,10 +42,7 @@ fn sphere_in_cylinder_closed_forms() {
     // volume (2/9)(3π − 4) r³
     let want = 2.0 / 9.0 * (3.0 * PI - 4.0) * r * r * r;
     let got = sphere_cylinder_volume([0.0, 0.0, 0.0], r, 0.5, 0.0, 0.5, -5.0, 5.0, 8);
-    assert!(
-        ((got - want) / want).abs() < 1e-6,
-        "viviani {got} vs {want}"
-    );
+    assert!(((got - want) / want).abs() < 1e-6, "viviani {got} vs {want}");
     // huge cylinder, sphere centred on its wall: half the sphere (curvature O(r/Rc))
     let rc = 1.0e4;
     let got = sphere_cylinder_volume([rc, 0.0, 0.0], r, 0.0, 0.0, rc, -5.0, 5.0, 8);
@@ -82,28 +75,17 @@ fn simple_cubic_bulk_density_is_pi_over_six() {
     let rho = 2500.0;
     let dens = vec![rho; pos.len()];
     // cup: radius 20 a, bottom and rim on the planes half-way between layers 0..10
-    let cup = CylinderRegion {
-        centre: [0.3 * a, 0.1 * a],
-        radius: 20.0 * a,
-        z_bottom: -0.5 * a,
-        z_top: 9.5 * a,
-    };
+    let cup = CylinderRegion { centre: [0.3 * a, 0.1 * a], radius: 20.0 * a, z_bottom: -0.5 * a, z_top: 9.5 * a };
     let b = bulk_density(&pos, &radii, &dens, &cup, &BulkDensityParams::default()).unwrap();
     // exact cuts: the lattice's solid fraction π/6 up to the tiny lattice-sum error of a
     // smooth boundary (the volume of a sphere is spread across it)
-    assert!(
-        (b.packing_fraction / (PI / 6.0) - 1.0).abs() < 2e-3,
-        "phi {}",
-        b.packing_fraction
-    );
+    assert!((b.packing_fraction / (PI / 6.0) - 1.0).abs() < 2e-3, "phi {}", b.packing_fraction);
     assert!((b.volume_bulk_density - rho * b.packing_fraction).abs() < 1e-9 * rho);
     // mass-based: exactly the lattice points inside the cup (strike-off at the rim), whole
     let count = pos
         .iter()
         .filter(|p| {
-            (p[0] - cup.centre[0]).hypot(p[1] - cup.centre[1]) < cup.radius
-                && p[2] >= cup.z_bottom
-                && p[2] < cup.z_top
+            (p[0] - cup.centre[0]).hypot(p[1] - cup.centre[1]) < cup.radius && p[2] >= cup.z_bottom && p[2] < cup.z_top
         })
         .count();
     assert_eq!(b.kept, count);
@@ -113,18 +95,9 @@ fn simple_cubic_bulk_density_is_pi_over_six() {
 #[test]
 fn strike_off_removes_particles_above_the_rim() {
     let r = 0.5e-3;
-    let cup = CylinderRegion {
-        centre: [0.0, 0.0],
-        radius: 5e-3,
-        z_bottom: 0.0,
-        z_top: 4e-3,
-    };
+    let cup = CylinderRegion { centre: [0.0, 0.0], radius: 5e-3, z_bottom: 0.0, z_top: 4e-3 };
     // one ball well inside, one with its centre 0.2 r below the rim, one with its centre above
-    let pos = vec![
-        [0.0, 0.0, 2e-3],
-        [1e-3, 0.0, 4e-3 - 0.2 * r],
-        [-1e-3, 0.0, 4e-3 + 0.1 * r],
-    ];
+    let pos = vec![[0.0, 0.0, 2e-3], [1e-3, 0.0, 4e-3 - 0.2 * r], [-1e-3, 0.0, 4e-3 + 0.1 * r]];
     let radii = vec![r; 3];
     let dens = vec![1000.0; 3];
     let b = bulk_density(&pos, &radii, &dens, &cup, &BulkDensityParams::default()).unwrap();
@@ -143,10 +116,7 @@ fn simple_cubic_packing_profile_with_depth() {
     let pos = simple_cubic(10, 6, a);
     let radii = vec![r; pos.len()];
     // window sides half-way between lattice columns: every column is whole
-    let w = XyWindow {
-        x: [-5.5 * a, 5.5 * a],
-        y: [-5.5 * a, 5.5 * a],
-    };
+    let w = XyWindow { x: [-5.5 * a, 5.5 * a], y: [-5.5 * a, 5.5 * a] };
     // slabs of a/10 over two full layers (layer centres at z = a and 2a)
     let p = packing_profile_z(&pos, &radii, &w, 0.5 * a, 2.5 * a, 20).unwrap();
     for (z, f) in p.z.iter().zip(&p.fraction) {

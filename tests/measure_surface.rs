@@ -18,20 +18,8 @@ fn sinusoidal_surface_std_is_amplitude_over_root_two() {
         })
         .collect();
     let radii = vec![r; npts];
-    let sec = CrossSection {
-        start: [0.0, 1e-3],
-        end: [(npts - 1) as f64 * ds, 1e-3],
-    };
-    let p = surface_profile(
-        &pos,
-        &radii,
-        &sec,
-        &SurfaceProfileParams {
-            spacing: ds,
-            floor_z: 0.0,
-        },
-    )
-    .unwrap();
+    let sec = CrossSection { start: [0.0, 1e-3], end: [(npts - 1) as f64 * ds, 1e-3] };
+    let p = surface_profile(&pos, &radii, &sec, &SurfaceProfileParams { spacing: ds, floor_z: 0.0 }).unwrap();
     assert_eq!(p.height.len(), npts);
     assert!(p.covered.iter().all(|&c| c));
     let q = profile_roughness(&p.s, &p.height).unwrap();
@@ -56,20 +44,8 @@ fn tilted_layer_detrended_std_removes_the_tilt() {
 fn single_sphere_profile_is_its_cap() {
     let r = 1e-3;
     let pos = vec![[0.0, 0.3e-3, 2e-3]];
-    let sec = CrossSection {
-        start: [-2e-3, 0.0],
-        end: [2e-3, 0.0],
-    };
-    let p = surface_profile(
-        &pos,
-        &[r],
-        &sec,
-        &SurfaceProfileParams {
-            spacing: 1e-5,
-            floor_z: 0.5e-3,
-        },
-    )
-    .unwrap();
+    let sec = CrossSection { start: [-2e-3, 0.0], end: [2e-3, 0.0] };
+    let p = surface_profile(&pos, &[r], &sec, &SurfaceProfileParams { spacing: 1e-5, floor_z: 0.5e-3 }).unwrap();
     for ((s, h), c) in p.s.iter().zip(&p.height).zip(&p.covered) {
         let x = s - 2e-3;
         let q = r * r - 0.09e-6 - x * x;

@@ -44,11 +44,7 @@ impl Stage for Toy {
     fn check(&self, params: &Params) -> Result<(), InputError> {
         if let Some(v) = int_param(params, "value") {
             if v < 0 {
-                return Err(InputError::new(
-                    params.source(),
-                    "value",
-                    format!("must be >= 0, got {v}"),
-                ));
+                return Err(InputError::new(params.source(), "value", format!("must be >= 0, got {v}")));
             }
         }
         Ok(())
@@ -56,9 +52,7 @@ impl Stage for Toy {
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         self.runs.fetch_add(1, Ordering::SeqCst);
         let read = |up: &str| -> anyhow::Result<i64> {
-            Ok(std::fs::read_to_string(ctx.input(up, "out.txt")?)?
-                .trim()
-                .parse()?)
+            Ok(std::fs::read_to_string(ctx.input(up, "out.txt")?)?.trim().parse()?)
         };
         let text = match self.kind {
             Kind::Source => int_param(ctx.params(), "value").unwrap_or(0).to_string(),
@@ -100,31 +94,13 @@ impl Probe {
     /// The toy registry; `b_deps` sets `b`'s code dependencies (its code version).
     fn registry(&self, b_deps: &'static [&'static str]) -> Vec<Box<dyn Stage>> {
         let no = Arc::new(AtomicBool::new(false));
-        let mk = |name,
-                  deps,
-                  kind,
-                  runs: &Arc<AtomicUsize>,
-                  fail: &Arc<AtomicBool>,
-                  panic: &Arc<AtomicBool>| {
-            Box::new(Toy {
-                name,
-                deps,
-                kind,
-                runs: runs.clone(),
-                fail: fail.clone(),
-                panic: panic.clone(),
-            }) as Box<dyn Stage>
+        let mk = |name, deps, kind, runs: &Arc<AtomicUsize>, fail: &Arc<AtomicBool>, panic: &Arc<AtomicBool>| {
+            Box::new(Toy { name, deps, kind, runs: runs.clone(), fail: fail.clone(), panic: panic.clone() })
+                as Box<dyn Stage>
         };
         vec![
             mk("a", &["error.rs"], Kind::Source, &self.a, &no, &no),
-            mk(
-                "b",
-                b_deps,
-                Kind::Double,
-                &self.b,
-                &self.fail_b,
-                &self.panic_b,
-            ),
+            mk("b", b_deps, Kind::Double, &self.b, &self.fail_b, &self.panic_b),
             mk("c", &["error.rs"], Kind::AddOne, &self.c, &no, &no),
             mk("d", &["error.rs"], Kind::Materials, &self.d, &no, &no),
         ]
@@ -180,18 +156,10 @@ fn load(root: &Path, probe: &Probe, b_deps: &'static [&'static str]) -> Pipeline
     load_profile(root, probe, b_deps, None)
 }
 
-fn load_profile(
-    root: &Path,
-    probe: &Probe,
-    b_deps: &'static [&'static str],
-    profile: Option<&str>,
-) -> Pipeline {
+fn load_profile(root: &Path, probe: &Probe, b_deps: &'static [&'static str], profile: Option<&str>) -> Pipeline {
     Pipeline::load(root, profile, probe.registry(b_deps))
         .unwrap()
-        .with_options(RunOptions {
-            quiet: true,
-            wait_for_lock: true,
-        })
+        .with_options(RunOptions { quiet: true, wait_for_lock: true })
 }
 
 fn read_view(root: &Path, stage: &str) -> String {
@@ -199,11 +167,7 @@ fn read_view(root: &Path, stage: &str) -> String {
 }
 
 fn status_of(p: &Pipeline, stage: &str) -> repro::pipeline::StageStatus {
-    p.status()
-        .unwrap()
-        .into_iter()
-        .find(|s| s.stage == stage)
-        .unwrap()
+    p.status().unwrap().into_iter().find(|s| s.stage == stage).unwrap()
 }
 
 #[test]
@@ -212,9 +176,7 @@ fn first_run_builds_all_and_rerun_is_a_no_op() {
     let probe = Probe::default();
     let p = load(dir.path(), &probe, B_DEPS);
     let st = p.status().unwrap();
-    assert!(st
-        .iter()
-        .all(|s| s.state == State::Missing && s.reason.starts_with("no build")));
+    assert!(st.iter().all(|s| s.state == State::Missing && s.reason.starts_with("no build")));
     assert_eq!(st[1].reason, "no build; upstream a is missing");
     let r = p.run_all().unwrap();
     assert!(r.is_ok());
@@ -224,20 +186,10 @@ fn first_run_builds_all_and_rerun_is_a_no_op() {
     // A new load (a new process, in effect) finds everything fresh and runs nothing.
     let p = load(dir.path(), &probe, B_DEPS);
     let r = p.run_all().unwrap();
-    assert!(r
-        .outcomes
-        .iter()
-        .all(|(_, o)| matches!(o, Outcome::Fresh { .. })));
+    assert!(r.outcomes.iter().all(|(_, o)| matches!(o, Outcome::Fresh { .. })));
     assert_eq!(probe.counts(), [1, 1, 1, 1]);
-    assert!(p
-        .status()
-        .unwrap()
-        .iter()
-        .all(|s| s.state == State::Fresh && s.reason == "up to date"));
-    assert!(
-        !dir.path().join("results/tmp").exists(),
-        "tmp/ is removed after a run"
-    );
+    assert!(p.status().unwrap().iter().all(|s| s.state == State::Fresh && s.reason == "up to date"));
+    assert!(!dir.path().join("results/tmp").exists(), "tmp/ is removed after a run");
 }
 
 #[test]
@@ -245,11 +197,7 @@ fn parameter_change_rebuilds_the_stage_and_its_downstream_only() {
     let dir = project();
     let probe = Probe::default();
     load(dir.path(), &probe, B_DEPS).run_all().unwrap();
-    std::fs::write(
-        dir.path().join("stages/a.toml"),
-        "value = 5\ncomment = \"first\"\n",
-    )
-    .unwrap();
+    std::fs::write(dir.path().join("stages/a.toml"), "value = 5\ncomment = \"first\"\n").unwrap();
     let p = load(dir.path(), &probe, B_DEPS);
     let a = status_of(&p, "a");
     assert_eq!(a.state, State::Stale);
@@ -269,11 +217,7 @@ fn identical_upstream_bytes_stop_the_cascade() {
     let probe = Probe::default();
     load(dir.path(), &probe, B_DEPS).run_all().unwrap();
     // `comment` enters a's key but not its output.
-    std::fs::write(
-        dir.path().join("stages/a.toml"),
-        "value = 3\ncomment = \"second\"\n",
-    )
-    .unwrap();
+    std::fs::write(dir.path().join("stages/a.toml"), "value = 3\ncomment = \"second\"\n").unwrap();
     let p = load(dir.path(), &probe, B_DEPS);
     let r = p.run_all().unwrap();
     assert!(r.built("a"));
@@ -315,27 +259,13 @@ fn paper_tables_and_materials_changes_rebuild_their_users() {
     assert_eq!(status_of(&p, "a").reason, "paper tables changed");
     assert_eq!(status_of(&p, "d").state, State::Fresh);
     p.run_all().unwrap();
-    assert_eq!(
-        probe.counts(),
-        [2, 1, 1, 1],
-        "a re-ran, its bytes did not change"
-    );
+    assert_eq!(probe.counts(), [2, 1, 1, 1], "a re-ran, its bytes did not change");
 
     let text = std::fs::read_to_string(dir.path().join("pipeline.toml")).unwrap();
-    std::fs::write(
-        dir.path().join("pipeline.toml"),
-        text.replace("density = 2230.0", "density = 2500.0"),
-    )
-    .unwrap();
+    std::fs::write(dir.path().join("pipeline.toml"), text.replace("density = 2230.0", "density = 2500.0")).unwrap();
     let p = load(dir.path(), &probe, B_DEPS);
-    assert_eq!(
-        status_of(&p, "d").reason,
-        "parameters changed (materials.glass.density)"
-    );
-    assert_eq!(
-        p.params("d").unwrap().table()["materials"]["glass"]["density"].as_float(),
-        Some(2500.0)
-    );
+    assert_eq!(status_of(&p, "d").reason, "parameters changed (materials.glass.density)");
+    assert_eq!(p.params("d").unwrap().table()["materials"]["glass"]["density"].as_float(), Some(2500.0));
     p.run_all().unwrap();
     assert_eq!(probe.counts(), [2, 1, 1, 2]);
 }
@@ -385,16 +315,9 @@ fn a_failed_stage_leaves_nothing_that_counts_as_done() {
     assert!(r.built("a") && r.built("d"), "independent stages still run");
     let key_b = status_of(&p, "b").key;
     assert_eq!(p.store().check("b", &key_b), Entry::Missing);
-    assert!(
-        std::fs::symlink_metadata(dir.path().join("results/b")).is_err(),
-        "no view for a failed stage"
-    );
+    assert!(std::fs::symlink_metadata(dir.path().join("results/b")).is_err(), "no view for a failed stage");
     assert!(!dir.path().join("results/tmp").exists());
-    assert!(r
-        .into_result()
-        .unwrap_err()
-        .to_string()
-        .contains("stage `b` failed"));
+    assert!(r.into_result().unwrap_err().to_string().contains("stage `b` failed"));
 
     // A panic is a failure too, not a crash of the executor.
     probe.fail_b.store(false, Ordering::SeqCst);
@@ -430,10 +353,7 @@ fn leftover_tmp_and_manifestless_store_dir_are_not_mistaken_for_builds() {
     let r = p.run_all().unwrap();
     assert!(r.built("a"));
     assert_eq!(probe.counts(), [1, 1, 1, 1]);
-    assert!(
-        !results.join("tmp").exists(),
-        "leftover tmp dirs are cleaned"
-    );
+    assert!(!results.join("tmp").exists(), "leftover tmp dirs are cleaned");
     assert!(matches!(p.store().check("a", &key_a), Entry::Valid(_)));
 }
 
@@ -456,27 +376,14 @@ fn manifest_records_keys_hashes_and_wall_time() {
     assert_eq!(m.key_parts.key(), st.key);
     assert_eq!(m.key_parts.inputs["a"], a_manifest.output_set_hash);
     assert!(a_manifest.key_parts.inputs.contains_key("paper_tables"));
-    assert_eq!(
-        m.outputs
-            .iter()
-            .map(|o| o.path.as_str())
-            .collect::<Vec<_>>(),
-        vec!["out.txt", "sub/extra.txt"]
-    );
+    assert_eq!(m.outputs.iter().map(|o| o.path.as_str()).collect::<Vec<_>>(), vec!["out.txt", "sub/extra.txt"]);
     let bytes = std::fs::read(dir.path().join("results/b/out.txt")).unwrap();
-    assert_eq!(
-        m.outputs[0].sha256,
-        repro::pipeline::canonical::sha256_hex(&bytes)
-    );
+    assert_eq!(m.outputs[0].sha256, repro::pipeline::canonical::sha256_hex(&bytes));
     assert_eq!(m.outputs[0].size, bytes.len() as u64);
     assert!(m.wall_time_s >= 0.0 && m.wall_time_s < 60.0);
     assert!(m.tool_version.starts_with("repro "));
     let link = std::fs::read_link(dir.path().join("results/b")).unwrap();
-    assert_eq!(
-        link,
-        Path::new("store").join(&st.key),
-        "the view is a relative symlink into the store"
-    );
+    assert_eq!(link, Path::new("store").join(&st.key), "the view is a relative symlink into the store");
 }
 
 #[test]
@@ -496,14 +403,9 @@ fn profiles_change_keys_and_switching_back_is_free() {
     p.run_all().unwrap();
     assert_eq!(probe.counts(), [2, 2, 2, 1]);
     assert_eq!(read_view(dir.path(), "c"), "7\n");
-    let e = Pipeline::load(dir.path(), Some("huge"), probe.registry(B_DEPS))
-        .err()
-        .unwrap();
+    let e = Pipeline::load(dir.path(), Some("huge"), probe.registry(B_DEPS)).err().unwrap();
     let ie = e.downcast_ref::<InputError>().unwrap();
-    assert_eq!(
-        (ie.file.as_str(), ie.key.as_str()),
-        ("pipeline.toml", "profile")
-    );
+    assert_eq!((ie.file.as_str(), ie.key.as_str()), ("pipeline.toml", "profile"));
 }
 
 #[test]
@@ -515,11 +417,7 @@ fn run_targets_force_and_clean() {
     assert_eq!(r.built_stages(), vec!["a", "b"]);
     assert_eq!(probe.counts(), [1, 1, 0, 0]);
     p.run(&["b".to_string()], true).unwrap();
-    assert_eq!(
-        probe.counts(),
-        [1, 2, 0, 0],
-        "--force rebuilds the target, not its fresh inputs"
-    );
+    assert_eq!(probe.counts(), [1, 2, 0, 0], "--force rebuilds the target, not its fresh inputs");
     let e = p.run(&["zz".to_string()], false).unwrap_err();
     assert_eq!(e.downcast_ref::<InputError>().unwrap().key, "stage.zz");
 
@@ -534,11 +432,7 @@ fn run_targets_force_and_clean() {
     assert!(p.status().unwrap().iter().all(|s| s.state == State::Fresh));
     p.clean(true).unwrap();
     assert!(p.store().entries().unwrap().is_empty());
-    assert!(p
-        .status()
-        .unwrap()
-        .iter()
-        .all(|s| s.state == State::Missing));
+    assert!(p.status().unwrap().iter().all(|s| s.state == State::Missing));
 }
 
 #[test]
@@ -546,26 +440,17 @@ fn bad_parameters_fail_check_before_anything_is_written() {
     let dir = project();
     let probe = Probe::default();
     std::fs::write(dir.path().join("stages/a.toml"), "value = -1\n").unwrap();
-    let e = Pipeline::load(dir.path(), None, probe.registry(B_DEPS))
-        .err()
-        .unwrap();
+    let e = Pipeline::load(dir.path(), None, probe.registry(B_DEPS)).err().unwrap();
     let ie = e.downcast_ref::<InputError>().unwrap();
-    assert_eq!(
-        (ie.file.as_str(), ie.key.as_str()),
-        ("stages/a.toml", "value")
-    );
+    assert_eq!((ie.file.as_str(), ie.key.as_str()), ("stages/a.toml", "value"));
     std::fs::write(dir.path().join("stages/a.toml"), "value = [1\n").unwrap();
-    let e = Pipeline::load(dir.path(), None, probe.registry(B_DEPS))
-        .err()
-        .unwrap();
+    let e = Pipeline::load(dir.path(), None, probe.registry(B_DEPS)).err().unwrap();
     let ie = e.downcast_ref::<InputError>().unwrap();
     assert_eq!(ie.file, "stages/a.toml");
     assert!(ie.message.contains("malformed TOML at line 1"), "{ie}");
     std::fs::write(dir.path().join("stages/d.toml"), "materials = 1\n").unwrap();
     std::fs::write(dir.path().join("stages/a.toml"), "value = 1\n").unwrap();
-    let e = Pipeline::load(dir.path(), None, probe.registry(B_DEPS))
-        .err()
-        .unwrap();
+    let e = Pipeline::load(dir.path(), None, probe.registry(B_DEPS)).err().unwrap();
     assert_eq!(e.downcast_ref::<InputError>().unwrap().key, "materials");
     assert!(!dir.path().join("results").exists());
     assert_eq!(probe.counts(), [0, 0, 0, 0]);
@@ -575,21 +460,11 @@ fn bad_parameters_fail_check_before_anything_is_written() {
 fn thread_count_does_not_enter_keys() {
     let dir = project();
     let probe = Probe::default();
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let two = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let p = load(dir.path(), &probe, B_DEPS);
     one.install(|| p.run_all().unwrap());
-    let keys1: Vec<String> = one
-        .install(|| p.status().unwrap())
-        .into_iter()
-        .map(|s| s.key)
-        .collect();
+    let keys1: Vec<String> = one.install(|| p.status().unwrap()).into_iter().map(|s| s.key).collect();
     let st2 = two.install(|| load(dir.path(), &probe, B_DEPS).status().unwrap());
     assert_eq!(keys1, st2.iter().map(|s| s.key.clone()).collect::<Vec<_>>());
     assert!(st2.iter().all(|s| s.state == State::Fresh));
@@ -606,9 +481,6 @@ fn moving_the_project_keeps_everything_fresh() {
     let moved = other.path().join("moved");
     std::fs::rename(dir.path(), &moved).unwrap();
     let p = load(&moved, &probe, B_DEPS);
-    assert!(
-        p.status().unwrap().iter().all(|s| s.state == State::Fresh),
-        "paths stay out of keys"
-    );
+    assert!(p.status().unwrap().iter().all(|s| s.state == State::Fresh), "paths stay out of keys");
     std::fs::rename(&moved, dir.path()).unwrap();
 }

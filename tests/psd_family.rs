@@ -9,40 +9,26 @@ fn quantiles_of(d: &VolumeDistribution, ps: &[f64]) -> Vec<(f64, f64)> {
 
 #[test]
 fn log_normal_fit_recovers_generating_parameters() {
-    let truth = VolumeDistribution::LogNormal {
-        median: 46.0,
-        sigma: 0.5,
-    };
+    let truth = VolumeDistribution::LogNormal { median: 46.0, sigma: 0.5 };
     let q = quantiles_of(&truth, &[0.1, 0.5, 0.9]);
-    let VolumeDistribution::LogNormal { median, sigma } =
-        VolumeDistribution::fit(Family::LogNormal, &q).unwrap()
+    let VolumeDistribution::LogNormal { median, sigma } = VolumeDistribution::fit(Family::LogNormal, &q).unwrap()
     else {
         panic!("wrong family")
     };
-    assert!(
-        (median - 46.0).abs() < 1e-9 && (sigma - 0.5).abs() < 1e-12,
-        "{median} {sigma}"
-    );
+    assert!((median - 46.0).abs() < 1e-9 && (sigma - 0.5).abs() < 1e-12, "{median} {sigma}");
     // The analytic quantile: D10 = D50·exp(σ·Φ⁻¹(0.1)), Φ⁻¹(0.1) = −1.2815515655...
     assert!((phi_quantile(0.1) + 1.281_551_565_544_6).abs() < 1e-9);
 }
 
 #[test]
 fn rosin_rammler_fit_recovers_generating_parameters() {
-    let truth = VolumeDistribution::RosinRammler {
-        scale: 60.0,
-        shape: 2.5,
-    };
+    let truth = VolumeDistribution::RosinRammler { scale: 60.0, shape: 2.5 };
     let q = quantiles_of(&truth, &[0.1, 0.5, 0.9]);
-    let VolumeDistribution::RosinRammler { scale, shape } =
-        VolumeDistribution::fit(Family::RosinRammler, &q).unwrap()
+    let VolumeDistribution::RosinRammler { scale, shape } = VolumeDistribution::fit(Family::RosinRammler, &q).unwrap()
     else {
         panic!("wrong family")
     };
-    assert!(
-        (scale - 60.0).abs() < 1e-9 && (shape - 2.5).abs() < 1e-12,
-        "{scale} {shape}"
-    );
+    assert!((scale - 60.0).abs() < 1e-9 && (shape - 2.5).abs() < 1e-12, "{scale} {shape}");
     // Analytic: F(De) = 1 − 1/e.
     assert!((truth.cdf(60.0) - (1.0 - (-1.0f64).exp())).abs() < 1e-15);
 }
@@ -53,11 +39,7 @@ fn split_log_normal_passes_exactly_through_three_skewed_quantiles() {
     let q = [(0.1, 6.0), (0.5, 13.0), (0.9, 75.0)];
     let d = VolumeDistribution::fit(Family::SplitLogNormal, &q).unwrap();
     for &(p, s) in &q {
-        assert!(
-            (d.quantile(p) / s - 1.0).abs() < 1e-12,
-            "p={p}: {} vs {s}",
-            d.quantile(p)
-        );
+        assert!((d.quantile(p) / s - 1.0).abs() < 1e-12, "p={p}: {} vs {s}", d.quantile(p));
         // statrs erfc_inv is good to ~1e-11 absolute.
         assert!((d.cdf(s) - p).abs() < 1e-10, "cdf {} vs {p}", d.cdf(s));
     }
@@ -69,26 +51,13 @@ fn split_log_normal_passes_exactly_through_three_skewed_quantiles() {
 #[test]
 fn cdf_inverts_quantile_and_density_integrates_to_one() {
     let dists = [
-        VolumeDistribution::LogNormal {
-            median: 46.0,
-            sigma: 0.5,
-        },
-        VolumeDistribution::RosinRammler {
-            scale: 60.0,
-            shape: 2.5,
-        },
-        VolumeDistribution::SplitLogNormal {
-            median: 13.0,
-            sigma_low: 0.6,
-            sigma_high: 1.4,
-        },
+        VolumeDistribution::LogNormal { median: 46.0, sigma: 0.5 },
+        VolumeDistribution::RosinRammler { scale: 60.0, shape: 2.5 },
+        VolumeDistribution::SplitLogNormal { median: 13.0, sigma_low: 0.6, sigma_high: 1.4 },
     ];
     for d in &dists {
         for p in [1e-6, 0.01, 0.1, 0.37, 0.5, 0.8, 0.99, 1.0 - 1e-6] {
-            assert!(
-                (d.cdf(d.quantile(p)) - p).abs() < 1e-9 * p.max(1e-3),
-                "{d:?} p={p}"
-            );
+            assert!((d.cdf(d.quantile(p)) - p).abs() < 1e-9 * p.max(1e-3), "{d:?} p={p}");
         }
         // ∫ dF/dlnD dlnD over [Q(1e-9), Q(1-1e-9)] by the trapezoid rule ≈ 1 − 2e-9,
         // integrated piecewise between the family's breakpoints (the split

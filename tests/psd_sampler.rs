@@ -5,8 +5,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use repro::psd::normal::phi_cdf;
 use repro::psd::{
-    number_to_volume, volume_quantiles, volume_to_number, weighted_quantiles, NumberSampler,
-    SamplerSettings, VolumeDistribution,
+    number_to_volume, volume_quantiles, volume_to_number, weighted_quantiles, NumberSampler, SamplerSettings,
+    VolumeDistribution,
 };
 
 const PS: [f64; 3] = [0.1, 0.5, 0.9];
@@ -16,20 +16,9 @@ fn number_median_of_log_normal_follows_hatch_choate() {
     // Volume log-normal (median m, σ) ⇒ number log-normal with median m·exp(−kσ²).
     let (m, sigma, k) = (46.7, 0.5, 3.0);
     let d = VolumeDistribution::LogNormal { median: m, sigma };
-    let s = NumberSampler::new(
-        &d,
-        &SamplerSettings {
-            volume_exponent: k,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let s = NumberSampler::new(&d, &SamplerSettings { volume_exponent: k, ..Default::default() }).unwrap();
     let expect = m * (-k * sigma * sigma).exp();
-    assert!(
-        (s.size_at(0.5) / expect - 1.0).abs() < 1e-4,
-        "{} vs {expect}",
-        s.size_at(0.5)
-    );
+    assert!((s.size_at(0.5) / expect - 1.0).abs() < 1e-4, "{} vs {expect}", s.size_at(0.5));
     // And its number quantile at 0.9 is expect·exp(1.28155 σ).
     let e90 = expect * (1.281_551_565_5 * sigma).exp();
     assert!((s.size_at(0.9) / e90 - 1.0).abs() < 1e-4);
@@ -37,51 +26,23 @@ fn number_median_of_log_normal_follows_hatch_choate() {
     let x = s.sample(20_000, true, &mut rng);
     let w = vec![1.0; x.len()];
     let nm = weighted_quantiles(&x, &w, &[0.5])[0];
-    assert!(
-        (nm / expect - 1.0).abs() < 0.01,
-        "sample number median {nm} vs {expect}"
-    );
+    assert!((nm / expect - 1.0).abs() < 0.01, "sample number median {nm} vs {expect}");
 }
 
 #[test]
 fn sample_reproduces_volume_quantiles_for_spheres_and_fibres() {
     let cases = [
-        (
-            VolumeDistribution::SplitLogNormal {
-                median: 46.7,
-                sigma_low: 0.52,
-                sigma_high: 0.46,
-            },
-            3.0,
-        ),
-        (
-            VolumeDistribution::SplitLogNormal {
-                median: 13.4,
-                sigma_low: 0.58,
-                sigma_high: 1.36,
-            },
-            1.0,
-        ),
+        (VolumeDistribution::SplitLogNormal { median: 46.7, sigma_low: 0.52, sigma_high: 0.46 }, 3.0),
+        (VolumeDistribution::SplitLogNormal { median: 13.4, sigma_low: 0.58, sigma_high: 1.36 }, 1.0),
     ];
     for (d, k) in cases {
-        let s = NumberSampler::new(
-            &d,
-            &SamplerSettings {
-                volume_exponent: k,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let s = NumberSampler::new(&d, &SamplerSettings { volume_exponent: k, ..Default::default() }).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let x = s.sample(20_000, true, &mut rng);
         let q = volume_quantiles(&x, k, &PS);
         for (i, p) in PS.iter().enumerate() {
             let target = d.quantile(*p);
-            assert!(
-                (q[i] / target - 1.0).abs() < 0.01,
-                "k={k} p={p}: {} vs {target}",
-                q[i]
-            );
+            assert!((q[i] / target - 1.0).abs() < 0.01, "k={k} p={p}: {} vs {target}", q[i]);
         }
         // Number-weighted quantiles are NOT the volume ones (sanity of the weighting).
         let nq = weighted_quantiles(&x, &vec![1.0; x.len()], &[0.5])[0];
@@ -91,18 +52,12 @@ fn sample_reproduces_volume_quantiles_for_spheres_and_fibres() {
 
 #[test]
 fn sampling_is_deterministic_for_a_seed_and_differs_between_seeds() {
-    let d = VolumeDistribution::LogNormal {
-        median: 46.7,
-        sigma: 0.5,
-    };
+    let d = VolumeDistribution::LogNormal { median: 46.7, sigma: 0.5 };
     let s = NumberSampler::new(&d, &SamplerSettings::default()).unwrap();
     let a = s.sample(1000, true, &mut ChaCha8Rng::seed_from_u64(3));
     let b = s.sample(1000, true, &mut ChaCha8Rng::seed_from_u64(3));
     let c = s.sample(1000, true, &mut ChaCha8Rng::seed_from_u64(4));
-    assert_eq!(
-        a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-        b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
-    );
+    assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     assert_ne!(a, c);
 }
 
@@ -111,29 +66,14 @@ fn cut_off_drops_the_analytic_volume_and_number_fractions() {
     let (m, sigma, k) = (13.4, 0.8, 1.0);
     let d = VolumeDistribution::LogNormal { median: m, sigma };
     let cut = 5.0;
-    let s = NumberSampler::new(
-        &d,
-        &SamplerSettings {
-            volume_exponent: k,
-            min_size: cut,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let s =
+        NumberSampler::new(&d, &SamplerSettings { volume_exponent: k, min_size: cut, ..Default::default() }).unwrap();
     let t = s.truncation();
     let v_expect = phi_cdf((cut / m).ln() / sigma);
     let mn = m * (-k * sigma * sigma).exp();
     let n_expect = phi_cdf((cut / mn).ln() / sigma);
-    assert!(
-        (t.volume_dropped - v_expect).abs() < 1e-9,
-        "{} vs {v_expect}",
-        t.volume_dropped
-    );
-    assert!(
-        (t.number_dropped - n_expect).abs() < 1e-4,
-        "{} vs {n_expect}",
-        t.number_dropped
-    );
+    assert!((t.volume_dropped - v_expect).abs() < 1e-9, "{} vs {v_expect}", t.volume_dropped);
+    assert!((t.number_dropped - n_expect).abs() < 1e-4, "{} vs {n_expect}", t.number_dropped);
     let x = s.sample(5000, true, &mut ChaCha8Rng::seed_from_u64(5));
     assert!(x.iter().all(|&v| v >= cut * (1.0 - 1e-12)));
 }
@@ -141,29 +81,12 @@ fn cut_off_drops_the_analytic_volume_and_number_fractions() {
 #[test]
 fn rosin_rammler_with_shape_below_k_has_no_finite_number_of_fines() {
     // f_V ~ D^n near 0, so the number density ~ D^(n−k−1): not integrable for n ≤ k.
-    let d = VolumeDistribution::RosinRammler {
-        scale: 60.0,
-        shape: 2.0,
-    };
-    let s = NumberSampler::new(
-        &d,
-        &SamplerSettings {
-            volume_exponent: 3.0,
-            min_size: 1.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let d = VolumeDistribution::RosinRammler { scale: 60.0, shape: 2.0 };
+    let s =
+        NumberSampler::new(&d, &SamplerSettings { volume_exponent: 3.0, min_size: 1.0, ..Default::default() }).unwrap();
     assert!(s.truncation().number_dropped.is_nan());
-    let s = NumberSampler::new(
-        &d,
-        &SamplerSettings {
-            volume_exponent: 1.0,
-            min_size: 1.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let s =
+        NumberSampler::new(&d, &SamplerSettings { volume_exponent: 1.0, min_size: 1.0, ..Default::default() }).unwrap();
     let nd = s.truncation().number_dropped;
     // shape 2, k 1: volume density per unit D ∝ D·exp(−(D/De)²), so the number
     // density ∝ exp(−(D/De)²) (a half-Gaussian) ⇒ number CDF = erf(D/De).

@@ -14,20 +14,11 @@ fn params(table: toml::Table) -> Params {
 }
 
 fn default_table() -> toml::Table {
-    std::fs::read_to_string(root().join("stages/psd.toml"))
-        .unwrap()
-        .parse()
-        .unwrap()
+    std::fs::read_to_string(root().join("stages/psd.toml")).unwrap().parse().unwrap()
 }
 
 fn run(table: toml::Table, out: &Path) {
-    let ctx = StageContext::new(
-        params(table),
-        out.to_path_buf(),
-        BTreeMap::new(),
-        root().join("paper_tables"),
-        true,
-    );
+    let ctx = StageContext::new(params(table), out.to_path_buf(), BTreeMap::new(), root().join("paper_tables"), true);
     Psd.run(&ctx).unwrap();
 }
 
@@ -36,25 +27,13 @@ fn stage_reproduces_table3_quantiles_and_is_deterministic() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     run(default_table(), a.path());
     run(default_table(), b.path());
-    for f in [
-        "peek_samples.csv",
-        "cf_samples.csv",
-        "psd_fit.csv",
-        "verify.json",
-        "fig9_peek.svg",
-        "fig9_cf.svg",
-    ] {
+    for f in ["peek_samples.csv", "cf_samples.csv", "psd_fit.csv", "verify.json", "fig9_peek.svg", "fig9_cf.svg"] {
         let x = std::fs::read(a.path().join(f)).unwrap();
-        assert_eq!(
-            x,
-            std::fs::read(b.path().join(f)).unwrap(),
-            "{f} differs between runs"
-        );
+        assert_eq!(x, std::fs::read(b.path().join(f)).unwrap(), "{f} differs between runs");
         assert!(!x.is_empty());
     }
     let rec: Vec<VerifyRecord> =
-        serde_json::from_str(&std::fs::read_to_string(a.path().join("verify.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(a.path().join("verify.json")).unwrap()).unwrap();
     assert_eq!(rec.len(), 6);
     assert!(rec.iter().any(|r| r.location == "Table 3 / CF / D90"));
     for r in &rec {
@@ -66,10 +45,7 @@ fn stage_reproduces_table3_quantiles_and_is_deterministic() {
     assert_eq!(lines.next(), Some("size_um"));
     let v: Vec<f64> = lines.map(|l| l.parse().unwrap()).collect();
     assert_eq!(v.len(), 20000);
-    assert_eq!(
-        repro::stages::psd::read_samples(&a.path().join("cf_samples.csv")).unwrap(),
-        v
-    );
+    assert_eq!(repro::stages::psd::read_samples(&a.path().join("cf_samples.csv")).unwrap(), v);
     assert!(v.iter().all(|x| *x > 0.0));
     let svg = std::fs::read_to_string(a.path().join("fig9_cf.svg")).unwrap();
     assert!(svg.contains("fibre length (µm)") && svg.contains("paper (Table 3)"));
@@ -81,17 +57,11 @@ fn stage_rejects_unknown_keys_and_bad_ranges() {
     t.insert("colour".into(), toml::Value::String("red".into()));
     assert!(Psd.check(&params(t)).is_err());
     let mut t = default_table();
-    t["peek"]
-        .as_table_mut()
-        .unwrap()
-        .insert("n_samples".into(), toml::Value::Integer(3));
+    t["peek"].as_table_mut().unwrap().insert("n_samples".into(), toml::Value::Integer(3));
     let e = Psd.check(&params(t)).unwrap_err();
     assert_eq!(e.key, "peek.n_samples");
     let mut t = default_table();
-    t["cf"]
-        .as_table_mut()
-        .unwrap()
-        .insert("family".into(), toml::Value::String("gamma".into()));
+    t["cf"].as_table_mut().unwrap().insert("family".into(), toml::Value::String("gamma".into()));
     assert!(Psd.check(&params(t)).is_err());
     assert!(Psd.check(&params(default_table())).is_ok());
 }

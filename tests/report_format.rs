@@ -41,16 +41,10 @@ fn base64_matches_rfc4648_vectors() {
 
 #[test]
 fn svg_embedding_strips_namespaces_and_refuses_external_resources() {
-    let plain =
-        "<?xml version=\"1.0\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"><text>t</text></svg>";
-    assert_eq!(
-        embed_svg(plain),
-        Embedded::Inline("<svg><text>t</text></svg>".into())
-    );
+    let plain = "<?xml version=\"1.0\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"><text>t</text></svg>";
+    assert_eq!(embed_svg(plain), Embedded::Inline("<svg><text>t</text></svg>".into()));
     let ids = "<svg xmlns=\"http://www.w3.org/2000/svg\"><g id=\"a\"/></svg>";
-    assert!(
-        matches!(embed_svg(ids), Embedded::DataUri(u) if u.starts_with("data:image/svg+xml;base64,"))
-    );
+    assert!(matches!(embed_svg(ids), Embedded::DataUri(u) if u.starts_with("data:image/svg+xml;base64,")));
     let ext = "<svg><image href=\"http://example.org/a.png\"/></svg>";
     assert!(matches!(embed_svg(ext), Embedded::Refused(_)));
     let script = "<svg><script>alert(1)</script></svg>";

@@ -6,9 +6,7 @@
 
 use repro::error::InputError;
 use repro::pipeline::manifest::Manifest;
-use repro::pipeline::{
-    AuditRecord, AuditStatus, Params, Pipeline, RunOptions, Stage, StageContext, VerifyRecord,
-};
+use repro::pipeline::{AuditRecord, AuditStatus, Params, Pipeline, RunOptions, Stage, StageContext, VerifyRecord};
 use std::path::Path;
 
 type Writer = fn(&StageContext) -> anyhow::Result<()>;
@@ -75,12 +73,7 @@ fn write_up(ctx: &StageContext) -> anyhow::Result<()> {
 /// `aaa_down` (input `zzz_up`): one verify record and two audit records.
 fn write_down(ctx: &StageContext) -> anyhow::Result<()> {
     ctx.input("zzz_up", "verify.json")?;
-    ctx.write_verify(&[VerifyRecord::new(
-        "Table 9 / X1 / coefficient",
-        0.0,
-        0.0,
-        1e-9,
-    )])?;
+    ctx.write_verify(&[VerifyRecord::new("Table 9 / X1 / coefficient", 0.0, 0.0, 1e-9)])?;
     let audit = vec![
         AuditRecord {
             location: "Table 7 / X0 / F-value".into(),
@@ -97,10 +90,7 @@ fn write_down(ctx: &StageContext) -> anyhow::Result<()> {
             note: "toy missing input".into(),
         },
     ];
-    std::fs::write(
-        ctx.out("audit.json")?,
-        serde_json::to_string_pretty(&audit)?,
-    )?;
+    std::fs::write(ctx.out("audit.json")?, serde_json::to_string_pretty(&audit)?)?;
     Ok(())
 }
 
@@ -158,10 +148,7 @@ fn registry(candidates: &'static [&'static str]) -> Vec<Box<dyn Stage>> {
 fn load(dir: &Path, candidates: &'static [&'static str]) -> Pipeline {
     Pipeline::load(dir, None, registry(candidates))
         .unwrap()
-        .with_options(RunOptions {
-            quiet: true,
-            wait_for_lock: true,
-        })
+        .with_options(RunOptions { quiet: true, wait_for_lock: true })
 }
 
 fn manifest(dir: &Path, stage: &str) -> Manifest {
@@ -185,11 +172,7 @@ fn report_holds_every_record_figure_key_and_no_network_reference() {
     let md = read(dir, "index.md");
 
     // Every verify location, in both documents (HTML escaped).
-    for loc in [
-        "Table 3 / PEEK / D50",
-        "Table 12 / CF30 / Average",
-        "Table 9 / X1 / coefficient",
-    ] {
+    for loc in ["Table 3 / PEEK / D50", "Table 12 / CF30 / Average", "Table 9 / X1 / coefficient"] {
         assert!(html.contains(loc), "html lacks {loc}");
         assert!(md.contains(loc), "md lacks {loc}");
     }
@@ -197,42 +180,24 @@ fn report_holds_every_record_figure_key_and_no_network_reference() {
     assert!(!html.contains("A<B"), "unescaped text in html");
     assert!(html.contains("<title>Toy &lt;report&gt;</title>"));
     // Counts: 4 records, 2 within tolerance (D50 and the zero-paper coefficient).
-    assert!(
-        md.contains("| paper numbers reproduced | 4: 2 within tolerance, 2 outside |"),
-        "{md}"
-    );
+    assert!(md.contains("| paper numbers reproduced | 4: 2 within tolerance, 2 outside |"), "{md}");
     assert_eq!(html.matches(">FAIL<").count(), 2);
     assert!(html.contains("+0.43 %") && html.contains("+20.00 %"));
     assert!(html.contains("NaN") || html.contains("—"));
 
     // Audit rows with status and note.
-    for s in [
-        "Table 7 / X0 / F-value",
-        "Eq. 21 / T_R",
-        "toy disagreement note",
-        "cannot_reproduce",
-    ] {
+    for s in ["Table 7 / X0 / F-value", "Eq. 21 / T_R", "toy disagreement note", "cannot_reproduce"] {
         assert!(html.contains(s) && md.contains(s), "audit item {s} missing");
     }
 
     // Figures: the plain one inlined (its text searchable), the one with ids as a
     // data URI, the external one refused; every figure copied byte-identically.
     assert!(html.contains("marker-upstream-fig"));
-    assert!(
-        !html.contains("marker-nested"),
-        "an SVG with ids must not be inlined"
-    );
+    assert!(!html.contains("marker-nested"), "an SVG with ids must not be inlined");
     assert!(html.contains("src=\"data:image/svg+xml;base64,"));
     assert!(html.contains("not embedded"));
-    for (rel, body) in [
-        ("fig_main.svg", SVG_A),
-        ("plots/nested.svg", SVG_NESTED),
-        ("external.svg", SVG_EXTERNAL),
-    ] {
-        assert!(
-            html.contains(rel) && md.contains(rel),
-            "figure {rel} not named"
-        );
+    for (rel, body) in [("fig_main.svg", SVG_A), ("plots/nested.svg", SVG_NESTED), ("external.svg", SVG_EXTERNAL)] {
+        assert!(html.contains(rel) && md.contains(rel), "figure {rel} not named");
         assert_eq!(read(dir, &format!("figures/zzz_up/{rel}")), body);
         assert!(md.contains(&format!("](figures/zzz_up/{rel})")));
     }
@@ -250,10 +215,7 @@ fn report_holds_every_record_figure_key_and_no_network_reference() {
     // undeclared stage is absent.
     for s in ["zzz_up", "aaa_down", "plain"] {
         let m = manifest(dir, s);
-        assert!(
-            html.contains(&m.key) && md.contains(&m.key),
-            "key of {s} missing"
-        );
+        assert!(html.contains(&m.key) && md.contains(&m.key), "key of {s} missing");
         assert!(html.contains(&format!("repro run {s} --force")));
         assert!(md.contains(&format!("repro run {s} --force")));
         let wall = repro::report::format::seconds(m.wall_time_s);
@@ -268,10 +230,7 @@ fn report_holds_every_record_figure_key_and_no_network_reference() {
     assert!(md.contains("| drift a\\|b | 1e-3 |"));
 
     // Dependency order: the upstream zzz_up is listed before aaa_down.
-    let up = html
-        .find("id=\"verify-zzz_up\"")
-        .or_else(|| html.find("id=\"verify-zzz-up\""))
-        .unwrap();
+    let up = html.find("id=\"verify-zzz_up\"").or_else(|| html.find("id=\"verify-zzz-up\"")).unwrap();
     let down = html.find("id=\"verify-aaa-down\"").unwrap();
     assert!(up < down, "zzz_up must come before its dependant aaa_down");
 }
@@ -317,12 +276,7 @@ fn shipped_report_stage_finds_declared_upstreams_among_the_registry() {
         Box::new(Toy("audit", write_hidden)),
         Box::new(repro::stages::report::Report),
     ];
-    let p = Pipeline::load(dir, None, reg)
-        .unwrap()
-        .with_options(RunOptions {
-            quiet: true,
-            wait_for_lock: true,
-        });
+    let p = Pipeline::load(dir, None, reg).unwrap().with_options(RunOptions { quiet: true, wait_for_lock: true });
     let r = p.run_all().unwrap();
     assert!(r.is_ok(), "{:?}", r.failures());
     let html = read(dir, "index.html");
@@ -338,9 +292,7 @@ fn bad_report_parameters_are_an_input_error() {
     let dir = tmp.path();
     project(dir);
     std::fs::write(dir.join("stages/report.toml"), "titel = \"typo\"\n").unwrap();
-    let e = Pipeline::load(dir, None, registry(CANDIDATES))
-        .err()
-        .expect("must fail");
+    let e = Pipeline::load(dir, None, registry(CANDIDATES)).err().expect("must fail");
     let ie = e.downcast_ref::<InputError>().expect("an InputError");
     assert!(ie.file.contains("report"), "{ie}");
     assert!(!dir.join("results").exists());

@@ -6,25 +6,17 @@ use repro::error::InputError;
 use repro::pipeline::{Pipeline, RunOptions, Stage};
 
 fn project(dir: &std::path::Path, params: &str) {
-    std::fs::write(
-        dir.join("pipeline.toml"),
-        "[stage.stability]\ninputs = []\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("pipeline.toml"), "[stage.stability]\ninputs = []\n").unwrap();
     std::fs::create_dir_all(dir.join("stages")).unwrap();
     std::fs::write(dir.join("stages/stability.toml"), params).unwrap();
 }
 
 fn load(dir: &std::path::Path) -> anyhow::Result<Pipeline> {
     let reg: Vec<Box<dyn Stage>> = vec![Box::new(repro::stages::stability::Stability)];
-    Ok(Pipeline::load(dir, None, reg)?.with_options(RunOptions {
-        quiet: true,
-        wait_for_lock: true,
-    }))
+    Ok(Pipeline::load(dir, None, reg)?.with_options(RunOptions { quiet: true, wait_for_lock: true }))
 }
 
-const SMALL: &str =
-    "[timestep]\nfractions = [0.1, 4.0]\nper_edge = 2\nduration_contact_times = 20.0\n\
+const SMALL: &str = "[timestep]\nfractions = [0.1, 4.0]\nper_edge = 2\nduration_contact_times = 20.0\n\
 [rolling_jitter]\nn_particles = 8\nduration = 0.05\n[limits]\npoints = 7\n";
 
 #[test]
@@ -45,26 +37,15 @@ fn stage_writes_every_output_deterministically() {
         "refusals.csv",
         "report_notes.md",
     ];
-    let before: Vec<Vec<u8>> = files
-        .iter()
-        .map(|f| std::fs::read(out.join(f)).unwrap())
-        .collect();
+    let before: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(out.join(f)).unwrap()).collect();
     let notes = String::from_utf8(before[7].clone()).unwrap();
     assert!(notes.contains("refusing to extrapolate") && notes.contains("too few runs"));
     let sweep = String::from_utf8(before[0].clone()).unwrap();
-    assert_eq!(
-        sweep.lines().filter(|l| !l.starts_with('#')).count(),
-        3,
-        "{sweep}"
-    );
+    assert_eq!(sweep.lines().filter(|l| !l.starts_with('#')).count(), 3, "{sweep}");
     let r = load(dir).unwrap().run(&["stability".into()], true).unwrap();
     assert!(r.built("stability"));
     for (f, b) in files.iter().zip(&before) {
-        assert_eq!(
-            &std::fs::read(out.join(f)).unwrap(),
-            b,
-            "{f} changed on rebuild"
-        );
+        assert_eq!(&std::fs::read(out.join(f)).unwrap(), b, "{f} changed on rebuild");
     }
 }
 

@@ -7,12 +7,7 @@ use repro::report::stability::{limits, rolling_jitter, timestep};
 use repro::stats::StatsError;
 
 fn small_sweep(fractions: Vec<f64>) -> timestep::TimestepSweep {
-    timestep::TimestepSweep {
-        fractions,
-        per_edge: 3,
-        duration_contact_times: 60.0,
-        ..Default::default()
-    }
+    timestep::TimestepSweep { fractions, per_edge: 3, duration_contact_times: 60.0, ..Default::default() }
 }
 
 #[test]
@@ -20,38 +15,19 @@ fn energy_drift_converges_like_dt_squared_and_blow_up_is_detected_above_the_limi
     let r = timestep::run(&small_sweep(vec![0.05, 0.2, 0.4, 5.0]), &mut |_, _| {});
     let p = &r.points;
     // Collisions happened (else conservation would be trivial).
-    assert!(
-        p[0].contacts_seen > 50,
-        "too few contacts: {}",
-        p[0].contacts_seen
-    );
+    assert!(p[0].contacts_seen > 50, "too few contacts: {}", p[0].contacts_seen);
     // An undamped frictionless Hertz gas conserves energy: small drift at small dt ...
-    assert!(
-        p[0].max_drift < 1e-4,
-        "drift {} at dt = 0.05 T_R",
-        p[0].max_drift
-    );
+    assert!(p[0].max_drift < 1e-4, "drift {} at dt = 0.05 T_R", p[0].max_drift);
     assert!(p[0].blow_up.is_none() && p[1].blow_up.is_none() && p[2].blow_up.is_none());
     // ... shrinking with dt, about as dt² for velocity Verlet (4x dt: 16x drift; > 4x asserted).
-    assert!(
-        p[1].max_drift > 4.0 * p[0].max_drift,
-        "{} vs {}",
-        p[1].max_drift,
-        p[0].max_drift
-    );
+    assert!(p[1].max_drift > 4.0 * p[0].max_drift, "{} vs {}", p[1].max_drift, p[0].max_drift);
     // The engine's default limit (0.5 T_R) accepts 0.05, 0.2 and 0.4 and refuses 5.
     assert!(p[..3].iter().all(|q| q.refused_by_default.is_none()));
-    let msg = p[3]
-        .refused_by_default
-        .as_deref()
-        .expect("5 T_R must be refused by default");
+    let msg = p[3].refused_by_default.as_deref().expect("5 T_R must be refused by default");
     assert!(msg.contains("exceeds the stable limit"), "{msg}");
     // Forced past the limit (5 T_R, about the Hertz contact time) the detector stops the run
     // with the step and the particle.
-    let b = p[3]
-        .blow_up
-        .as_deref()
-        .expect("no blow-up detected at 5 T_R");
+    let b = p[3].blow_up.as_deref().expect("no blow-up detected at 5 T_R");
     assert!(b.contains("step") && b.contains("particle"), "{b}");
     assert!(p[3].blow_up_step.unwrap() < 1000);
 }
@@ -68,24 +44,9 @@ fn epsd_pile_comes_to_rest_where_cdt_keeps_jittering() {
     let (cdt, epsd) = (runs[0].late_means(0.25), runs[1].late_means(0.25));
     println!("late means cdt {cdt:?} epsd {epsd:?}");
     // Horizontal spin (rolling) and the fastest particle: CDT chatters, EPSD holds still.
-    assert!(
-        cdt.3 > 100.0 * epsd.3,
-        "rolling spin cdt {} vs epsd {}",
-        cdt.3,
-        epsd.3
-    );
-    assert!(
-        cdt.4 > 10.0 * epsd.4,
-        "max speed cdt {} vs epsd {}",
-        cdt.4,
-        epsd.4
-    );
-    assert!(
-        cdt.0 > 100.0 * epsd.0,
-        "KE_trans cdt {} vs epsd {}",
-        cdt.0,
-        epsd.0
-    );
+    assert!(cdt.3 > 100.0 * epsd.3, "rolling spin cdt {} vs epsd {}", cdt.3, epsd.3);
+    assert!(cdt.4 > 10.0 * epsd.4, "max speed cdt {} vs epsd {}", cdt.4, epsd.4);
+    assert!(cdt.0 > 100.0 * epsd.0, "KE_trans cdt {} vs epsd {}", cdt.0, epsd.0);
 }
 
 #[test]
@@ -107,44 +68,14 @@ fn response_surface_refuses_to_extrapolate_and_models_need_enough_runs() {
     }
     // Far outside the forced surface departs from the truth by more than anywhere inside.
     let err = |q: &limits::ProfilePoint| (q.forced - q.truth).abs();
-    let worst_in = r
-        .profile
-        .iter()
-        .filter(|q| q.answer.is_ok())
-        .map(err)
-        .fold(0.0, f64::max);
-    let worst_out = r
-        .profile
-        .iter()
-        .filter(|q| q.answer.is_err())
-        .map(err)
-        .fold(0.0, f64::max);
+    let worst_in = r.profile.iter().filter(|q| q.answer.is_ok()).map(err).fold(0.0, f64::max);
+    let worst_out = r.profile.iter().filter(|q| q.answer.is_err()).map(err).fold(0.0, f64::max);
     assert!(worst_out > 5.0 * worst_in, "{worst_out} vs {worst_in}");
-    let msg = |case: &str| {
-        r.messages
-            .iter()
-            .find(|(c, _)| c.contains(case))
-            .map(|(_, m)| m.clone())
-            .unwrap()
-    };
-    let few = StatsError::TooFewRuns {
-        runs: 9,
-        params: 10,
-    }
-    .to_string();
+    let msg = |case: &str| r.messages.iter().find(|(c, _)| c.contains(case)).map(|(_, m)| m.clone()).unwrap();
+    let few = StatsError::TooFewRuns { runs: 9, params: 10 }.to_string();
     assert_eq!(msg("on 9 Box-Behnken runs"), few);
-    assert_eq!(
-        msg("(15 terms) on 12 runs"),
-        StatsError::TooFewRuns {
-            runs: 12,
-            params: 15
-        }
-        .to_string()
-    );
-    assert_eq!(
-        msg("9 terms on 8 runs"),
-        StatsError::TooFewRuns { runs: 8, params: 9 }.to_string()
-    );
+    assert_eq!(msg("(15 terms) on 12 runs"), StatsError::TooFewRuns { runs: 12, params: 15 }.to_string());
+    assert_eq!(msg("9 terms on 8 runs"), StatsError::TooFewRuns { runs: 8, params: 9 }.to_string());
     assert!(msg("saturated").contains("0 degrees of freedom"));
     assert!(msg("coded (1.5, 0, 0)").contains("factor `A` at coded 1.5"));
 }

@@ -51,15 +51,7 @@ fn lack_of_fit_and_pure_error() {
     let y: Vec<f64> = xs
         .iter()
         .enumerate()
-        .map(|(i, &x)| {
-            1.0 + x
-                + x * x
-                + if x == 0.0 {
-                    [0.1, -0.1, 0.0][i - 2]
-                } else {
-                    0.0
-                }
-        })
+        .map(|(i, &x)| 1.0 + x + x * x + if x == 0.0 { [0.1, -0.1, 0.0][i - 2] } else { 0.0 })
         .collect();
     let pts: Vec<Vec<f64>> = xs.iter().map(|&x| vec![x]).collect();
     let t = anova(&pts, &y, &main_effects(1), &["A"]).unwrap();
@@ -70,17 +62,7 @@ fn lack_of_fit_and_pure_error() {
     assert_eq!(lof.df, 3);
     assert!((lof.sum_sq + pe.sum_sq - t.row("Residual").unwrap().sum_sq).abs() < 1e-12);
     let order: Vec<&str> = t.rows.iter().map(|r| r.source.as_str()).collect();
-    assert_eq!(
-        order,
-        [
-            "Model",
-            "A",
-            "Residual",
-            "Lack of Fit",
-            "Pure Error",
-            "Cor Total"
-        ]
-    );
+    assert_eq!(order, ["Model", "A", "Residual", "Lack of Fit", "Pure Error", "Cor Total"]);
 }
 
 #[test]
@@ -104,10 +86,7 @@ fn type_iii_ss_matches_the_inverse_formula_for_correlated_regressors() {
     for (j, name) in [(1, "A"), (2, "B")] {
         let want = b[j] * b[j] / xtx_inv[(j, j)];
         let got = t.row(name).unwrap().sum_sq;
-        assert!(
-            (got - want).abs() < 1e-9 * want.max(1.0),
-            "{name}: {got} vs {want}"
-        );
+        assert!((got - want).abs() < 1e-9 * want.max(1.0), "{name}: {got} vs {want}");
     }
     // Non-orthogonal: Type III SS do not add up to the model SS.
     let sum: f64 = ["A", "B"].iter().map(|n| t.row(n).unwrap().sum_sq).sum();
@@ -126,18 +105,8 @@ fn press_equals_explicit_leave_one_out() {
     let t = anova(&pts, &y, &terms, &["A"]).unwrap();
     let mut press = 0.0;
     for k in 0..pts.len() {
-        let p2: Vec<Vec<f64>> = pts
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != k)
-            .map(|(_, p)| p.clone())
-            .collect();
-        let y2: Vec<f64> = y
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != k)
-            .map(|(_, v)| *v)
-            .collect();
+        let p2: Vec<Vec<f64>> = pts.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, p)| p.clone()).collect();
+        let y2: Vec<f64> = y.iter().enumerate().filter(|(i, _)| *i != k).map(|(_, v)| *v).collect();
         let f = fit(&repro::stats::design_matrix(&p2, &terms), &y2).unwrap();
         let pred = f.coefficients[0] + f.coefficients[1] * pts[k][0];
         press += (y[k] - pred).powi(2);

@@ -31,10 +31,7 @@ fn matches_high_precision_references_to_1e10() {
     ];
     for (x, a, b, want) in cases {
         let got = f_sf(x, a, b);
-        assert!(
-            rel(got, want) < 1e-10,
-            "F({a},{b}) sf at {x}: {got} vs {want}"
-        );
+        assert!(rel(got, want) < 1e-10, "F({a},{b}) sf at {x}: {got} vs {want}");
     }
 }
 

@@ -5,9 +5,7 @@ use repro::stats::{fit, StatsError};
 
 /// A deterministic pseudo-random sequence in [-1, 1] (no RNG dependency needed).
 fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
     ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
@@ -17,9 +15,7 @@ fn exact_linear_model_is_recovered() {
     let (n, p) = (20, 5);
     let x = DMatrix::from_fn(n, p, |_, j| if j == 0 { 1.0 } else { lcg(&mut s) });
     let b = [3.0, -1.5, 0.25, 7.0, -2.0];
-    let y: Vec<f64> = (0..n)
-        .map(|i| (0..p).map(|j| x[(i, j)] * b[j]).sum())
-        .collect();
+    let y: Vec<f64> = (0..n).map(|i| (0..p).map(|j| x[(i, j)] * b[j]).sum()).collect();
     let f = fit(&x, &y).unwrap();
     for (got, want) in f.coefficients.iter().zip(b) {
         assert!((got - want).abs() < 1e-12, "{got} vs {want}");
@@ -55,9 +51,7 @@ fn normal_equations_hold_on_a_box_behnken_matrix_with_rounding_noise() {
         let p = pts[r];
         [1.0, p[0], p[1], p[2], p[0] * p[1], p[1] * p[2]][c]
     });
-    let y = [
-        24.21, 37.33, 37.56, 40.82, 30.29, 41.53, 31.11, 42.83, 28.40, 40.52, 32.41, 38.19, 34.95,
-    ];
+    let y = [24.21, 37.33, 37.56, 40.82, 30.29, 41.53, 31.11, 42.83, 28.40, 40.52, 32.41, 38.19, 34.95];
     let f = fit(&x, &y).unwrap();
     let r = nalgebra::DVector::from_column_slice(&f.residuals);
     let g = x.transpose() * r;
@@ -68,11 +62,7 @@ fn normal_equations_hold_on_a_box_behnken_matrix_with_rounding_noise() {
 
 #[test]
 fn too_few_runs_is_a_clear_error() {
-    let x = DMatrix::from_row_slice(
-        3,
-        4,
-        &[1.0, 0.0, 1.0, 2.0, 1.0, 1.0, 0.0, 3.0, 1.0, 2.0, 2.0, 1.0],
-    );
+    let x = DMatrix::from_row_slice(3, 4, &[1.0, 0.0, 1.0, 2.0, 1.0, 1.0, 0.0, 3.0, 1.0, 2.0, 2.0, 1.0]);
     let e = fit(&x, &[1.0, 2.0, 3.0]).unwrap_err();
     assert_eq!(e, StatsError::TooFewRuns { runs: 3, params: 4 });
     assert!(e.to_string().contains("too few runs"), "{e}");
@@ -87,22 +77,13 @@ fn singular_design_is_a_clear_error() {
         [a, b, a + b][c]
     });
     let e = fit(&x, &[1.0, 2.0, 3.0, 4.0, 5.0, 7.0]).unwrap_err();
-    assert!(
-        matches!(e, StatsError::Singular { rank: 2, params: 3 }),
-        "{e:?}"
-    );
+    assert!(matches!(e, StatsError::Singular { rank: 2, params: 3 }), "{e:?}");
     assert!(e.to_string().contains("singular"), "{e}");
 }
 
 #[test]
 fn non_finite_input_is_refused() {
     let x = DMatrix::from_element(3, 1, 1.0);
-    assert!(matches!(
-        fit(&x, &[1.0, f64::NAN, 2.0]),
-        Err(StatsError::NonFinite(_))
-    ));
-    assert!(matches!(
-        fit(&x, &[1.0, 2.0]),
-        Err(StatsError::Dimension(_))
-    ));
+    assert!(matches!(fit(&x, &[1.0, f64::NAN, 2.0]), Err(StatsError::NonFinite(_))));
+    assert!(matches!(fit(&x, &[1.0, 2.0]), Err(StatsError::Dimension(_))));
 }

@@ -16,14 +16,9 @@ pub fn compare(
     note: impl Into<String>,
 ) -> AuditRecord {
     // A tiny relative allowance so that exact decimal ties (35.905 printed as 35.90) agree.
-    let tol =
-        (slack * printed.half_ulp() + input_bound) * (1.0 + 1e-9) + 1e-12 * printed.value.abs();
+    let tol = (slack * printed.half_ulp() + input_bound) * (1.0 + 1e-9) + 1e-12 * printed.value.abs();
     let diff = recomputed - printed.value;
-    let status = if diff.is_finite() && diff.abs() <= tol {
-        AuditStatus::Agrees
-    } else {
-        AuditStatus::Disagrees
-    };
+    let status = if diff.is_finite() && diff.abs() <= tol { AuditStatus::Agrees } else { AuditStatus::Disagrees };
     let mut note = note.into();
     if !note.is_empty() {
         note.push(' ');
@@ -36,19 +31,9 @@ pub fn compare(
         tol,
         slack,
         printed.half_ulp(),
-        if input_bound > 0.0 {
-            format!(" + input rounding {input_bound:.2e}")
-        } else {
-            String::new()
-        }
+        if input_bound > 0.0 { format!(" + input rounding {input_bound:.2e}") } else { String::new() }
     ));
-    AuditRecord {
-        location: location.into(),
-        paper: printed.value,
-        recomputed: finite(recomputed),
-        status,
-        note,
-    }
+    AuditRecord { location: location.into(), paper: printed.value, recomputed: finite(recomputed), status, note }
 }
 
 /// A record that cannot be recomputed from what the paper prints.
@@ -79,11 +64,7 @@ pub fn decided(
         location: location.into(),
         paper,
         recomputed: finite(recomputed),
-        status: if agrees {
-            AuditStatus::Agrees
-        } else {
-            AuditStatus::Disagrees
-        },
+        status: if agrees { AuditStatus::Agrees } else { AuditStatus::Disagrees },
         note: note.into(),
     }
 }

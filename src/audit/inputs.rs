@@ -93,9 +93,7 @@ pub struct PbRow {
 impl PbRow {
     /// X0..X7 in order.
     pub fn factors(&self) -> [f64; 8] {
-        [
-            self.X0, self.X1, self.X2, self.X3, self.X4, self.X5, self.X6, self.X7,
-        ]
+        [self.X0, self.X1, self.X2, self.X3, self.X4, self.X5, self.X6, self.X7]
     }
 }
 

@@ -19,11 +19,7 @@ pub fn table4(inp: &PaperInputs, p: &AuditParams) -> Vec<AuditRecord> {
         let tilts = [r.alpha1_deg, r.alpha2_deg, r.alpha3_deg];
         let mu = mu_from_tilts(&tilts);
         // Tilt angles are printed to 0.01 deg: propagate.
-        let bound = crate::audit::compare::rounding_bound(
-            &|x: &[f64]| mu_from_tilts(x),
-            &tilts,
-            &[0.005; 3],
-        );
+        let bound = crate::audit::compare::rounding_bound(&|x: &[f64]| mu_from_tilts(x), &tilts, &[0.005; 3]);
         let mean_tan = tilts.iter().map(|a| a.to_radians().tan()).sum::<f64>() / 3.0;
         out.push(compare(
             format!("Table 4 / {} / mu", r.pair),
@@ -34,14 +30,7 @@ pub fn table4(inp: &PaperInputs, p: &AuditParams) -> Vec<AuditRecord> {
             format!("mu = tan(mean tilt) (Section 3.1 (4)); the mean of tan(tilt) would be {mean_tan:.5}."),
         ));
         let e = r.v_off_m_s / r.v_app_m_s;
-        out.push(compare(
-            format!("Table 4 / {} / e", r.pair),
-            r.e,
-            e,
-            0.0,
-            p.ulp_slack,
-            "e = v_off / v_app (Eq. 22).",
-        ));
+        out.push(compare(format!("Table 4 / {} / e", r.pair), r.e, e, 0.0, p.ulp_slack, "e = v_off / v_app (Eq. 22)."));
     }
     out
 }
@@ -90,8 +79,7 @@ pub fn tables11_12(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<Aud
             "Mean of the four directions x+, x-, y+, y-.",
         ));
         let err_unrounded = 100.0 * (m - r.experimental_deg).abs() / r.experimental_deg;
-        let err_printed =
-            100.0 * (r.average_deg.value - r.experimental_deg).abs() / r.experimental_deg;
+        let err_printed = 100.0 * (r.average_deg.value - r.experimental_deg).abs() / r.experimental_deg;
         out.push(compare(
             format!("Table 12 / {} / Error", r.material),
             r.error_pct,
@@ -126,11 +114,8 @@ pub fn tables11_12(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<Aud
 
 /// Table 13: improvement = (std_PEEK − std) / std_PEEK × 100.
 pub fn table13(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<AuditRecord>> {
-    let peek = inp
-        .surface
-        .iter()
-        .find(|r| r.powder == "PEEK")
-        .ok_or_else(|| anyhow::anyhow!("table13 has no PEEK row"))?;
+    let peek =
+        inp.surface.iter().find(|r| r.powder == "PEEK").ok_or_else(|| anyhow::anyhow!("table13 has no PEEK row"))?;
     let mut out = Vec::new();
     for r in inp.surface.iter().filter(|r| r.powder != "PEEK") {
         if let Some(pr) = r.experiment_improvement_pct {

@@ -21,12 +21,7 @@ pub struct AuditParams {
 
 impl Default for AuditParams {
     fn default() -> Self {
-        Self {
-            alpha: 0.05,
-            ulp_slack: 1.0,
-            bbd_centre_points: 5,
-            hierarchy: true,
-        }
+        Self { alpha: 0.05, ulp_slack: 1.0, bbd_centre_points: 5, hierarchy: true }
     }
 }
 

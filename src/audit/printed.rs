@@ -25,14 +25,8 @@ impl Printed {
             Some(i) => (&t[..i], t[i + 1..].parse::<i32>().ok()?),
             None => (t, 0),
         };
-        let decimals = mant
-            .find('.')
-            .map(|i| (mant.len() - i - 1) as i32)
-            .unwrap_or(0);
-        Some(Self {
-            value,
-            ulp: 10f64.powi(exp - decimals),
-        })
+        let decimals = mant.find('.').map(|i| (mant.len() - i - 1) as i32).unwrap_or(0);
+        Some(Self { value, ulp: 10f64.powi(exp - decimals) })
     }
 
     /// Half a unit in the last place: the largest rounding error of the print.

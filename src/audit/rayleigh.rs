@@ -24,19 +24,11 @@ pub fn rayleigh_eq21(k: f64, r: f64, rho: f64, e: f64) -> f64 {
 pub fn eq21(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<Vec<AuditRecord>> {
     let k = inp.text_value("eq21_prefactor")?;
     let t = inp.text_value("rayleigh_time_s")?;
-    let mat = |n: &str| {
-        inp.materials
-            .iter()
-            .find(|m| m.material == n)
-            .ok_or_else(|| anyhow::anyhow!("table01 has no {n}"))
-    };
+    let mat =
+        |n: &str| inp.materials.iter().find(|m| m.material == n).ok_or_else(|| anyhow::anyhow!("table01 has no {n}"));
     let peek = mat("PEEK")?;
     let cf = mat("CF")?;
-    let d10 = inp
-        .psd
-        .iter()
-        .find(|q| q.quantile == "D10")
-        .ok_or_else(|| anyhow::anyhow!("table03 has no D10"))?;
+    let d10 = inp.psd.iter().find(|q| q.quantile == "D10").ok_or_else(|| anyhow::anyhow!("table03 has no D10"))?;
     let mut parts = Vec::new();
     for (m, d10_um) in [(peek, d10.peek_um), (cf, d10.cf_um)] {
         let e = m.youngs_modulus_gpa * 1e9;

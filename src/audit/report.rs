@@ -43,16 +43,10 @@ pub fn coefficients_csv(a: &Anova) -> String {
 
 /// The Eq. 25/26 comparison as CSV.
 pub fn equations_csv(out: &AuditOutput) -> String {
-    let mut s = String::from("term_actual,eq26_printed,eq26_recomputed,eq25_printed,eq25_from_fit,eq25_from_printed_eq26\n");
+    let mut s =
+        String::from("term_actual,eq26_printed,eq26_recomputed,eq25_printed,eq25_from_fit,eq25_from_printed_eq26\n");
     for (t, a, b, c, d, e) in &out.equations {
-        s.push_str(&format!(
-            "{t},{},{},{},{},{}\n",
-            sig(*a, 6),
-            sig(*b, 6),
-            sig(*c, 8),
-            sig(*d, 8),
-            sig(*e, 8)
-        ));
+        s.push_str(&format!("{t},{},{},{},{},{}\n", sig(*a, 6), sig(*b, 6), sig(*c, 8), sig(*d, 8), sig(*e, 8)));
     }
     s
 }
@@ -92,10 +86,7 @@ pub fn records_csv(recs: &[AuditRecord]) -> String {
 /// A readable summary: counts, then every record grouped by its table/equation.
 pub fn markdown(out: &AuditOutput) -> String {
     let recs = &out.records;
-    let main: Vec<&AuditRecord> = recs
-        .iter()
-        .filter(|r| !r.location.contains("/ hypothesis "))
-        .collect();
+    let main: Vec<&AuditRecord> = recs.iter().filter(|r| !r.location.contains("/ hypothesis ")).collect();
     let count = |st: AuditStatus| main.iter().filter(|r| r.status == st).count();
     let mut s = String::from("# Audit: the paper checked against itself\n\n");
     s.push_str(&format!(
@@ -108,7 +99,9 @@ pub fn markdown(out: &AuditOutput) -> String {
         count(AuditStatus::CannotReproduce),
         recs.len() - main.len()
     ));
-    s.push_str("## Disagreements and open items\n\n| location | paper | recomputed | status | note |\n|---|---|---|---|---|\n");
+    s.push_str(
+        "## Disagreements and open items\n\n| location | paper | recomputed | status | note |\n|---|---|---|---|---|\n",
+    );
     for r in main.iter().filter(|r| r.status != AuditStatus::Agrees) {
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",
@@ -119,9 +112,7 @@ pub fn markdown(out: &AuditOutput) -> String {
             r.note.replace('|', "/")
         ));
     }
-    s.push_str(
-        "\n## Every check\n\n| location | paper | recomputed | status |\n|---|---|---|---|\n",
-    );
+    s.push_str("\n## Every check\n\n| location | paper | recomputed | status |\n|---|---|---|---|\n");
     for r in recs {
         s.push_str(&format!(
             "| {} | {} | {} | {} |\n",

@@ -57,11 +57,7 @@ pub fn bbd_data(inp: &PaperInputs, h: Hypothesis) -> anyhow::Result<BbdData> {
     let mut pts = Vec::new();
     let mut y = Vec::new();
     let mut half = Vec::new();
-    let on_level = |v: f64, r: &FactorRange| {
-        [r.low, r.centre(), r.high]
-            .iter()
-            .any(|l| (v - l).abs() < 1e-9)
-    };
+    let on_level = |v: f64, r: &FactorRange| [r.low, r.centre(), r.high].iter().any(|l| (v - l).abs() < 1e-9);
     let mut centre: Option<(Vec<f64>, f64, f64)> = None;
     for r in &inp.bbd {
         let mut p = vec![r.X0, r.X1, r.X5];
@@ -77,8 +73,7 @@ pub fn bbd_data(inp: &PaperInputs, h: Hypothesis) -> anyhow::Result<BbdData> {
         half.push(r.aor_deg.half_ulp());
     }
     if h.centre_points > 1 {
-        let (p, v, hu) =
-            centre.ok_or_else(|| anyhow::anyhow!("Table 8 has no centre run to replicate"))?;
+        let (p, v, hu) = centre.ok_or_else(|| anyhow::anyhow!("Table 8 has no centre run to replicate"))?;
         for _ in 1..h.centre_points {
             pts.push(p.clone());
             y.push(v);
@@ -91,12 +86,7 @@ pub fn bbd_data(inp: &PaperInputs, h: Hypothesis) -> anyhow::Result<BbdData> {
 /// Full-quadratic terms whose actual-unit names appear among `sources` (Table 9's rows).
 pub fn terms_named(sources: &[String]) -> Vec<Term> {
     let mut t = vec![Term::intercept(3)];
-    t.extend(
-        full_quadratic(3)
-            .into_iter()
-            .skip(1)
-            .filter(|t| sources.iter().any(|s| *s == t.name(&ACTUAL))),
-    );
+    t.extend(full_quadratic(3).into_iter().skip(1).filter(|t| sources.iter().any(|s| *s == t.name(&ACTUAL))));
     t
 }
 
@@ -110,9 +100,7 @@ fn term_of(name: &str, names: &[&str]) -> Option<Term> {
     if name == "1" {
         return Some(Term::intercept(3));
     }
-    full_quadratic(3)
-        .into_iter()
-        .find(|t| t.name(names) == name)
+    full_quadratic(3).into_iter().find(|t| t.name(names) == name)
 }
 
 /// A printed coefficient list as a polynomial (`names`: the factor names used in the terms).
@@ -129,26 +117,10 @@ pub fn printed_polynomial(rows: &[CoefRow], names: &[&str]) -> anyhow::Result<Po
 /// The four readings of Table 8 that the audit compares.
 pub fn hypotheses(p: &AuditParams) -> [Hypothesis; 4] {
     [
-        Hypothesis {
-            label: "X1=0.105 (typo), 17 runs",
-            x1_typo: true,
-            centre_points: p.bbd_centre_points,
-        },
-        Hypothesis {
-            label: "X1=0.105 (typo), 13 runs",
-            x1_typo: true,
-            centre_points: 1,
-        },
-        Hypothesis {
-            label: "X1=0.155 (as printed), 17 runs",
-            x1_typo: false,
-            centre_points: p.bbd_centre_points,
-        },
-        Hypothesis {
-            label: "X1=0.155 (as printed), 13 runs",
-            x1_typo: false,
-            centre_points: 1,
-        },
+        Hypothesis { label: "X1=0.105 (typo), 17 runs", x1_typo: true, centre_points: p.bbd_centre_points },
+        Hypothesis { label: "X1=0.105 (typo), 13 runs", x1_typo: true, centre_points: 1 },
+        Hypothesis { label: "X1=0.155 (as printed), 17 runs", x1_typo: false, centre_points: p.bbd_centre_points },
+        Hypothesis { label: "X1=0.155 (as printed), 13 runs", x1_typo: false, centre_points: 1 },
     ]
 }
 
@@ -167,36 +139,24 @@ pub struct RsmAudit {
 /// Run every response-surface check.
 pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     let f = bbd_factors(inp)?;
-    let sources: Vec<String> = inp
-        .bbd_anova
-        .iter()
-        .map(|r| r.source.clone())
-        .filter(|s| s != "Model" && s != "R2" && s != "AdjR2")
-        .collect();
+    let sources: Vec<String> =
+        inp.bbd_anova.iter().map(|r| r.source.clone()).filter(|s| s != "Model" && s != "R2" && s != "AdjR2").collect();
     let terms = terms_named(&sources);
     let hyps = hypotheses(p);
     let mut out = Vec::new();
     let mut fits = Vec::new();
     for h in hyps {
         let (pts, y, half) = bbd_data(inp, h)?;
-        let a = fit_coded(&f, &pts, &y, &terms)
-            .ok_or_else(|| anyhow::anyhow!("BBD fit failed under {}", h.label))?;
+        let a = fit_coded(&f, &pts, &y, &terms).ok_or_else(|| anyhow::anyhow!("BBD fit failed under {}", h.label))?;
         fits.push((h, pts, y, half, a));
     }
     let (h0, pts0, y0, half0, a0) = &fits[0];
 
     // Table 8: is it a Box-Behnken design, and what about X1 = 0.155?
-    let coded_typo: Vec<Vec<f64>> = pts0
-        .iter()
-        .take(inp.bbd.len())
-        .map(|q| f.to_coded(q))
-        .collect();
+    let coded_typo: Vec<Vec<f64>> = pts0.iter().take(inp.bbd.len()).map(|q| f.to_coded(q)).collect();
     let bbd = box_behnken(3, 1).map_err(anyhow::Error::msg)?;
     let same = bbd.len() == coded_typo.len()
-        && bbd
-            .iter()
-            .zip(&coded_typo)
-            .all(|(a, b)| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-9));
+        && bbd.iter().zip(&coded_typo).all(|(a, b)| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-9));
     out.push(decided(
         "Table 8 / design equals the 3-factor Box-Behnken design (runs 5-8 with X1 = 0.105)",
         inp.bbd.len() as f64,
@@ -207,17 +167,9 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     let x1_centre = f.0[1].centre();
     let (_, _, _, _, a_printed17) = &fits[2];
     let ss = |a: &Anova, s: &str| a.row(s).map(|r| r.sum_sq).unwrap_or(f64::NAN);
-    let printed_ss = |s: &str| {
-        inp.bbd_anova
-            .iter()
-            .find(|r| r.source == s)
-            .map(|r| r.sum_sq.value)
-            .unwrap_or(f64::NAN)
-    };
+    let printed_ss = |s: &str| inp.bbd_anova.iter().find(|r| r.source == s).map(|r| r.sum_sq.value).unwrap_or(f64::NAN);
     for r in inp.bbd.iter().filter(|r| {
-        (r.X1 - x1_centre).abs() > 1e-9
-            && (r.X1 - f.0[1].low).abs() > 1e-9
-            && (r.X1 - f.0[1].high).abs() > 1e-9
+        (r.X1 - x1_centre).abs() > 1e-9 && (r.X1 - f.0[1].low).abs() > 1e-9 && (r.X1 - f.0[1].high).abs() > 1e-9
     }) {
         out.push(decided(
             format!("Table 8 / run {} / X1", r.run),
@@ -246,9 +198,8 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
         .find(|r| r.source == "Model")
         .ok_or_else(|| anyhow::anyhow!("Table 9 has no Model row"))?;
     if let (Some(fv), Some(pv), Some(dfm)) = (model.f_value, model.p_value, model.df) {
-        let matches: Vec<usize> = (1..=60)
-            .filter(|&d| (f_sf(fv.value, dfm.value, d as f64) - pv.value).abs() <= pv.half_ulp())
-            .collect();
+        let matches: Vec<usize> =
+            (1..=60).filter(|&d| (f_sf(fv.value, dfm.value, d as f64) - pv.value).abs() <= pv.half_ulp()).collect();
         let expected = pts0.len() - terms.len();
         let ok = matches == vec![expected];
         out.push(decided(
@@ -273,16 +224,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
         "Hypothesis `{}`: Table 8 with X1 = 0.105 in runs 5-8 and {} centre runs all at run 13's AOR; Table 9's terms; Type III SS; tolerance includes the 0.005 deg rounding of every AOR.",
         h0.label, h0.centre_points
     );
-    out.extend(compare_anova(
-        "Table 9",
-        &inp.bbd_anova,
-        a0,
-        &refit,
-        y0,
-        half0,
-        p,
-        &note,
-    ));
+    out.extend(compare_anova("Table 9", &inp.bbd_anova, a0, &refit, y0, half0, p, &note));
 
     // Alternatives: key cells only.
     let mut alternatives = Vec::new();
@@ -291,50 +233,26 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
         let sel: Vec<_> = inp
             .bbd_anova
             .iter()
-            .filter(|r| {
-                r.source == "Model" || r.source == "X0" || r.source == "X1" || r.source == "R2"
-            })
+            .filter(|r| r.source == "Model" || r.source == "X0" || r.source == "X1" || r.source == "R2")
             .cloned()
             .collect();
-        let recs = compare_anova(
-            "Table 9",
-            &sel,
-            a,
-            &refit,
-            y,
-            half,
-            p,
-            &format!("Alternative hypothesis `{}`.", h.label),
-        );
+        let recs =
+            compare_anova("Table 9", &sel, a, &refit, y, half, p, &format!("Alternative hypothesis `{}`.", h.label));
         out.extend(
-            recs.into_iter()
-                .filter(|r| !r.location.ends_with("/ df") && !r.location.ends_with("significance"))
-                .map(|mut r| {
+            recs.into_iter().filter(|r| !r.location.ends_with("/ df") && !r.location.ends_with("significance")).map(
+                |mut r| {
                     r.location = format!("{} / hypothesis {}", r.location, h.label);
                     r
-                }),
+                },
+            ),
         );
         alternatives.push((h.label.to_string(), a.clone()));
     }
 
     // Backward elimination from the full quadratic.
     let coded0: Vec<Vec<f64>> = pts0.iter().map(|q| f.to_coded(q)).collect();
-    let elim = backward_eliminate(
-        &coded0,
-        y0,
-        &full_quadratic(3),
-        &ACTUAL,
-        p.alpha,
-        p.hierarchy,
-    )?;
-    let elim_nh = backward_eliminate(
-        &coded0,
-        y0,
-        &full_quadratic(3),
-        &ACTUAL,
-        p.alpha,
-        !p.hierarchy,
-    )?;
+    let elim = backward_eliminate(&coded0, y0, &full_quadratic(3), &ACTUAL, p.alpha, p.hierarchy)?;
+    let elim_nh = backward_eliminate(&coded0, y0, &full_quadratic(3), &ACTUAL, p.alpha, !p.hierarchy)?;
     let kept: Vec<String> = elim.anova.term_names.iter().skip(1).cloned().collect();
     let kept_nh: Vec<String> = elim_nh.anova.term_names.iter().skip(1).cloned().collect();
     let mut want = sources.clone();
@@ -342,11 +260,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     let mut got = kept.clone();
     got.sort();
     let fmt_removed = |e: &crate::stats::elimination::Elimination| {
-        e.removed
-            .iter()
-            .map(|s| format!("{} (p={})", s.term, sig(s.p_value, 3)))
-            .collect::<Vec<_>>()
-            .join(", ")
+        e.removed.iter().map(|s| format!("{} (p={})", s.term, sig(s.p_value, 3))).collect::<Vec<_>>().join(", ")
     };
     out.push(decided(
         "Table 9 / terms kept by backward elimination from the full quadratic",
@@ -362,27 +276,13 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     // Eq. 26: coded coefficients.
     let eq26 = printed_polynomial(&inp.eq26, &CODED)?;
     let eq25 = printed_polynomial(&inp.eq25, &ACTUAL)?;
-    let coef_of = |a: &Anova, t: &Term| {
-        a.terms
-            .iter()
-            .position(|u| u == t)
-            .map(|i| a.fit.coefficients[i])
-            .unwrap_or(0.0)
-    };
-    let fitted_coded: Polynomial = a0
-        .terms
-        .iter()
-        .cloned()
-        .zip(a0.fit.coefficients.iter().cloned())
-        .collect();
+    let coef_of =
+        |a: &Anova, t: &Term| a.terms.iter().position(|u| u == t).map(|i| a.fit.coefficients[i]).unwrap_or(0.0);
+    let fitted_coded: Polynomial = a0.terms.iter().cloned().zip(a0.fit.coefficients.iter().cloned()).collect();
     let fitted_actual = coded_to_actual(&fitted_coded, &f);
     let eq26_to_actual = coded_to_actual(&eq26, &f);
     // Reversed coding: A = (x0 - X)/Δ, i.e. low ↦ +1.
-    let reversed = Factors(
-        f.0.iter()
-            .map(|r| FactorRange::new(r.name.clone(), r.high, r.low))
-            .collect(),
-    );
+    let reversed = Factors(f.0.iter().map(|r| FactorRange::new(r.name.clone(), r.high, r.low)).collect());
     let eq26_rev_actual = {
         // With low > high the step is negative: X = (x - x0)/(-Δ).
         let scale: Vec<f64> = reversed.0.iter().map(|r| 1.0 / r.step()).collect();
@@ -395,11 +295,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
         let t = term_of(&row.term, &CODED).expect("parsed above");
         let v = coef_of(a0, &t);
         let bound = rounding_bound(
-            &|yy: &[f64]| {
-                fit_coded(&f, pts0, yy, &terms)
-                    .map(|b| coef_of(&b, &t))
-                    .unwrap_or(f64::NAN)
-            },
+            &|yy: &[f64]| fit_coded(&f, pts0, yy, &terms).map(|b| coef_of(&b, &t)).unwrap_or(f64::NAN),
             y0,
             half0,
         );
@@ -426,12 +322,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
             &|yy: &[f64]| {
                 fit_coded(&f, pts0, yy, &terms)
                     .map(|b| {
-                        let c: Polynomial = b
-                            .terms
-                            .iter()
-                            .cloned()
-                            .zip(b.fit.coefficients.iter().cloned())
-                            .collect();
+                        let c: Polynomial = b.terms.iter().cloned().zip(b.fit.coefficients.iter().cloned()).collect();
                         coded_to_actual(&c, &f).get(&t).copied().unwrap_or(0.0)
                     })
                     .unwrap_or(f64::NAN)
@@ -445,17 +336,10 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
             from_fit,
             bound,
             p.ulp_slack,
-            format!(
-                "Table 9's model fitted to Table 8 (`{}`), converted to actual units by Eq. 23.",
-                h0.label
-            ),
+            format!("Table 9's model fitted to Table 8 (`{}`), converted to actual units by Eq. 23.", h0.label),
         ));
         // Eq. 26's printed coefficients carry their own rounding: propagate it.
-        let keys: Vec<Term> = inp
-            .eq26
-            .iter()
-            .map(|r| term_of(&r.term, &CODED).unwrap())
-            .collect();
+        let keys: Vec<Term> = inp.eq26.iter().map(|r| term_of(&r.term, &CODED).unwrap()).collect();
         let vals: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.value).collect();
         let halfs: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.half_ulp()).collect();
         let b26 = rounding_bound(
@@ -477,14 +361,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
                 sig(from_26_rev, 6)
             ),
         ));
-        equations.push((
-            row.term.clone(),
-            0.0,
-            0.0,
-            row.coefficient.value,
-            from_fit,
-            from_26,
-        ));
+        equations.push((row.term.clone(), 0.0, 0.0, row.coefficient.value, from_fit, from_26));
     }
     // Fill the Eq. 26 columns of the equations table (same term order as Eq. 25: map by term).
     let mut eq_rows = Vec::new();
@@ -497,11 +374,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
 
     // Eq. 25 at the centre of the design.
     let centre_actual: Vec<f64> = f.0.iter().map(|r| r.centre()).collect();
-    let run13 = inp.bbd.iter().find(|r| {
-        f.to_coded(&[r.X0, r.X1, r.X5])
-            .iter()
-            .all(|c| c.abs() < 1e-9)
-    });
+    let run13 = inp.bbd.iter().find(|r| f.to_coded(&[r.X0, r.X1, r.X5]).iter().all(|c| c.abs() < 1e-9));
     if let Some(r) = run13 {
         let e25 = eval(&eq25, &centre_actual);
         let e26 = eval(&eq26, &[0.0, 0.0, 0.0]);
@@ -532,9 +405,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
         // Which coding would turn Eq. 26 into Eq. 25? The interaction terms give the step
         // products: dX1 dX5 = BC / (X1X5), dX0 dX1 = AB / (X0X1); take dX5 from Table 2.
         let g = |poly: &Polynomial, n: &str, names: &[&str]| {
-            poly.get(&term_of(n, names).unwrap())
-                .copied()
-                .unwrap_or(f64::NAN)
+            poly.get(&term_of(n, names).unwrap()).copied().unwrap_or(f64::NAN)
         };
         let d15 = g(&eq26, "BC", &CODED) / g(&eq25, "X1X5", &ACTUAL);
         let d01 = g(&eq26, "AB", &CODED) / g(&eq25, "X0X1", &ACTUAL);
@@ -570,12 +441,8 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
                 &|yy: &[f64]| {
                     fit_coded(&f, pts0, yy, &terms)
                         .map(|a| {
-                            let c: Polynomial = a
-                                .terms
-                                .iter()
-                                .cloned()
-                                .zip(a.fit.coefficients.iter().cloned())
-                                .collect();
+                            let c: Polynomial =
+                                a.terms.iter().cloned().zip(a.fit.coefficients.iter().cloned()).collect();
                             coded_to_actual(&c, alt).get(&t).copied().unwrap_or(0.0)
                         })
                         .unwrap_or(f64::NAN)
@@ -593,11 +460,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
             ));
         }
         let eq26_alt = coded_to_actual(&eq26, alt);
-        let keys: Vec<Term> = inp
-            .eq26
-            .iter()
-            .map(|r| term_of(&r.term, &CODED).unwrap())
-            .collect();
+        let keys: Vec<Term> = inp.eq26.iter().map(|r| term_of(&r.term, &CODED).unwrap()).collect();
         let vals: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.value).collect();
         let halfs: Vec<f64> = inp.eq26.iter().map(|r| r.coefficient.half_ulp()).collect();
         for row in &inp.eq25 {
@@ -628,12 +491,7 @@ pub fn audit(inp: &PaperInputs, p: &AuditParams) -> anyhow::Result<RsmAudit> {
     }
 
     out.extend(table10(inp, p, &f, alt.as_ref(), &eq26, &eq25)?);
-    Ok(RsmAudit {
-        records: out,
-        primary: a0.clone(),
-        alternatives,
-        equations: eq_rows,
-    })
+    Ok(RsmAudit { records: out, primary: a0.clone(), alternatives, equations: eq_rows })
 }
 
 /// A value rounded to 9 decimals, printed shortest (0.30000000000000004 -> 0.3).
@@ -645,17 +503,10 @@ fn short(v: f64) -> String {
 /// value (0.155 gives [0.01, 0.30]), X5 as in Table 2. None if Table 8 has no off-level X1.
 pub fn alt_factors(inp: &PaperInputs, f: &Factors) -> Option<Factors> {
     let x1 = &f.0[1];
-    let v = inp.bbd.iter().map(|r| r.X1).find(|&v| {
-        [x1.low, x1.centre(), x1.high]
-            .iter()
-            .all(|l| (v - l).abs() > 1e-9)
-    })?;
+    let v =
+        inp.bbd.iter().map(|r| r.X1).find(|&v| [x1.low, x1.centre(), x1.high].iter().all(|l| (v - l).abs() > 1e-9))?;
     let hi = 2.0 * v - x1.low;
-    Some(Factors(vec![
-        FactorRange::new("X0", f.0[0].low, hi),
-        FactorRange::new("X1", x1.low, hi),
-        f.0[2].clone(),
-    ]))
+    Some(Factors(vec![FactorRange::new("X0", f.0[0].low, hi), FactorRange::new("X1", x1.low, hi), f.0[2].clone()]))
 }
 
 /// Table 10: the GA optimum.
@@ -674,8 +525,7 @@ fn table10(
     let mut real = [f64::NAN; 3];
     let mut real_p: Vec<Option<Printed>> = vec![None; 3];
     for r in &inp.ga {
-        let i =
-            idx(&r.real).ok_or_else(|| anyhow::anyhow!("table10: unknown factor {}", r.real))?;
+        let i = idx(&r.real).ok_or_else(|| anyhow::anyhow!("table10: unknown factor {}", r.real))?;
         coded[i] = r.coded_optimal;
         real[i] = r.real_value.value;
         real_p[i] = Some(r.real_value);
@@ -722,22 +572,27 @@ fn table10(
         if let Some(alt) = alt {
             let fa = &alt.0[i];
             out.push(compare(
-                format!("Table 10 / {name} / real value from the coded optimum via Eq. 23 with X0, X1 in [{}, {}]", alt.0[0].low, short(alt.0[0].high)),
+                format!(
+                    "Table 10 / {name} / real value from the coded optimum via Eq. 23 with X0, X1 in [{}, {}]",
+                    alt.0[0].low,
+                    short(alt.0[0].high)
+                ),
                 rp,
                 fa.to_actual(coded[i]),
                 0.0005 * fa.step(),
                 p.ulp_slack,
-                format!("x = {} + X x {} (the coding that maps Eq. 26 onto Eq. 25).", sig(fa.centre(), 4), sig(fa.step(), 4)),
+                format!(
+                    "x = {} + X x {} (the coding that maps Eq. 26 onto Eq. 25).",
+                    sig(fa.centre(), 4),
+                    sig(fa.step(), 4)
+                ),
             ));
         }
     }
     let b25 = rounding_bound(
         &|x: &[f64]| eval(eq25, x),
         &real,
-        &real_p
-            .iter()
-            .map(|q| q.map(|v| v.half_ulp()).unwrap_or(0.0))
-            .collect::<Vec<_>>(),
+        &real_p.iter().map(|q| q.map(|v| v.half_ulp()).unwrap_or(0.0)).collect::<Vec<_>>(),
     );
     out.push(compare(
         "Table 10 / optimum / Eq. 25 at the printed real values",

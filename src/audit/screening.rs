@@ -13,21 +13,13 @@ use crate::stats::anova::Anova;
 /// Table 6 coded: X0..X7 coded with Table 2's ranges, then the dummies A, B, C as printed.
 pub fn coded_table6(inp: &PaperInputs) -> anyhow::Result<Vec<Vec<f64>>> {
     let ranges: Vec<FactorRange> = (0..8)
-        .map(|i| {
-            inp.factor(&format!("X{i}"))
-                .map(|f| FactorRange::new(f.symbol.clone(), f.low, f.high))
-        })
+        .map(|i| inp.factor(&format!("X{i}")).map(|f| FactorRange::new(f.symbol.clone(), f.low, f.high)))
         .collect::<anyhow::Result<_>>()?;
     Ok(inp
         .pb
         .iter()
         .map(|r| {
-            let mut row: Vec<f64> = r
-                .factors()
-                .iter()
-                .zip(&ranges)
-                .map(|(&x, f)| f.to_coded(x))
-                .collect();
+            let mut row: Vec<f64> = r.factors().iter().zip(&ranges).map(|(&x, f)| f.to_coded(x)).collect();
             row.extend([r.A, r.B, r.C]);
             row
         })
@@ -46,11 +38,7 @@ pub fn table6(inp: &PaperInputs) -> anyhow::Result<Vec<AuditRecord>> {
     let coded = coded_table6(inp)?;
     let mut out = Vec::new();
     let n_cells = coded.len() * 11;
-    let on_level = coded
-        .iter()
-        .flatten()
-        .filter(|v| (v.abs() - 1.0).abs() < 1e-9)
-        .count();
+    let on_level = coded.iter().flatten().filter(|v| (v.abs() - 1.0).abs() < 1e-9).count();
     out.push(decided(
         "Table 6 / levels",
         n_cells as f64,
@@ -59,10 +47,7 @@ pub fn table6(inp: &PaperInputs) -> anyhow::Result<Vec<AuditRecord>> {
         "Cells of Table 6 (X0..X7 coded with Table 2's low/high, plus dummies A, B, C) lying exactly at -1 or +1.",
     ));
     let pb = plackett_burman(12).map_err(anyhow::Error::msg)?;
-    let signs: Vec<Vec<i8>> = coded
-        .iter()
-        .map(|r| r.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect())
-        .collect();
+    let signs: Vec<Vec<i8>> = coded.iter().map(|r| r.iter().map(|&v| if v > 0.0 { 1 } else { -1 }).collect()).collect();
     let matching = signs.iter().zip(&pb.rows).filter(|(a, b)| a == b).count();
     out.push(decided(
         "Table 6 / rows equal to the cyclic Plackett-Burman N=12 design",
@@ -125,14 +110,7 @@ pub fn compare_anova(
     for row in printed {
         let mut cells = vec![];
         if row.source == "R2" || row.source == "AdjR2" {
-            cells.push((
-                if row.source == "R2" {
-                    "R2"
-                } else {
-                    "Adjusted R2"
-                },
-                Some(row.sum_sq),
-            ));
+            cells.push((if row.source == "R2" { "R2" } else { "Adjusted R2" }, Some(row.sum_sq)));
         } else {
             cells.push(("Sum of squares", Some(row.sum_sq)));
             cells.push(("df", row.df));
@@ -146,15 +124,7 @@ pub fn compare_anova(
             let bound = if col == "df" {
                 0.0
             } else {
-                rounding_bound(
-                    &|yy: &[f64]| {
-                        refit(yy)
-                            .map(|b| pick(&b, &row.source, col))
-                            .unwrap_or(f64::NAN)
-                    },
-                    y,
-                    half,
-                )
+                rounding_bound(&|yy: &[f64]| refit(yy).map(|b| pick(&b, &row.source, col)).unwrap_or(f64::NAN), y, half)
             };
             let loc = if row.source == "R2" || row.source == "AdjR2" {
                 format!("{table} / {col}")
@@ -169,10 +139,7 @@ pub fn compare_anova(
             let pf = |x: &[f64]| crate::stats::fdist::f_sf(x[0], dfv.value, df_res);
             let b = rounding_bound(&pf, &[fv.value], &[fv.half_ulp()]);
             out.push(compare(
-                format!(
-                    "{table} / {} / p-value from the printed F-value",
-                    row.source
-                ),
+                format!("{table} / {} / p-value from the printed F-value", row.source),
                 pv,
                 pf(&[fv.value]),
                 b,
@@ -193,11 +160,7 @@ pub fn compare_anova(
                     if paper_sig { 1.0 } else { 0.0 },
                     if ours { 1.0 } else { 0.0 },
                     paper_sig == ours,
-                    format!(
-                        "1 = significant (p < {}); recomputed p = {}.",
-                        p.alpha,
-                        crate::audit::compare::sig(pv, 4)
-                    ),
+                    format!("1 = significant (p < {}); recomputed p = {}.", p.alpha, crate::audit::compare::sig(pv, 4)),
                 ));
             }
         }

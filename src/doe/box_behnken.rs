@@ -8,9 +8,7 @@
 /// Coded Box–Behnken design for `k` ∈ {3, 4, 5} factors with `centre_points` centre runs.
 pub fn box_behnken(k: usize, centre_points: usize) -> Result<Vec<Vec<f64>>, String> {
     if !(3..=5).contains(&k) {
-        return Err(format!(
-            "Box–Behnken factor count must be 3, 4 or 5, got {k}"
-        ));
+        return Err(format!("Box–Behnken factor count must be 3, 4 or 5, got {k}"));
     }
     let mut runs = Vec::new();
     for i in 0..k {

@@ -19,11 +19,7 @@ pub struct FactorRange {
 impl FactorRange {
     /// A factor `name` over `[low, high]`.
     pub fn new(name: impl Into<String>, low: f64, high: f64) -> Self {
-        Self {
-            name: name.into(),
-            low,
-            high,
-        }
+        Self { name: name.into(), low, high }
     }
 
     /// Centre `x0 = (low + high) / 2`.
@@ -85,8 +81,7 @@ impl Validate for Factors {
             return Err(FieldError::new("factors", "needs at least one factor"));
         }
         for (i, f) in self.0.iter().enumerate() {
-            f.validate()
-                .map_err(|e| e.within(&format!("factors[{i}]")))?;
+            f.validate().map_err(|e| e.within(&format!("factors[{i}]")))?;
             if self.0[..i].iter().any(|g| g.name == f.name) {
                 return Err(FieldError::new(
                     format!("factors[{i}].name"),

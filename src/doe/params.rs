@@ -21,10 +21,7 @@ pub struct PlackettBurmanParams {
 impl Validate for PlackettBurmanParams {
     fn validate(&self) -> Result<(), FieldError> {
         if !SUPPORTED_RUNS.contains(&self.runs) {
-            return Err(FieldError::new(
-                "runs",
-                format!("must be one of {SUPPORTED_RUNS:?}, got {}", self.runs),
-            ));
+            return Err(FieldError::new("runs", format!("must be one of {SUPPORTED_RUNS:?}, got {}", self.runs)));
         }
         self.factors.validate()?;
         if self.factors.0.len() > self.runs - 1 {
@@ -58,17 +55,11 @@ impl Validate for BoxBehnkenParams {
         if !(3..=5).contains(&self.factors.0.len()) {
             return Err(FieldError::new(
                 "factors",
-                format!(
-                    "a Box–Behnken design needs 3, 4 or 5 factors, got {}",
-                    self.factors.0.len()
-                ),
+                format!("a Box–Behnken design needs 3, 4 or 5 factors, got {}", self.factors.0.len()),
             ));
         }
         if !(1..=20).contains(&self.centre_points) {
-            return Err(FieldError::new(
-                "centre_points",
-                format!("must be in [1, 20], got {}", self.centre_points),
-            ));
+            return Err(FieldError::new("centre_points", format!("must be in [1, 20], got {}", self.centre_points)));
         }
         Ok(())
     }

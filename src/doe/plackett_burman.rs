@@ -43,9 +43,8 @@ pub struct PbDesign {
 
 /// The cyclic Plackett–Burman design with `n` runs (n ∈ [`SUPPORTED_RUNS`]).
 pub fn plackett_burman(n: usize) -> Result<PbDesign, String> {
-    let g = generator(n).ok_or_else(|| {
-        format!("Plackett–Burman run count must be one of {SUPPORTED_RUNS:?}, got {n}")
-    })?;
+    let g =
+        generator(n).ok_or_else(|| format!("Plackett–Burman run count must be one of {SUPPORTED_RUNS:?}, got {n}"))?;
     let m = n - 1;
     let mut rows = Vec::with_capacity(n);
     for r in 0..m {
@@ -74,13 +73,7 @@ impl PbDesign {
                 return false;
             }
             for b in a + 1..m {
-                if self
-                    .rows
-                    .iter()
-                    .map(|r| r[a] as i32 * r[b] as i32)
-                    .sum::<i32>()
-                    != 0
-                {
+                if self.rows.iter().map(|r| r[a] as i32 * r[b] as i32).sum::<i32>() != 0 {
                     return false;
                 }
             }
@@ -96,16 +89,8 @@ impl PbDesign {
     /// Split the columns: the first `k` hold factors, the remaining N − 1 − k are dummies.
     /// Returns (factor columns, dummy columns) as coded f64 rows.
     pub fn split(&self, k: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-        let f = self
-            .rows
-            .iter()
-            .map(|r| r[..k].iter().map(|&v| v as f64).collect())
-            .collect();
-        let d = self
-            .rows
-            .iter()
-            .map(|r| r[k..].iter().map(|&v| v as f64).collect())
-            .collect();
+        let f = self.rows.iter().map(|r| r[..k].iter().map(|&v| v as f64).collect()).collect();
+        let d = self.rows.iter().map(|r| r[k..].iter().map(|&v| v as f64).collect()).collect();
         (f, d)
     }
 }
@@ -114,11 +99,7 @@ impl PbDesign {
 /// columns left out of the model so that their sums of squares form the residual (error).
 /// For an orthogonal design this equals fitting the dummies and pooling their SS as error.
 /// `coded` holds the factor columns only (±1).
-pub fn main_effect_anova(
-    coded: &[Vec<f64>],
-    y: &[f64],
-    names: &[&str],
-) -> Result<Anova, StatsError> {
+pub fn main_effect_anova(coded: &[Vec<f64>], y: &[f64], names: &[&str]) -> Result<Anova, StatsError> {
     let k = coded.first().map(|r| r.len()).unwrap_or(0);
     anova(coded, y, &main_effects(k), names)
 }

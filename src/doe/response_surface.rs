@@ -32,10 +32,7 @@ pub fn substitute_affine(poly: &Polynomial, scale: &[f64], offset: &[f64]) -> Po
                     let binom = binomial(e as u32, k as u32);
                     let mut q = pw.clone();
                     q[f] = k;
-                    next.push((
-                        q,
-                        v * binom * scale[f].powi(k as i32) * offset[f].powi((e - k) as i32),
-                    ));
+                    next.push((q, v * binom * scale[f].powi(k as i32) * offset[f].powi((e - k) as i32)));
                 }
             }
             partial = next;
@@ -143,13 +140,7 @@ impl ResponseSurface {
         points: &[Vec<f64>],
         y: &[f64],
     ) -> Result<Self, StatsError> {
-        Self::fit(
-            factors,
-            coded_names,
-            points,
-            y,
-            &full_quadratic(factors.0.len()),
-        )
+        Self::fit(factors, coded_names, points, y, &full_quadratic(factors.0.len()))
     }
 
     /// Full quadratic, then backward elimination at `alpha` (hierarchical if asked).
@@ -162,14 +153,7 @@ impl ResponseSurface {
         hierarchy: bool,
     ) -> Result<Self, StatsError> {
         let coded: Vec<Vec<f64>> = points.iter().map(|p| factors.to_coded(p)).collect();
-        let e = backward_eliminate(
-            &coded,
-            y,
-            &full_quadratic(factors.0.len()),
-            coded_names,
-            alpha,
-            hierarchy,
-        )?;
+        let e = backward_eliminate(&coded, y, &full_quadratic(factors.0.len()), coded_names, alpha, hierarchy)?;
         Ok(Self {
             factors: factors.clone(),
             coded_names: coded_names.iter().map(|s| s.to_string()).collect(),
@@ -180,12 +164,7 @@ impl ResponseSurface {
 
     /// The model in coded units (the form of Eq. 26).
     pub fn coded_polynomial(&self) -> Polynomial {
-        self.anova
-            .terms
-            .iter()
-            .cloned()
-            .zip(self.anova.fit.coefficients.iter().cloned())
-            .collect()
+        self.anova.terms.iter().cloned().zip(self.anova.fit.coefficients.iter().cloned()).collect()
     }
 
     /// The model in actual units (the form of Eq. 25).
@@ -205,11 +184,7 @@ impl ResponseSurface {
     }
 
     /// Predict at coded point `c`; errors outside [−1, 1] unless `allow_extrapolation`.
-    pub fn predict_coded(
-        &self,
-        c: &[f64],
-        allow_extrapolation: bool,
-    ) -> Result<f64, ExtrapolationError> {
+    pub fn predict_coded(&self, c: &[f64], allow_extrapolation: bool) -> Result<f64, ExtrapolationError> {
         if !allow_extrapolation {
             for (i, &v) in c.iter().enumerate() {
                 if !(-1.0 - 1e-12..=1.0 + 1e-12).contains(&v) || v.is_nan() {
@@ -224,11 +199,7 @@ impl ResponseSurface {
     }
 
     /// Predict at actual point `x`; errors outside the factor ranges unless `allow_extrapolation`.
-    pub fn predict_actual(
-        &self,
-        x: &[f64],
-        allow_extrapolation: bool,
-    ) -> Result<f64, ExtrapolationError> {
+    pub fn predict_actual(&self, x: &[f64], allow_extrapolation: bool) -> Result<f64, ExtrapolationError> {
         self.predict_coded(&self.factors.to_coded(x), allow_extrapolation)
     }
 }

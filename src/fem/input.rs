@@ -152,21 +152,13 @@ impl Validate for ImpactFile {
         if self.impact.element_size > self.ball.radius / 4.0 {
             return Err(FieldError::new(
                 "impact.element_size",
-                format!(
-                    "must be <= ball.radius/4 = {}, got {}",
-                    self.ball.radius / 4.0,
-                    self.impact.element_size
-                ),
+                format!("must be <= ball.radius/4 = {}, got {}", self.ball.radius / 4.0, self.impact.element_size),
             ));
         }
         for (i, m) in self.material.iter().enumerate() {
-            m.validate()
-                .map_err(|e| e.within(&format!("material[{i}]")))?;
+            m.validate().map_err(|e| e.within(&format!("material[{i}]")))?;
             if self.material[..i].iter().any(|o| o.name == m.name) {
-                return Err(FieldError::new(
-                    format!("material[{i}].name"),
-                    format!("duplicate material `{}`", m.name),
-                ));
+                return Err(FieldError::new(format!("material[{i}].name"), format!("duplicate material `{}`", m.name)));
             }
         }
         let names: Vec<&str> = self.material.iter().map(|m| m.name.as_str()).collect();
@@ -174,50 +166,42 @@ impl Validate for ImpactFile {
             if names.contains(&n) {
                 Ok(())
             } else {
-                Err(FieldError::new(
-                    key,
-                    format!("unknown material `{n}`; defined: [{}]", names.join(", ")),
-                ))
+                Err(FieldError::new(key, format!("unknown material `{n}`; defined: [{}]", names.join(", "))))
             }
         };
         known("ball.material", &self.ball.material)?;
         if !self.plate.rigid {
-            let m = self.plate.material.as_deref().ok_or_else(|| {
-                FieldError::new("plate.material", "required when plate.rigid = false")
-            })?;
+            let m = self
+                .plate
+                .material
+                .as_deref()
+                .ok_or_else(|| FieldError::new("plate.material", "required when plate.rigid = false"))?;
             known("plate.material", m)?;
-            let r = self.plate.radius.ok_or_else(|| {
-                FieldError::new("plate.radius", "required when plate.rigid = false")
-            })?;
+            let r = self
+                .plate
+                .radius
+                .ok_or_else(|| FieldError::new("plate.radius", "required when plate.rigid = false"))?;
             check_positive("plate.radius", r)?;
-            let t = self.plate.thickness.ok_or_else(|| {
-                FieldError::new("plate.thickness", "required when plate.rigid = false")
-            })?;
+            let t = self
+                .plate
+                .thickness
+                .ok_or_else(|| FieldError::new("plate.thickness", "required when plate.rigid = false"))?;
             check_positive("plate.thickness", t)?;
             if r < 4.0 * self.impact.element_size || t < 4.0 * self.impact.element_size {
-                return Err(FieldError::new(
-                    "plate",
-                    "radius and thickness must be >= 4 x impact.element_size",
-                ));
+                return Err(FieldError::new("plate", "radius and thickness must be >= 4 x impact.element_size"));
             }
         }
         opt_pos("mesh.fine_extent", self.mesh.fine_extent)?;
         if let Some(g) = self.mesh.growth {
             if !(g.is_finite() && (1.0..=2.0).contains(&g)) {
-                return Err(FieldError::new(
-                    "mesh.growth",
-                    format!("must be in [1, 2], got {g}"),
-                ));
+                return Err(FieldError::new("mesh.growth", format!("must be in [1, 2], got {g}")));
             }
         }
         opt_pos("mesh.max_element_size", self.mesh.max_element_size)?;
         opt_pos("solver.dt", self.solver.dt)?;
         if let Some(s) = self.solver.cfl_safety {
             if !(s.is_finite() && s > 0.0 && s <= 1.0) {
-                return Err(FieldError::new(
-                    "solver.cfl_safety",
-                    format!("must be in (0, 1], got {s}"),
-                ));
+                return Err(FieldError::new("solver.cfl_safety", format!("must be in (0, 1], got {s}")));
             }
         }
         if let Some(h) = self.solver.hourglass {

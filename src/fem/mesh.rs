@@ -127,10 +127,7 @@ fn tfi(bottom: &[P], top: &[P], left: &[P], right: &[P]) -> Vec<Vec<P>> {
             let eta = yl[j] + xi * dr;
             let mut p = [0.0; 2];
             for c in 0..2 {
-                p[c] = (1.0 - eta) * bottom[k][c]
-                    + eta * top[k][c]
-                    + (1.0 - xi) * left[j][c]
-                    + xi * right[j][c]
+                p[c] = (1.0 - eta) * bottom[k][c] + eta * top[k][c] + (1.0 - xi) * left[j][c] + xi * right[j][c]
                     - ((1.0 - xi) * (1.0 - eta) * p00[c]
                         + xi * (1.0 - eta) * p10[c]
                         + (1.0 - xi) * eta * p01[c]
@@ -152,9 +149,7 @@ fn tfi(bottom: &[P], top: &[P], left: &[P], right: &[P]) -> Vec<Vec<P>> {
 }
 
 fn line(a: P, b: P, fr: &[f64]) -> Vec<P> {
-    fr.iter()
-        .map(|&t| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
-        .collect()
+    fr.iter().map(|&t| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]).collect()
 }
 
 /// Merges coincident nodes within one body.
@@ -166,18 +161,11 @@ struct NodeMerger {
 
 impl NodeMerger {
     fn new(tol: f64, start: usize) -> Self {
-        Self {
-            tol,
-            map: HashMap::new(),
-            nodes: Vec::with_capacity(start),
-        }
+        Self { tol, map: HashMap::new(), nodes: Vec::with_capacity(start) }
     }
 
     fn id(&mut self, p: P, offset: usize) -> usize {
-        let key = (
-            (p[0] / self.tol).round() as i64,
-            (p[1] / self.tol).round() as i64,
-        );
+        let key = ((p[0] / self.tol).round() as i64, (p[1] / self.tol).round() as i64);
         for dx in -1..=1 {
             for dy in -1..=1 {
                 if let Some(&i) = self.map.get(&(key.0 + dx, key.1 + dy)) {
@@ -198,26 +186,14 @@ impl NodeMerger {
 fn add_grid(mesh: &mut Mesh, merger: &mut NodeMerger, offset: usize, grid: &[Vec<P>], body: Body) {
     let nu = grid.len();
     let nv = grid[0].len();
-    let ids: Vec<Vec<usize>> = grid
-        .iter()
-        .map(|col| col.iter().map(|&p| merger.id(p, offset)).collect())
-        .collect();
+    let ids: Vec<Vec<usize>> = grid.iter().map(|col| col.iter().map(|&p| merger.id(p, offset)).collect()).collect();
     for k in 0..nu - 1 {
         for j in 0..nv - 1 {
             let q = [ids[k][j], ids[k + 1][j], ids[k + 1][j + 1], ids[k][j + 1]];
-            let pts = [
-                grid[k][j],
-                grid[k + 1][j],
-                grid[k + 1][j + 1],
-                grid[k][j + 1],
-            ];
-            let area2 = (pts[2][0] - pts[0][0]) * (pts[3][1] - pts[1][1])
-                - (pts[3][0] - pts[1][0]) * (pts[2][1] - pts[0][1]);
-            let q = if area2 > 0.0 {
-                q
-            } else {
-                [q[0], q[3], q[2], q[1]]
-            };
+            let pts = [grid[k][j], grid[k + 1][j], grid[k + 1][j + 1], grid[k][j + 1]];
+            let area2 =
+                (pts[2][0] - pts[0][0]) * (pts[3][1] - pts[1][1]) - (pts[3][0] - pts[1][0]) * (pts[2][1] - pts[0][1]);
+            let q = if area2 > 0.0 { q } else { [q[0], q[3], q[2], q[1]] };
             mesh.elems.push(q);
             mesh.elem_body.push(body);
         }
@@ -248,32 +224,12 @@ pub fn build(radius: f64, g: &Grading, plate: Option<(f64, f64)>) -> Mesh {
     let fs = uniform(n_s);
 
     let mut merger = NodeMerger::new(tol, 0);
-    let b1 = tfi(
-        &bottom_arc,
-        &line(a_pt, b_pt, &fu),
-        &axis_low,
-        &line(p1, b_pt, &fv),
-    );
+    let b1 = tfi(&bottom_arc, &line(a_pt, b_pt, &fu), &axis_low, &line(p1, b_pt, &fv));
     let right_arc: Vec<P> = fs.iter().map(|t| arc(-PI / 4.0 + t * PI / 2.0)).collect();
-    let b2 = tfi(
-        &right_arc,
-        &line(b_pt, d_pt, &fs),
-        &line(p1, b_pt, &fv),
-        &line(p2, d_pt, &fv),
-    );
+    let b2 = tfi(&right_arc, &line(b_pt, d_pt, &fs), &line(p1, b_pt, &fv), &line(p2, d_pt, &fv));
     let top_arc: Vec<P> = fu.iter().map(|t| arc(PI / 4.0 + t * PI / 4.0)).collect();
-    let b3 = tfi(
-        &top_arc,
-        &line(d_pt, f_pt, &fu),
-        &line(p2, d_pt, &fv),
-        &line(n_pt, f_pt, &fv),
-    );
-    let b4 = tfi(
-        &line(a_pt, b_pt, &fu),
-        &line(f_pt, d_pt, &fu),
-        &line(a_pt, f_pt, &fs),
-        &line(b_pt, d_pt, &fs),
-    );
+    let b3 = tfi(&top_arc, &line(d_pt, f_pt, &fu), &line(p2, d_pt, &fv), &line(n_pt, f_pt, &fv));
+    let b4 = tfi(&line(a_pt, b_pt, &fu), &line(f_pt, d_pt, &fu), &line(a_pt, f_pt, &fs), &line(b_pt, d_pt, &fs));
     for blk in [&b1, &b2, &b3, &b4] {
         add_grid(&mut mesh, &mut merger, 0, blk, Body::Ball);
     }
@@ -294,10 +250,7 @@ pub fn build(radius: f64, g: &Grading, plate: Option<(f64, f64)>) -> Mesh {
         let offset = mesh.nodes.len();
         let rs = graded_positions(rp, g);
         let zs = graded_positions(thick, g);
-        let grid: Vec<Vec<P>> = rs
-            .iter()
-            .map(|&x| zs.iter().map(|&z| [x, -z]).collect())
-            .collect();
+        let grid: Vec<Vec<P>> = rs.iter().map(|&x| zs.iter().map(|&z| [x, -z]).collect()).collect();
         let mut merger = NodeMerger::new(tol, offset);
         add_grid(&mut mesh, &mut merger, offset, &grid, Body::Plate);
         mesh.nodes.extend_from_slice(&merger.nodes);
@@ -315,9 +268,7 @@ pub fn build(radius: f64, g: &Grading, plate: Option<(f64, f64)>) -> Mesh {
         top.sort_by(|a, b| a.0.total_cmp(&b.0));
         mesh.plate_top = top.into_iter().map(|x| x.1).collect();
     }
-    mesh.axis = (0..mesh.nodes.len())
-        .filter(|&i| mesh.nodes[i][0].abs() < tol)
-        .collect();
+    mesh.axis = (0..mesh.nodes.len()).filter(|&i| mesh.nodes[i][0].abs() < tol).collect();
     mesh
 }
 
@@ -327,20 +278,13 @@ mod tests {
 
     #[test]
     fn ball_mesh_covers_the_half_disc_with_positive_elements() {
-        let g = Grading {
-            element_size: 2e-5,
-            fine_extent: 1e-4,
-            growth: 1.15,
-            max_size: 1e-4,
-        };
+        let g = Grading { element_size: 2e-5, fine_extent: 1e-4, growth: 1.15, max_size: 1e-4 };
         let m = build(1e-3, &g, Some((3e-3, 1e-3)));
         let mut area_ball = 0.0;
         let mut area_plate = 0.0;
         for (e, q) in m.elems.iter().enumerate() {
             let p: Vec<P> = q.iter().map(|&i| m.nodes[i]).collect();
-            let a = 0.5
-                * ((p[2][0] - p[0][0]) * (p[3][1] - p[1][1])
-                    - (p[3][0] - p[1][0]) * (p[2][1] - p[0][1]));
+            let a = 0.5 * ((p[2][0] - p[0][0]) * (p[3][1] - p[1][1]) - (p[3][0] - p[1][0]) * (p[2][1] - p[0][1]));
             assert!(a > 0.0, "element {e} inverted");
             match m.elem_body[e] {
                 Body::Ball => area_ball += a,
@@ -349,10 +293,7 @@ mod tests {
         }
         // polygonal half-disc: area slightly below πR²/2
         let exact = PI * 1e-6 / 2.0;
-        assert!(
-            (area_ball / exact - 1.0).abs() < 2e-3,
-            "{area_ball} vs {exact}"
-        );
+        assert!((area_ball / exact - 1.0).abs() < 2e-3, "{area_ball} vs {exact}");
         assert!((area_plate / 3e-6 - 1.0).abs() < 1e-9);
         assert_eq!(m.node_body.len(), m.nodes.len());
         assert!(m.ball_surface[0] == m.axis[0] || m.nodes[m.ball_surface[0]] == [0.0, 0.0]);

@@ -61,12 +61,9 @@ impl ImpactSpec {
     pub fn e_star(&self) -> f64 {
         let b = &self.ball;
         match &self.plate {
-            Some(p) => theory::effective_modulus(
-                b.youngs_modulus,
-                b.poisson,
-                p.material.youngs_modulus,
-                p.material.poisson,
-            ),
+            Some(p) => {
+                theory::effective_modulus(b.youngs_modulus, b.poisson, p.material.youngs_modulus, p.material.poisson)
+            }
             None => b.plane_strain_modulus(),
         }
     }
@@ -78,27 +75,16 @@ impl ImpactSpec {
 
     /// Elastic Hertz estimate of this impact (a half-space plate).
     pub fn hertz(&self) -> theory::HertzImpact {
-        theory::hertz_impact(
-            self.ball_radius,
-            self.ball_mass(),
-            self.e_star(),
-            self.velocity,
-        )
+        theory::hertz_impact(self.ball_radius, self.ball_mass(), self.e_star(), self.velocity)
     }
 
     /// Mesh the problem.
     pub fn problem(&self) -> ImpactProblem {
         let g = mesh::Grading {
             element_size: self.element_size,
-            fine_extent: self
-                .fine_extent
-                .unwrap_or(2.0 * self.hertz().max_contact_radius)
-                .max(self.element_size),
+            fine_extent: self.fine_extent.unwrap_or(2.0 * self.hertz().max_contact_radius).max(self.element_size),
             growth: self.growth,
-            max_size: self
-                .max_element_size
-                .unwrap_or(self.ball_radius / 8.0)
-                .max(self.element_size),
+            max_size: self.max_element_size.unwrap_or(self.ball_radius / 8.0).max(self.element_size),
         };
         let plate = self.plate.as_ref().map(|p| (p.radius, p.thickness));
         ImpactProblem {
@@ -143,57 +129,28 @@ pub fn summary_json(r: &ImpactResult) -> serde_json::Value {
 pub fn write_outputs(r: &ImpactResult, out: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(out)?;
     let mut h = String::from("time,ball_velocity,contact_force\n");
-    let mut en =
-        String::from("time,kinetic,elastic,plastic,contact,hourglass,gravity_work,total\n");
+    let mut en = String::from("time,kinetic,elastic,plastic,contact,hourglass,gravity_work,total\n");
     for row in &r.history {
-        h.push_str(&format!(
-            "{:e},{:e},{:e}\n",
-            row.time, row.ball_velocity, row.contact_force
-        ));
+        h.push_str(&format!("{:e},{:e},{:e}\n", row.time, row.ball_velocity, row.contact_force));
         en.push_str(&format!(
             "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
-            row.time,
-            row.kinetic,
-            row.elastic,
-            row.plastic,
-            row.contact,
-            row.hourglass,
-            row.gravity_work,
-            row.total
+            row.time, row.kinetic, row.elastic, row.plastic, row.contact, row.hourglass, row.gravity_work, row.total
         ));
     }
     std::fs::write(out.join("history.csv"), h)?;
     std::fs::write(out.join("energy.csv"), en)?;
-    std::fs::write(
-        out.join("summary.json"),
-        serde_json::to_string_pretty(&summary_json(r))? + "\n",
-    )?;
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary_json(r))? + "\n")?;
     Ok(())
 }
 
 /// Parse and validate an impact file into a spec and solver parameters.
 pub fn load_impact_file(path: &Path) -> Result<(ImpactSpec, SolverParams), InputError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::new(&file, "", format!("cannot read: {e}")))?;
-    let f: input::ImpactFile = toml::from_str(&text).map_err(|e| {
-        InputError::new(
-            &file,
-            "",
-            e.to_string()
-                .split_whitespace()
-                .collect::<Vec<_>>()
-                .join(" "),
-        )
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|e| InputError::new(&file, "", format!("cannot read: {e}")))?;
+    let f: input::ImpactFile = toml::from_str(&text)
+        .map_err(|e| InputError::new(&file, "", e.to_string().split_whitespace().collect::<Vec<_>>().join(" ")))?;
     f.validate().map_err(|e| InputError::from_field(&file, e))?;
-    let mat = |n: &str| {
-        f.material
-            .iter()
-            .find(|m| m.name == n)
-            .expect("validated")
-            .to_material()
-    };
+    let mat = |n: &str| f.material.iter().find(|m| m.name == n).expect("validated").to_material();
     let plate = if f.plate.rigid {
         None
     } else {
@@ -221,10 +178,7 @@ pub fn load_impact_file(path: &Path) -> Result<(ImpactSpec, SolverParams), Input
         hourglass: f.solver.hourglass.unwrap_or(d.hourglass),
         penalty_scale: f.solver.penalty_scale.unwrap_or(d.penalty_scale),
         gravity: f.solver.gravity.unwrap_or(d.gravity),
-        stop_after_separation: f
-            .solver
-            .stop_after_separation
-            .unwrap_or(d.stop_after_separation),
+        stop_after_separation: f.solver.stop_after_separation.unwrap_or(d.stop_after_separation),
         ..d
     };
     Ok((spec, sp))
@@ -247,9 +201,7 @@ pub fn run_impact_file(path: &Path, out: &Path, quiet: bool) -> anyhow::Result<(
     let r = match simulate(&problem, &sp, &mut progress) {
         Ok(r) => r,
         Err(e @ FemError::UnstableTimeStep { .. }) => {
-            return Err(
-                InputError::new(path.display().to_string(), "solver.dt", e.to_string()).into(),
-            )
+            return Err(InputError::new(path.display().to_string(), "solver.dt", e.to_string()).into())
         }
         Err(e) => return Err(e.into()),
     };
@@ -260,9 +212,7 @@ pub fn run_impact_file(path: &Path, out: &Path, quiet: bool) -> anyhow::Result<(
             r.e, r.v_off, r.v_app, r.contact_duration, r.max_contact_force, r.max_energy_error, r.n_elements, r.steps
         );
         if !r.separated {
-            eprintln!(
-                "  warning: the ball had not left the plate at end_time; increase impact.end_time"
-            );
+            eprintln!("  warning: the ball had not left the plate at end_time; increase impact.end_time");
         }
     }
     Ok(())

@@ -80,7 +80,9 @@ pub enum FemError {
         dt_crit: f64,
     },
     /// The total energy grew or became NaN: the integration is unstable.
-    #[error("integration blew up at step {step} (t = {time:.3e} s): total energy {energy:.3e} J vs initial {initial:.3e} J")]
+    #[error(
+        "integration blew up at step {step} (t = {time:.3e} s): total energy {energy:.3e} J vs initial {initial:.3e} J"
+    )]
     BlowUp {
         /// Step index.
         step: usize,
@@ -208,27 +210,14 @@ fn setup(p: &ImpactProblem, sp: &SolverParams) -> Setup {
     let g = 1.0 / 3f64.sqrt();
     for (ei, q) in mesh.elems.iter().enumerate() {
         let x: Vec<[f64; 2]> = q.iter().map(|&i| mesh.nodes[i]).collect();
-        let mat = if mesh.elem_body[ei] == Body::Ball {
-            0
-        } else {
-            1
-        };
+        let mat = if mesh.elem_body[ei] == Body::Ball { 0 } else { 1 };
         let m = mats[mat];
-        let a2 =
-            (x[2][0] - x[0][0]) * (x[3][1] - x[1][1]) + (x[1][0] - x[3][0]) * (x[2][1] - x[0][1]);
+        let a2 = (x[2][0] - x[0][0]) * (x[3][1] - x[1][1]) + (x[1][0] - x[3][0]) * (x[2][1] - x[0][1]);
         let area = 0.5 * a2;
-        let br = [
-            (x[1][1] - x[3][1]) / a2,
-            (x[2][1] - x[0][1]) / a2,
-            (x[3][1] - x[1][1]) / a2,
-            (x[0][1] - x[2][1]) / a2,
-        ];
-        let bz = [
-            (x[3][0] - x[1][0]) / a2,
-            (x[0][0] - x[2][0]) / a2,
-            (x[1][0] - x[3][0]) / a2,
-            (x[2][0] - x[0][0]) / a2,
-        ];
+        let br =
+            [(x[1][1] - x[3][1]) / a2, (x[2][1] - x[0][1]) / a2, (x[3][1] - x[1][1]) / a2, (x[0][1] - x[2][1]) / a2];
+        let bz =
+            [(x[3][0] - x[1][0]) / a2, (x[0][0] - x[2][0]) / a2, (x[1][0] - x[3][0]) / a2, (x[2][0] - x[0][0]) / a2];
         let rc = 0.25 * (x[0][0] + x[1][0] + x[2][0] + x[3][0]);
         let vol = area * rc;
         let gm = [1.0, -1.0, 1.0, -1.0];
@@ -250,9 +239,7 @@ fn setup(p: &ImpactProblem, sp: &SolverParams) -> Setup {
         // row-sum lumped mass with 2x2 Gauss: m_i = ρ ∫ N_i r dA
         let nat = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
         for gp in [[-g, -g], [g, -g], [g, g], [-g, g]] {
-            let nn: Vec<f64> = (0..4)
-                .map(|i| 0.25 * (1.0 + gp[0] * nat[i][0]) * (1.0 + gp[1] * nat[i][1]))
-                .collect();
+            let nn: Vec<f64> = (0..4).map(|i| 0.25 * (1.0 + gp[0] * nat[i][0]) * (1.0 + gp[1] * nat[i][1])).collect();
             let (mut dr_dx, mut dr_de, mut dz_dx, mut dz_de) = (0.0, 0.0, 0.0, 0.0);
             for i in 0..4 {
                 let dnx = 0.25 * nat[i][0] * (1.0 + gp[1] * nat[i][1]);
@@ -268,22 +255,10 @@ fn setup(p: &ImpactProblem, sp: &SolverParams) -> Setup {
                 mass[q[i]] += m.density * nn[i] * r * det;
             }
         }
-        elems.push(Elem {
-            n: *q,
-            br,
-            bz,
-            gam,
-            inv4rc: 0.25 / rc,
-            vol,
-            khg,
-            mat,
-        });
+        elems.push(Elem { n: *q, br, bz, gam, inv4rc: 0.25 / rc, vol, khg, mat });
     }
     // penalty stiffness per slave node: α M_min A_trib / h, A_trib = ∫ N_i r ds
-    let m_min = mats
-        .iter()
-        .map(|m| m.p_wave_modulus())
-        .fold(f64::INFINITY, f64::min);
+    let m_min = mats.iter().map(|m| m.p_wave_modulus()).fold(f64::INFINITY, f64::min);
     let s = &mesh.ball_surface;
     let mut trib = vec![0.0; s.len()];
     for k in 0..s.len().saturating_sub(1) {
@@ -302,21 +277,14 @@ fn setup(p: &ImpactProblem, sp: &SolverParams) -> Setup {
         let mut m = mass[node];
         if !top.is_empty() {
             let r = mesh.nodes[node][0];
-            let j = top
-                .partition_point(|&i| mesh.nodes[i][0] <= r)
-                .clamp(1, top.len() - 1);
+            let j = top.partition_point(|&i| mesh.nodes[i][0] <= r).clamp(1, top.len() - 1);
             m = m.min(mass[top[j - 1]].max(mass[top[j]]));
         }
         let w2 = (2.0 / dt_e).powi(2) + kp / m;
         dt_crit = dt_crit.min(2.0 / w2.sqrt());
         slaves.push(Slave { node, k: kp });
     }
-    Setup {
-        elems,
-        mass,
-        slaves,
-        dt_crit,
-    }
+    Setup { elems, mass, slaves, dt_crit }
 }
 
 /// Critical time step (s) of `problem` under `params` (element CFL limit
@@ -332,12 +300,7 @@ pub fn simulate(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<ImpactResult, FemError> {
     let mesh = &p.mesh;
-    let Setup {
-        elems,
-        mass,
-        slaves,
-        dt_crit,
-    } = setup(p, sp);
+    let Setup { elems, mass, slaves, dt_crit } = setup(p, sp);
     let dt = match sp.dt {
         Some(dt) => {
             if dt > dt_crit && !sp.allow_unstable_dt {
@@ -350,10 +313,7 @@ pub fn simulate(
     let nn = mesh.nodes.len();
     let nsteps = (sp.end_time / dt).ceil() as usize;
     let every = (nsteps / sp.history_samples.max(1)).max(1);
-    let upd: Vec<StressUpdate> = std::iter::once(&p.ball)
-        .chain(p.plate.iter())
-        .map(|m| m.update_constants())
-        .collect();
+    let upd: Vec<StressUpdate> = std::iter::once(&p.ball).chain(p.plate.iter()).map(|m| m.update_constants()).collect();
     let mats: Vec<&Material> = std::iter::once(&p.ball).chain(p.plate.iter()).collect();
 
     let mut fix_r = vec![false; nn];
@@ -450,8 +410,7 @@ pub fn simulate(
             e_hg[el.mat] += 0.5 * el.khg * (qr * qr + qz * qz);
             let hoop = s[2] * el.inv4rc;
             for k in 0..4 {
-                let fr =
-                    el.vol * (s[0] * el.br[k] + hoop + s[3] * el.bz[k]) + el.khg * el.gam[k] * qr;
+                let fr = el.vol * (s[0] * el.br[k] + hoop + s[3] * el.bz[k]) + el.khg * el.gam[k] * qr;
                 let fz = el.vol * (s[1] * el.bz[k] + s[3] * el.br[k]) + el.khg * el.gam[k] * qz;
                 let n = el.n[k];
                 f[n][0] -= fr;
@@ -546,10 +505,8 @@ pub fn simulate(
         let record = step % every == 0 || step == nsteps;
         let t_last_on = intervals.last().map(|x| x.1).unwrap_or(0.0);
         let t_first_on = intervals.first().map(|x| x.0).unwrap_or(0.0);
-        let done = compressed
-            && !in_contact
-            && vcm < 0.0
-            && t - t_last_on > 0.1 * (t_last_on - t_first_on).max(20.0 * dt);
+        let done =
+            compressed && !in_contact && vcm < 0.0 && t - t_last_on > 0.1 * (t_last_on - t_first_on).max(20.0 * dt);
         if record || (done && sp.stop_after_separation) {
             let mut kin = [0.0f64; 2];
             for i in 0..nn {
@@ -569,17 +526,11 @@ pub fn simulate(
                 contact: e_c * two_pi,
                 hourglass,
                 gravity_work: gravity_work * two_pi,
-                total: kinetic + elastic + plastic * two_pi + e_c * two_pi + hourglass
-                    - gravity_work * two_pi,
+                total: kinetic + elastic + plastic * two_pi + e_c * two_pi + hourglass - gravity_work * two_pi,
             };
             let err = (row.total - initial).abs() / initial;
             if !row.total.is_finite() || err > 0.5 {
-                return Err(FemError::BlowUp {
-                    step,
-                    time: t,
-                    energy: row.total,
-                    initial,
-                });
+                return Err(FemError::BlowUp { step, time: t, energy: row.total, initial });
             }
             max_err = max_err.max(err);
             history.push(row);
@@ -652,12 +603,7 @@ fn snapshot(label: &str, t: f64, mesh: &Mesh, u: &[[f64; 2]], epsp: &[f64]) -> S
     Snapshot {
         label: label.into(),
         time: t,
-        positions: mesh
-            .nodes
-            .iter()
-            .zip(u)
-            .map(|(x, d)| [x[0] + d[0], x[1] + d[1]])
-            .collect(),
+        positions: mesh.nodes.iter().zip(u).map(|(x, d)| [x[0] + d[0], x[1] + d[1]]).collect(),
         plastic_strain: epsp.to_vec(),
     }
 }
@@ -675,9 +621,5 @@ fn contact_episode(intervals: &[(f64, f64)], t_peak: f64) -> f64 {
         }
         merged.push((a, b));
     }
-    merged
-        .iter()
-        .find(|(a, b)| *a <= t_peak && t_peak <= *b)
-        .map(|(a, b)| b - a)
-        .unwrap_or(0.0)
+    merged.iter().find(|(a, b)| *a <= t_peak && t_peak <= *b).map(|(a, b)| b - a).unwrap_or(0.0)
 }

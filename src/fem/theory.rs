@@ -10,11 +10,7 @@ use std::f64::consts::PI;
 /// Effective modulus `E* = [(1-ν1²)/E1 + (1-ν2²)/E2]^-1` (Pa). Pass `e2 = f64::INFINITY`
 /// for a rigid flat.
 pub fn effective_modulus(e1: f64, nu1: f64, e2: f64, nu2: f64) -> f64 {
-    let c2 = if e2.is_infinite() {
-        0.0
-    } else {
-        (1.0 - nu2 * nu2) / e2
-    };
+    let c2 = if e2.is_infinite() { 0.0 } else { (1.0 - nu2 * nu2) / e2 };
     1.0 / ((1.0 - nu1 * nu1) / e1 + c2)
 }
 
@@ -43,13 +39,7 @@ pub fn hertz_impact(r: f64, m: f64, e_star: f64, v: f64) -> HertzImpact {
     let max_pressure = 3.0 * max_force / (2.0 * PI * a * a);
     // ∫0^1 dx/√(1-x^{5/2}) = 1.4716 ; t_c = 2 δ_max/v · 1.4716
     let duration = 2.0 * max_overlap / v * HERTZ_TIME_INTEGRAL;
-    HertzImpact {
-        max_overlap,
-        max_force,
-        max_contact_radius: a,
-        max_pressure,
-        duration,
-    }
+    HertzImpact { max_overlap, max_force, max_contact_radius: a, max_pressure, duration }
 }
 
 /// `∫_0^1 dx / √(1 - x^{5/2})`, the Hertz contact-duration integral (= 1.47164).
@@ -102,11 +92,7 @@ mod tests {
         // Johnson 1985 §6.2: at ν = 0.3 the axis shear peaks at τ1 = 0.31 p0
         // (depth 0.48a), so yield starts at p0 ≈ 1.60 Y (both printed to 2 digits).
         let ratio = axis_max_shear_ratio(0.3);
-        assert!(
-            (ratio / 2.0 - 0.31).abs() < 0.005,
-            "tau1/p0 = {}",
-            ratio / 2.0
-        );
+        assert!((ratio / 2.0 - 0.31).abs() < 0.005, "tau1/p0 = {}", ratio / 2.0);
         assert!((1.0 / ratio - 1.60).abs() < 0.02, "p0/Y = {}", 1.0 / ratio);
     }
 

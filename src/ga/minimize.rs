@@ -75,14 +75,7 @@ fn tournament<R: Rng + ?Sized>(fit: &[f64], size: usize, rng: &mut R) -> usize {
     best
 }
 
-fn crossover<R: Rng + ?Sized>(
-    op: Crossover,
-    a: &[f64],
-    b: &[f64],
-    lo: &[f64],
-    hi: &[f64],
-    rng: &mut R,
-) -> Vec<f64> {
+fn crossover<R: Rng + ?Sized>(op: Crossover, a: &[f64], b: &[f64], lo: &[f64], hi: &[f64], rng: &mut R) -> Vec<f64> {
     (0..a.len())
         .map(|i| {
             let v = match op {
@@ -128,15 +121,9 @@ pub fn minimize(
     seed: u64,
 ) -> GaResult {
     let n = lower.len();
+    assert!(n > 0 && upper.len() == n, "lower and upper bounds must be non-empty and of equal length");
     assert!(
-        n > 0 && upper.len() == n,
-        "lower and upper bounds must be non-empty and of equal length"
-    );
-    assert!(
-        lower
-            .iter()
-            .zip(upper)
-            .all(|(l, u)| l.is_finite() && u.is_finite() && l <= u),
+        lower.iter().zip(upper).all(|(l, u)| l.is_finite() && u.is_finite() && l <= u),
         "need finite lower <= upper"
     );
     if let Err(e) = params.check(n) {
@@ -146,23 +133,14 @@ pub fn minimize(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let range: Vec<f64> = lower.iter().zip(upper).map(|(l, u)| u - l).collect();
 
-    let mut pop: Vec<Vec<f64>> = (0..sz.population)
-        .map(|_| {
-            (0..n)
-                .map(|i| lower[i] + rng.random::<f64>() * range[i])
-                .collect()
-        })
-        .collect();
+    let mut pop: Vec<Vec<f64>> =
+        (0..sz.population).map(|_| (0..n).map(|i| lower[i] + rng.random::<f64>() * range[i]).collect()).collect();
     let mut fit = evaluate(f, &pop, params.parallel);
     let mut evaluations = pop.len();
     let stats = |fit: &[f64]| {
         let best = fit.iter().copied().map(key).fold(f64::INFINITY, f64::min);
         let fin: Vec<f64> = fit.iter().copied().filter(|v| v.is_finite()).collect();
-        let mean = if fin.is_empty() {
-            f64::NAN
-        } else {
-            fin.iter().sum::<f64>() / fin.len() as f64
-        };
+        let mean = if fin.is_empty() { f64::NAN } else { fin.iter().sum::<f64>() / fin.len() as f64 };
         (best, mean)
     };
     let (b0, m0) = stats(&fit);
@@ -179,10 +157,7 @@ pub fn minimize(
         for gen in 1..=sz.max_generations {
             let mut order: Vec<usize> = (0..pop.len()).collect();
             order.sort_by(|&a, &b| key(fit[a]).total_cmp(&key(fit[b])).then(a.cmp(&b)));
-            let mut next: Vec<Vec<f64>> = order[..sz.elite_count]
-                .iter()
-                .map(|&i| pop[i].clone())
-                .collect();
+            let mut next: Vec<Vec<f64>> = order[..sz.elite_count].iter().map(|&i| pop[i].clone()).collect();
             let mut next_fit: Vec<f64> = order[..sz.elite_count].iter().map(|&i| fit[i]).collect();
             let progress = (gen - 1) as f64 / sz.max_generations as f64;
             let scale = adapt * params.mutation_scale * (1.0 - params.mutation_shrink * progress);
@@ -191,14 +166,7 @@ pub fn minimize(
             for _ in 0..n_cross {
                 let a = tournament(&fit, params.tournament_size, &mut rng);
                 let b = tournament(&fit, params.tournament_size, &mut rng);
-                kids.push(crossover(
-                    params.crossover,
-                    &pop[a],
-                    &pop[b],
-                    lower,
-                    upper,
-                    &mut rng,
-                ));
+                kids.push(crossover(params.crossover, &pop[a], &pop[b], lower, upper, &mut rng));
             }
             for _ in n_cross..n_rest {
                 let pi = tournament(&fit, params.tournament_size, &mut rng);
@@ -219,11 +187,7 @@ pub fn minimize(
                 kids.push(child);
             }
             let kid_fit = evaluate(f, &kids, params.parallel);
-            let successes = kid_fit[n_cross..]
-                .iter()
-                .zip(&parent_f)
-                .filter(|(c, p)| key(**c) < key(**p))
-                .count();
+            let successes = kid_fit[n_cross..].iter().zip(&parent_f).filter(|(c, p)| key(**c) < key(**p)).count();
             if !parent_f.is_empty() {
                 adapt = if 5 * successes > parent_f.len() {
                     (adapt * params.mutation_adapt.0).min(1.0)
@@ -253,9 +217,7 @@ pub fn minimize(
             }
         }
     }
-    let bi = (0..pop.len())
-        .min_by(|&a, &b| key(fit[a]).total_cmp(&key(fit[b])).then(a.cmp(&b)))
-        .expect("population");
+    let bi = (0..pop.len()).min_by(|&a, &b| key(fit[a]).total_cmp(&key(fit[b])).then(a.cmp(&b))).expect("population");
     GaResult {
         best_x: pop[bi].clone(),
         best_f: fit[bi],

@@ -34,12 +34,8 @@ pub fn spread(points: &[Vec<f64>]) -> Spread {
     assert!(!points.is_empty(), "spread of no points");
     let n = points[0].len();
     let m = points.len() as f64;
-    let mut s = Spread {
-        min: vec![f64::INFINITY; n],
-        max: vec![f64::NEG_INFINITY; n],
-        mean: vec![0.0; n],
-        std: vec![0.0; n],
-    };
+    let mut s =
+        Spread { min: vec![f64::INFINITY; n], max: vec![f64::NEG_INFINITY; n], mean: vec![0.0; n], std: vec![0.0; n] };
     for i in 0..n {
         for p in points {
             s.min[i] = s.min[i].min(p[i]);
@@ -64,10 +60,7 @@ pub fn minimize_many(
     params: &GaParams,
     seeds: &[u64],
 ) -> SolutionSet {
-    let runs: Vec<GaResult> = seeds
-        .iter()
-        .map(|&s| minimize(f, lower, upper, params, s))
-        .collect();
+    let runs: Vec<GaResult> = seeds.iter().map(|&s| minimize(f, lower, upper, params, s)).collect();
     let spread = spread(&runs.iter().map(|r| r.best_x.clone()).collect::<Vec<_>>());
     SolutionSet { runs, spread }
 }

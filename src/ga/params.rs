@@ -117,9 +117,7 @@ impl GaParams {
         ResolvedSizes {
             population,
             max_generations: self.max_generations.unwrap_or(100 * n),
-            elite_count: self
-                .elite_count
-                .unwrap_or((0.05 * population as f64).ceil() as usize),
+            elite_count: self.elite_count.unwrap_or((0.05 * population as f64).ceil() as usize),
         }
     }
 
@@ -130,55 +128,35 @@ impl GaParams {
             return Err(format!("population must be >= 2, got {}", s.population));
         }
         if s.elite_count >= s.population {
-            return Err(format!(
-                "elite_count must be < population ({}), got {}",
-                s.population, s.elite_count
-            ));
+            return Err(format!("elite_count must be < population ({}), got {}", s.population, s.elite_count));
         }
         if s.max_generations == 0 {
             return Err("max_generations must be >= 1".into());
         }
         if !(0.0..=1.0).contains(&self.crossover_fraction) {
-            return Err(format!(
-                "crossover_fraction must be in [0, 1], got {}",
-                self.crossover_fraction
-            ));
+            return Err(format!("crossover_fraction must be in [0, 1], got {}", self.crossover_fraction));
         }
         if self.tournament_size == 0 {
             return Err("tournament_size must be >= 1".into());
         }
         if !(0.0..=1.0).contains(&self.mutation_rate) {
-            return Err(format!(
-                "mutation_rate must be in [0, 1], got {}",
-                self.mutation_rate
-            ));
+            return Err(format!("mutation_rate must be in [0, 1], got {}", self.mutation_rate));
         }
         if !(self.mutation_scale.is_finite() && self.mutation_scale > 0.0) {
-            return Err(format!(
-                "mutation_scale must be > 0, got {}",
-                self.mutation_scale
-            ));
+            return Err(format!("mutation_scale must be > 0, got {}", self.mutation_scale));
         }
         if !(0.0..=1.0).contains(&self.mutation_shrink) {
-            return Err(format!(
-                "mutation_shrink must be in [0, 1], got {}",
-                self.mutation_shrink
-            ));
+            return Err(format!("mutation_shrink must be in [0, 1], got {}", self.mutation_shrink));
         }
         let (up, down) = self.mutation_adapt;
         if !(up >= 1.0 && up.is_finite() && down > 0.0 && down <= 1.0) {
-            return Err(format!(
-                "mutation_adapt must be (>= 1, in (0, 1]), got ({up}, {down})"
-            ));
+            return Err(format!("mutation_adapt must be (>= 1, in (0, 1]), got ({up}, {down})"));
         }
         if self.stall_generations == 0 {
             return Err("stall_generations must be >= 1".into());
         }
         if self.function_tolerance.is_nan() || self.function_tolerance < 0.0 {
-            return Err(format!(
-                "function_tolerance must be >= 0, got {}",
-                self.function_tolerance
-            ));
+            return Err(format!("function_tolerance must be >= 0, got {}", self.function_tolerance));
         }
         match self.crossover {
             Crossover::Blend { alpha } if !(alpha >= 0.0 && alpha.is_finite()) => {

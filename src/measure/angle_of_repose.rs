@@ -76,10 +76,7 @@ impl Validate for AorParams {
             check_positive("diameter", d)?;
         }
         if !self.floor_z.is_finite() {
-            return Err(FieldError::new(
-                "floor_z",
-                format!("must be finite, got {}", self.floor_z),
-            ));
+            return Err(FieldError::new("floor_z", format!("must be finite, got {}", self.floor_z)));
         }
         check_positive("bin_width", self.bin_width)?;
         check_positive("sector_arc", self.sector_arc)?;
@@ -89,24 +86,13 @@ impl Validate for AorParams {
         if self.base_fraction >= self.cap_fraction {
             return Err(FieldError::new(
                 "base_fraction",
-                format!(
-                    "must be below cap_fraction ({}), got {}",
-                    self.cap_fraction, self.base_fraction
-                ),
+                format!("must be below cap_fraction ({}), got {}", self.cap_fraction, self.base_fraction),
             ));
         }
-        check_closed(
-            "direction_half_angle_deg",
-            self.direction_half_angle_deg,
-            1.0,
-            180.0,
-        )?;
+        check_closed("direction_half_angle_deg", self.direction_half_angle_deg, 1.0, 180.0)?;
         if let Some([x, y]) = self.axis {
             if !(x.is_finite() && y.is_finite()) {
-                return Err(FieldError::new(
-                    "axis",
-                    format!("must be finite, got [{x}, {y}]"),
-                ));
+                return Err(FieldError::new("axis", format!("must be finite, got [{x}, {y}]")));
             }
         }
         Ok(())
@@ -128,12 +114,7 @@ pub enum Direction {
 
 impl Direction {
     /// The four directions in the paper's column order: x+, x−, y+, y−.
-    pub const ALL: [Direction; 4] = [
-        Direction::XPlus,
-        Direction::XMinus,
-        Direction::YPlus,
-        Direction::YMinus,
-    ];
+    pub const ALL: [Direction; 4] = [Direction::XPlus, Direction::XMinus, Direction::YPlus, Direction::YMinus];
 
     /// The paper's column label (`x+`, `x-`, `y+`, `y-`).
     pub fn label(self) -> &'static str {
@@ -233,29 +214,19 @@ pub struct AorReading {
 }
 
 /// Read the angle of repose of the heap formed by spheres at `positions` with `radii`.
-pub fn angle_of_repose(
-    positions: &[[f64; 3]],
-    radii: &[f64],
-    params: &AorParams,
-) -> Result<AorReading, MeasureError> {
+pub fn angle_of_repose(positions: &[[f64; 3]], radii: &[f64], params: &AorParams) -> Result<AorReading, MeasureError> {
     params.validate()?;
     check_len("radii", radii.len(), positions.len())?;
     if positions.is_empty() {
         return Err(MeasureError::Empty);
     }
     let n = positions.len();
-    let d = params
-        .diameter
-        .unwrap_or_else(|| 2.0 * radii.iter().sum::<f64>() / n as f64);
+    let d = params.diameter.unwrap_or_else(|| 2.0 * radii.iter().sum::<f64>() / n as f64);
     let dr = params.bin_width * d;
     let arc = params.sector_arc * d;
     let base = params.base_cut * d;
 
-    let top: Vec<f64> = positions
-        .iter()
-        .zip(radii)
-        .map(|(p, r)| p[2] + r - params.floor_z)
-        .collect();
+    let top: Vec<f64> = positions.iter().zip(radii).map(|(p, r)| p[2] + r - params.floor_z).collect();
     let heap: Vec<bool> = top.iter().map(|&t| t > base).collect();
     let n_heap = heap.iter().filter(|&&h| h).count();
     if n_heap == 0 {
@@ -272,29 +243,14 @@ pub fn angle_of_repose(
             [sx / n_heap as f64, sy / n_heap as f64]
         }
     };
-    let rr: Vec<f64> = positions
-        .iter()
-        .map(|p| (p[0] - centre[0]).hypot(p[1] - centre[1]))
-        .collect();
-    let th: Vec<f64> = positions
-        .iter()
-        .map(|p| (p[1] - centre[1]).atan2(p[0] - centre[0]))
-        .collect();
-    let rmax = rr
-        .iter()
-        .zip(&heap)
-        .filter(|(_, &h)| h)
-        .map(|(&r, _)| r)
-        .fold(0.0, f64::max)
-        + 3.0 * dr;
+    let rr: Vec<f64> = positions.iter().map(|p| (p[0] - centre[0]).hypot(p[1] - centre[1])).collect();
+    let th: Vec<f64> = positions.iter().map(|p| (p[1] - centre[1]).atan2(p[0] - centre[0])).collect();
+    let rmax = rr.iter().zip(&heap).filter(|(_, &h)| h).map(|(&r, _)| r).fold(0.0, f64::max) + 3.0 * dr;
 
     let all: Vec<usize> = (0..n).collect();
     let profile = radial_profile(&all, &rr, &th, &top, dr, arc, rmax, 0.0, PI);
-    let overall = fit_window(&profile, base, params.base_fraction, params.cap_fraction).ok_or(
-        MeasureError::FitWindowTooSmall {
-            bins: window_bins(&profile, base, params),
-        },
-    )?;
+    let overall = fit_window(&profile, base, params.base_fraction, params.cap_fraction)
+        .ok_or(MeasureError::FitWindowTooSmall { bins: window_bins(&profile, base, params) })?;
 
     let hw = params.direction_half_angle_deg.to_radians();
     let directions: Vec<DirectionReading> = Direction::ALL
@@ -304,17 +260,10 @@ pub fn angle_of_repose(
             let members: Vec<usize> = (0..n).filter(|&i| in_wedge(th[i], az, hw)).collect();
             let profile = radial_profile(&members, &rr, &th, &top, dr, arc, rmax, az, hw);
             let fit = fit_window(&profile, base, params.base_fraction, params.cap_fraction);
-            DirectionReading {
-                direction: dir,
-                profile,
-                fit,
-            }
+            DirectionReading { direction: dir, profile, fit }
         })
         .collect();
-    let angles: Vec<f64> = directions
-        .iter()
-        .filter_map(|d| d.fit.as_ref().map(|f| f.angle_deg))
-        .collect();
+    let angles: Vec<f64> = directions.iter().filter_map(|d| d.fit.as_ref().map(|f| f.angle_deg)).collect();
     let (direction_mean_deg, direction_std_deg) = mean_std(&angles);
 
     Ok(AorReading {
@@ -358,9 +307,8 @@ fn radial_profile(
 ) -> RadialProfile {
     let nb = (rmax / dr).ceil() as usize;
     let width = 2.0 * hw;
-    let sectors: Vec<usize> = (0..nb)
-        .map(|i| ((width * (i as f64 + 0.5) * dr / arc).round() as usize).max(1))
-        .collect();
+    let sectors: Vec<usize> =
+        (0..nb).map(|i| ((width * (i as f64 + 0.5) * dr / arc).round() as usize).max(1)).collect();
     let mut offset = Vec::with_capacity(nb + 1);
     offset.push(0usize);
     for &s in &sectors {
@@ -383,19 +331,12 @@ fn radial_profile(
         }
     }
     let r = (0..nb).map(|i| (i as f64 + 0.5) * dr).collect();
-    let h = (0..nb)
-        .map(|b| hs[offset[b]..offset[b + 1]].iter().sum::<f64>() / sectors[b] as f64)
-        .collect();
+    let h = (0..nb).map(|b| hs[offset[b]..offset[b + 1]].iter().sum::<f64>() / sectors[b] as f64).collect();
     RadialProfile { r, h, sectors }
 }
 
 /// The contiguous fit window of a profile, as index range `i0..i1`, with its cuts.
-fn window(
-    profile: &RadialProfile,
-    base: f64,
-    base_fraction: f64,
-    cap_fraction: f64,
-) -> (usize, usize, f64, f64, f64) {
+fn window(profile: &RadialProfile, base: f64, base_fraction: f64, cap_fraction: f64) -> (usize, usize, f64, f64, f64) {
     let h = &profile.h;
     let hmax = h.iter().copied().fold(0.0, f64::max);
     let h_lo = base.max(base_fraction * hmax);
@@ -414,12 +355,7 @@ fn window_bins(profile: &RadialProfile, base: f64, params: &AorParams) -> usize 
 }
 
 /// Fit the window of `profile`; `None` when it holds fewer than 3 bins.
-fn fit_window(
-    profile: &RadialProfile,
-    base: f64,
-    base_fraction: f64,
-    cap_fraction: f64,
-) -> Option<LineFit> {
+fn fit_window(profile: &RadialProfile, base: f64, base_fraction: f64, cap_fraction: f64) -> Option<LineFit> {
     let (i0, i1, h_max, h_lo, h_hi) = window(profile, base, base_fraction, cap_fraction);
     if i1 < i0 + 3 {
         return None;
@@ -433,22 +369,10 @@ fn fit_window(
     let sxy: f64 = r.iter().zip(h).map(|(x, y)| (x - rm) * (y - hm)).sum();
     let slope = sxy / sxx;
     let intercept = hm - slope * rm;
-    let ss_res: f64 = r
-        .iter()
-        .zip(h)
-        .map(|(x, y)| (y - intercept - slope * x).powi(2))
-        .sum();
+    let ss_res: f64 = r.iter().zip(h).map(|(x, y)| (y - intercept - slope * x).powi(2)).sum();
     let ss_tot: f64 = h.iter().map(|y| (y - hm) * (y - hm)).sum();
-    let r2 = if ss_tot > 0.0 {
-        1.0 - ss_res / ss_tot
-    } else {
-        f64::NAN
-    };
-    let slope_se = if n > 2.0 && sxx > 0.0 {
-        (ss_res / (n - 2.0) / sxx).sqrt()
-    } else {
-        f64::NAN
-    };
+    let r2 = if ss_tot > 0.0 { 1.0 - ss_res / ss_tot } else { f64::NAN };
+    let slope_se = if n > 2.0 && sxx > 0.0 { (ss_res / (n - 2.0) / sxx).sqrt() } else { f64::NAN };
     let ang = |b: f64| (-b).atan().to_degrees();
     Some(LineFit {
         angle_deg: ang(slope),

@@ -52,15 +52,10 @@ impl CylinderRegion {
 impl Validate for CylinderRegion {
     fn validate(&self) -> Result<(), FieldError> {
         check_positive("radius", self.radius)?;
-        if self.z_top.partial_cmp(&self.z_bottom) != Some(std::cmp::Ordering::Greater)
-            || !self.z_top.is_finite()
-        {
+        if self.z_top.partial_cmp(&self.z_bottom) != Some(std::cmp::Ordering::Greater) || !self.z_top.is_finite() {
             return Err(FieldError::new(
                 "z_top",
-                format!(
-                    "must be finite and above z_bottom ({}), got {}",
-                    self.z_bottom, self.z_top
-                ),
+                format!("must be finite and above z_bottom ({}), got {}", self.z_bottom, self.z_top),
             ));
         }
         if !(self.centre[0].is_finite() && self.centre[1].is_finite()) {
@@ -88,10 +83,7 @@ impl Default for BulkDensityParams {
 impl Validate for BulkDensityParams {
     fn validate(&self) -> Result<(), FieldError> {
         if self.wall_panels == 0 || self.wall_panels > 1000 {
-            return Err(FieldError::new(
-                "wall_panels",
-                format!("must be in [1, 1000], got {}", self.wall_panels),
-            ));
+            return Err(FieldError::new("wall_panels", format!("must be in [1, 1000], got {}", self.wall_panels)));
         }
         Ok(())
     }

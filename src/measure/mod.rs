@@ -29,8 +29,7 @@ pub use angle_of_repose::{
 pub use bulk_density::{bulk_density, BulkDensityParams, BulkDensityReading, CylinderRegion};
 pub use packing_profile::{packing_profile_z, PackingProfile, XyWindow};
 pub use surface_profile::{
-    profile_roughness, surface_profile, CrossSection, ProfileRoughness, SurfaceProfile,
-    SurfaceProfileParams,
+    profile_roughness, surface_profile, CrossSection, ProfileRoughness, SurfaceProfile, SurfaceProfileParams,
 };
 
 /// Why a measurement could not be made from the particles given.
@@ -59,9 +58,7 @@ pub enum MeasureError {
         base_cut: f64,
     },
     /// The fit window between the base layer and the top cap has fewer than 3 bins.
-    #[error(
-        "fit window too small: {bins} radial bins between the base cut and the top cap (need 3)"
-    )]
+    #[error("fit window too small: {bins} radial bins between the base cut and the top cap (need 3)")]
     FitWindowTooSmall {
         /// Number of bins in the window.
         bins: usize,
@@ -69,18 +66,10 @@ pub enum MeasureError {
 }
 
 /// Check that `values` has one entry per particle.
-pub(crate) fn check_len(
-    what: &'static str,
-    values: usize,
-    particles: usize,
-) -> Result<(), MeasureError> {
+pub(crate) fn check_len(what: &'static str, values: usize, particles: usize) -> Result<(), MeasureError> {
     if values == particles {
         Ok(())
     } else {
-        Err(MeasureError::LengthMismatch {
-            what,
-            got: values,
-            expected: particles,
-        })
+        Err(MeasureError::LengthMismatch { what, got: values, expected: particles })
     }
 }

@@ -59,11 +59,7 @@ pub fn packing_profile_z(
         return Err(FieldError::new("window", "max must exceed min in x and y").into());
     }
     if z1.is_nan() || z0.is_nan() || z1 <= z0 || n_bins == 0 {
-        return Err(FieldError::new(
-            "z1",
-            format!("need z1 > z0 and n_bins ≥ 1, got {z0}..{z1}, {n_bins}"),
-        )
-        .into());
+        return Err(FieldError::new("z1", format!("need z1 > z0 and n_bins ≥ 1, got {z0}..{z1}, {n_bins}")).into());
     }
     let dz = (z1 - z0) / n_bins as f64;
     let mut vol = vec![0.0; n_bins];

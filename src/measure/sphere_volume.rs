@@ -96,10 +96,7 @@ pub fn sphere_cylinder_volume(
     let panels = panels.max(1);
     let mut vol = 0.0;
     for w in breaks.windows(2) {
-        let (t0, t1) = (
-            (w[0] / r).clamp(-1.0, 1.0).asin(),
-            (w[1] / r).clamp(-1.0, 1.0).asin(),
-        );
+        let (t0, t1) = ((w[0] / r).clamp(-1.0, 1.0).asin(), (w[1] / r).clamp(-1.0, 1.0).asin());
         let hstep = (t1 - t0) / panels as f64;
         for p in 0..panels {
             let mid = t0 + (p as f64 + 0.5) * hstep;

@@ -91,10 +91,7 @@ pub fn surface_profile(
     // points at i·ds ≤ length, with a relative slack of 1e-9 so that a length that is a
     // whole number of spacings keeps its end point despite rounding
     let npts = (len / ds * (1.0 + 1e-9)).floor() as usize + 1;
-    let u = [
-        (section.end[0] - section.start[0]) / len,
-        (section.end[1] - section.start[1]) / len,
-    ];
+    let u = [(section.end[0] - section.start[0]) / len, (section.end[1] - section.start[1]) / len];
     let mut height = vec![f64::NEG_INFINITY; npts];
     for (p, &r) in positions.iter().zip(radii) {
         let dx = p[0] - section.start[0];
@@ -123,16 +120,8 @@ pub fn surface_profile(
         }
     }
     let covered: Vec<bool> = height.iter().map(|h| h.is_finite()).collect();
-    let height = height
-        .into_iter()
-        .map(|h| {
-            if h.is_finite() {
-                h.max(params.floor_z)
-            } else {
-                params.floor_z
-            }
-        })
-        .collect();
+    let height =
+        height.into_iter().map(|h| if h.is_finite() { h.max(params.floor_z) } else { params.floor_z }).collect();
     let s = (0..npts).map(|i| i as f64 * ds).collect();
     Ok(SurfaceProfile { s, height, covered })
 }
@@ -151,16 +140,6 @@ pub fn profile_roughness(s: &[f64], h: &[f64]) -> Result<ProfileRoughness, Measu
     let sxy: f64 = s.iter().zip(h).map(|(x, y)| (x - sm) * (y - mean)).sum();
     let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
     let a = mean - b * sm;
-    let var_d = s
-        .iter()
-        .zip(h)
-        .map(|(x, y)| (y - a - b * x).powi(2))
-        .sum::<f64>()
-        / n;
-    Ok(ProfileRoughness {
-        n: h.len(),
-        mean,
-        std: var.sqrt(),
-        std_detrended: var_d.sqrt(),
-    })
+    let var_d = s.iter().zip(h).map(|(x, y)| (y - a - b * x).powi(2)).sum::<f64>() / n;
+    Ok(ProfileRoughness { n: h.len(), mean, std: var.sqrt(), std_detrended: var_d.sqrt() })
 }

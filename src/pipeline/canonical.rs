@@ -17,9 +17,7 @@ pub fn toml_to_json(v: &toml::Value) -> serde_json::Value {
         toml::Value::Integer(i) => J::from(*i),
         toml::Value::Float(f) => {
             if f.is_finite() {
-                serde_json::Number::from_f64(*f)
-                    .map(J::Number)
-                    .unwrap_or(J::Null)
+                serde_json::Number::from_f64(*f).map(J::Number).unwrap_or(J::Null)
             } else if f.is_nan() {
                 J::String("nan".into())
             } else if *f > 0.0 {
@@ -108,14 +106,9 @@ pub fn changed_keys(old: &serde_json::Value, new: &serde_json::Value) -> Vec<Str
     fn walk(prefix: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
         match (a, b) {
             (serde_json::Value::Object(ma), serde_json::Value::Object(mb)) => {
-                let keys: std::collections::BTreeSet<&String> =
-                    ma.keys().chain(mb.keys()).collect();
+                let keys: std::collections::BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
                 for k in keys {
-                    let p = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
+                    let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
                     match (ma.get(k), mb.get(k)) {
                         (Some(x), Some(y)) => walk(&p, x, y, out),
                         _ => out.push(p),
@@ -124,11 +117,7 @@ pub fn changed_keys(old: &serde_json::Value, new: &serde_json::Value) -> Vec<Str
             }
             _ => {
                 if a != b {
-                    out.push(if prefix.is_empty() {
-                        "(all)".to_string()
-                    } else {
-                        prefix.to_string()
-                    });
+                    out.push(if prefix.is_empty() { "(all)".to_string() } else { prefix.to_string() });
                 }
             }
         }
@@ -144,8 +133,7 @@ mod tests {
 
     #[test]
     fn keys_sorted_and_floats_round_trip() {
-        let t: toml::Table =
-            toml::from_str("b = 0.1\na = { z = 1, y = 1e-300 }\nc = 1.0\n").unwrap();
+        let t: toml::Table = toml::from_str("b = 0.1\na = { z = 1, y = 1e-300 }\nc = 1.0\n").unwrap();
         let s = canonical_json(&table_to_json(&t));
         assert_eq!(s, r#"{"a":{"y":1e-300,"z":1},"b":0.1,"c":1.0}"#);
         let t2: toml::Table = toml::from_str("c = 1.0\nb = 0.1\n[a]\nz = 1\ny = 1e-300\n").unwrap();
@@ -156,10 +144,7 @@ mod tests {
     fn integer_and_float_differ() {
         let a: toml::Table = toml::from_str("x = 1").unwrap();
         let b: toml::Table = toml::from_str("x = 1.0").unwrap();
-        assert_ne!(
-            canonical_json(&table_to_json(&a)),
-            canonical_json(&table_to_json(&b))
-        );
+        assert_ne!(canonical_json(&table_to_json(&a)), canonical_json(&table_to_json(&b)));
     }
 
     #[test]

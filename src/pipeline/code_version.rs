@@ -32,9 +32,7 @@ pub fn try_code_version(deps: &[&str]) -> Result<String, String> {
     for dep in deps {
         let hit = SOURCE_HASHES.iter().any(|(path, _)| matches(path, dep));
         if !hit {
-            return Err(format!(
-                "code dependency `{dep}` matches no file under src/"
-            ));
+            return Err(format!("code dependency `{dep}` matches no file under src/"));
         }
     }
     for (path, hash) in SOURCE_HASHES {
@@ -62,10 +60,7 @@ mod tests {
 
     #[test]
     fn differs_between_dependency_sets() {
-        assert_ne!(
-            code_version(&["error.rs"]),
-            code_version(&["error.rs", "pipeline"])
-        );
+        assert_ne!(code_version(&["error.rs"]), code_version(&["error.rs", "pipeline"]));
         assert_eq!(code_version(&["error.rs"]), code_version(&["error.rs"]));
         assert!(try_code_version(&["no/such/file.rs"]).is_err());
     }

@@ -12,10 +12,8 @@ pub const VERIFY_FILE: &str = "verify.json";
 pub const AUDIT_FILE: &str = "audit.json";
 
 fn read_list<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Result<Vec<T>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a valid record list", path.display()))
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{} is not a valid record list", path.display()))
 }
 
 impl Pipeline {
@@ -23,10 +21,7 @@ impl Pipeline {
     /// With a run report, only stages that are fresh or were built in that
     /// run are read (their current builds); without one, whatever the views
     /// show (possibly stale builds: `repro verify --no-build`).
-    pub fn verify_records(
-        &self,
-        report: Option<&RunReport>,
-    ) -> anyhow::Result<Vec<(String, Vec<VerifyRecord>)>> {
+    pub fn verify_records(&self, report: Option<&RunReport>) -> anyhow::Result<Vec<(String, Vec<VerifyRecord>)>> {
         let mut out = Vec::new();
         for name in &self.order {
             let dir = match report {
@@ -49,15 +44,8 @@ impl Pipeline {
     }
 
     /// The records of `audit.json` in the current build of stage `stage`.
-    pub fn audit_records(
-        &self,
-        stage: &str,
-        report: &RunReport,
-    ) -> anyhow::Result<Vec<AuditRecord>> {
-        let key = report
-            .key(stage)
-            .with_context(|| format!("stage `{stage}` has no current build"))?;
-        read_list(&self.store.entry_dir(key).join(AUDIT_FILE))
-            .with_context(|| format!("stage `{stage}`"))
+    pub fn audit_records(&self, stage: &str, report: &RunReport) -> anyhow::Result<Vec<AuditRecord>> {
+        let key = report.key(stage).with_context(|| format!("stage `{stage}` has no current build"))?;
+        read_list(&self.store.entry_dir(key).join(AUDIT_FILE)).with_context(|| format!("stage `{stage}`"))
     }
 }

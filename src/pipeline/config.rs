@@ -64,11 +64,7 @@ pub fn parse_toml(text: &str, file: &str) -> Result<toml::Table, InputError> {
                 let before = &text[..span.start.min(text.len())];
                 let line = before.matches('\n').count() + 1;
                 let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-                InputError::new(
-                    file,
-                    "",
-                    format!("malformed TOML at line {line}, column {col}: {msg}"),
-                )
+                InputError::new(file, "", format!("malformed TOML at line {line}, column {col}: {msg}"))
             }
             None => InputError::new(file, "", format!("malformed TOML: {msg}")),
         }
@@ -88,21 +84,16 @@ fn type_name(v: &toml::Value) -> &'static str {
 }
 
 fn as_table<'a>(v: &'a toml::Value, key: &str) -> Result<&'a toml::Table, InputError> {
-    v.as_table()
-        .ok_or_else(|| InputError::new(FILE, key, format!("must be a table, got {}", type_name(v))))
+    v.as_table().ok_or_else(|| InputError::new(FILE, key, format!("must be a table, got {}", type_name(v))))
 }
 
 fn as_str<'a>(v: &'a toml::Value, key: &str) -> Result<&'a str, InputError> {
-    v.as_str().ok_or_else(|| {
-        InputError::new(FILE, key, format!("must be a string, got {}", type_name(v)))
-    })
+    v.as_str().ok_or_else(|| InputError::new(FILE, key, format!("must be a string, got {}", type_name(v))))
 }
 
 fn valid_name(name: &str) -> bool {
     !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
         && name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
 }
 
@@ -114,10 +105,7 @@ impl PipelineConfig {
             InputError::new(
                 FILE,
                 "",
-                format!(
-                    "cannot read {} ({e}); run repro in the project root or pass --root DIR",
-                    path.display()
-                ),
+                format!("cannot read {} ({e}); run repro in the project root or pass --root DIR", path.display()),
             )
         })?;
         Self::parse(&text)
@@ -143,24 +131,21 @@ impl PipelineConfig {
                 }
                 "profile" => {
                     for (name, decl) in as_table(v, k)? {
-                        cfg.profiles
-                            .insert(name.clone(), parse_profile(name, decl)?);
+                        cfg.profiles.insert(name.clone(), parse_profile(name, decl)?);
                     }
                 }
                 "materials" => cfg.materials = as_table(v, k)?.clone(),
-                _ => return Err(InputError::new(
-                    FILE,
-                    k,
-                    "unknown top-level key; allowed: default_profile, stage, profile, materials",
-                )),
+                _ => {
+                    return Err(InputError::new(
+                        FILE,
+                        k,
+                        "unknown top-level key; allowed: default_profile, stage, profile, materials",
+                    ))
+                }
             }
         }
         if cfg.stages.is_empty() {
-            return Err(InputError::new(
-                FILE,
-                "stage",
-                "no stages declared; add at least one [stage.<name>] table",
-            ));
+            return Err(InputError::new(FILE, "stage", "no stages declared; add at least one [stage.<name>] table"));
         }
         for s in cfg.stages.values() {
             for up in &s.upstream {
@@ -193,10 +178,7 @@ impl PipelineConfig {
                 return Err(InputError::new(
                     FILE,
                     "default_profile",
-                    format!(
-                        "unknown profile `{d}`; allowed: {}",
-                        cfg.profile_names().join(", ")
-                    ),
+                    format!("unknown profile `{d}`; allowed: {}", cfg.profile_names().join(", ")),
                 ));
             }
         }
@@ -231,33 +213,21 @@ impl PipelineConfig {
     /// The merged parameters of `stage`: `root/stages/<stage>.toml` (missing
     /// file = empty table), deep-merged with `[profile.<profile>.<stage>]`,
     /// plus the `[materials]` table as `materials` when the stage declares it.
-    pub fn stage_params(
-        &self,
-        root: &Path,
-        stage: &str,
-        profile: Option<&str>,
-    ) -> Result<Params, InputError> {
+    pub fn stage_params(&self, root: &Path, stage: &str, profile: Option<&str>) -> Result<Params, InputError> {
         let decl = &self.stages[stage];
         let rel = format!("stages/{stage}.toml");
         let path = root.join(&rel);
         let mut table = if path.exists() {
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                InputError::new(&rel, "", format!("cannot read {}: {e}", path.display()))
-            })?;
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| InputError::new(&rel, "", format!("cannot read {}: {e}", path.display())))?;
             parse_toml(&text, &rel)?
         } else {
             toml::Table::new()
         };
         let mut source = rel.clone();
-        if let Some(over) = profile
-            .and_then(|p| self.profiles.get(p))
-            .and_then(|p| p.overrides.get(stage))
-        {
+        if let Some(over) = profile.and_then(|p| self.profiles.get(p)).and_then(|p| p.overrides.get(stage)) {
             deep_merge(&mut table, over);
-            source = format!(
-                "{rel} (with {FILE} [profile.{}.{stage}])",
-                profile.unwrap_or_default()
-            );
+            source = format!("{rel} (with {FILE} [profile.{}.{stage}])", profile.unwrap_or_default());
         }
         if decl.uses_materials {
             if table.contains_key(MATERIALS) {
@@ -267,10 +237,7 @@ impl PipelineConfig {
                     "reserved key: this stage receives the [materials] table of pipeline.toml; edit it there",
                 ));
             }
-            table.insert(
-                MATERIALS.to_string(),
-                toml::Value::Table(self.materials.clone()),
-            );
+            table.insert(MATERIALS.to_string(), toml::Value::Table(self.materials.clone()));
         }
         Ok(Params::new(table, source))
     }
@@ -299,11 +266,7 @@ fn parse_stage(name: &str, decl: &toml::Value) -> Result<StageDecl, InputError> 
             "description" => s.description = as_str(v, &kk)?.to_string(),
             "inputs" => {
                 let arr = v.as_array().ok_or_else(|| {
-                    InputError::new(
-                        FILE,
-                        &kk,
-                        format!("must be an array of names, got {}", type_name(v)),
-                    )
+                    InputError::new(FILE, &kk, format!("must be an array of names, got {}", type_name(v)))
                 })?;
                 for item in arr {
                     let input = as_str(item, &kk)?;
@@ -311,32 +274,18 @@ fn parse_stage(name: &str, decl: &toml::Value) -> Result<StageDecl, InputError> 
                         PAPER_TABLES => s.uses_paper_tables = true,
                         MATERIALS => s.uses_materials = true,
                         other if other == name => {
-                            return Err(InputError::new(
-                                FILE,
-                                &kk,
-                                format!("cycle: {name} -> {name}"),
-                            ))
+                            return Err(InputError::new(FILE, &kk, format!("cycle: {name} -> {name}")))
                         }
                         other => {
                             if s.upstream.iter().any(|u| u == other) {
-                                return Err(InputError::new(
-                                    FILE,
-                                    &kk,
-                                    format!("input `{other}` listed twice"),
-                                ));
+                                return Err(InputError::new(FILE, &kk, format!("input `{other}` listed twice")));
                             }
                             s.upstream.push(other.to_string())
                         }
                     }
                 }
             }
-            _ => {
-                return Err(InputError::new(
-                    FILE,
-                    &kk,
-                    "unknown key; allowed: description, inputs",
-                ))
-            }
+            _ => return Err(InputError::new(FILE, &kk, "unknown key; allowed: description, inputs")),
         }
     }
     Ok(s)
@@ -345,10 +294,7 @@ fn parse_stage(name: &str, decl: &toml::Value) -> Result<StageDecl, InputError> 
 fn parse_profile(name: &str, decl: &toml::Value) -> Result<ProfileDecl, InputError> {
     let key = format!("profile.{name}");
     let t = as_table(decl, &key)?;
-    let mut p = ProfileDecl {
-        description: String::new(),
-        overrides: BTreeMap::new(),
-    };
+    let mut p = ProfileDecl { description: String::new(), overrides: BTreeMap::new() };
     for (k, v) in t {
         let kk = format!("{key}.{k}");
         match (k.as_str(), v) {
@@ -356,11 +302,13 @@ fn parse_profile(name: &str, decl: &toml::Value) -> Result<ProfileDecl, InputErr
             (_, toml::Value::Table(over)) => {
                 p.overrides.insert(k.clone(), over.clone());
             }
-            _ => return Err(InputError::new(
-                FILE,
-                &kk,
-                "unknown key; allowed: description, or a table [profile.<p>.<stage>] of overrides",
-            )),
+            _ => {
+                return Err(InputError::new(
+                    FILE,
+                    &kk,
+                    "unknown key; allowed: description, or a table [profile.<p>.<stage>] of overrides",
+                ))
+            }
         }
     }
     Ok(p)

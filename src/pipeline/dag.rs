@@ -14,17 +14,10 @@ pub fn topological_order(stages: &BTreeMap<String, StageDecl>) -> Result<Vec<Str
     for s in stages.values() {
         for up in &s.upstream {
             *indegree.get_mut(s.name.as_str()).expect("declared") += 1;
-            downstream
-                .entry(up.as_str())
-                .or_default()
-                .push(s.name.as_str());
+            downstream.entry(up.as_str()).or_default().push(s.name.as_str());
         }
     }
-    let mut ready: BTreeSet<&str> = indegree
-        .iter()
-        .filter(|(_, d)| **d == 0)
-        .map(|(k, _)| *k)
-        .collect();
+    let mut ready: BTreeSet<&str> = indegree.iter().filter(|(_, d)| **d == 0).map(|(k, _)| *k).collect();
     let mut order = Vec::with_capacity(stages.len());
     while let Some(next) = ready.pop_first() {
         order.push(next.to_string());
@@ -41,10 +34,7 @@ pub fn topological_order(stages: &BTreeMap<String, StageDecl>) -> Result<Vec<Str
         return Err(InputError::new(
             "pipeline.toml",
             format!("stage.{}.inputs", cycle[0]),
-            format!(
-                "cycle in the DAG: {}; remove one of these inputs",
-                cycle.join(" -> ")
-            ),
+            format!("cycle in the DAG: {}; remove one of these inputs", cycle.join(" -> ")),
         ));
     }
     Ok(order)
@@ -70,8 +60,7 @@ fn find_cycle(stages: &BTreeMap<String, StageDecl>) -> Vec<String> {
                     let start = path.iter().position(|p| *p == up).expect("on path");
                     // The path follows input edges (stage -> its input); print it in
                     // data-flow order (input -> consumer).
-                    let mut c: Vec<String> =
-                        path[start..].iter().rev().map(|s| s.to_string()).collect();
+                    let mut c: Vec<String> = path[start..].iter().rev().map(|s| s.to_string()).collect();
                     c.insert(0, up.to_string());
                     return Some(c);
                 }
@@ -99,10 +88,7 @@ fn find_cycle(stages: &BTreeMap<String, StageDecl>) -> Vec<String> {
 }
 
 /// `targets` and every stage they depend on, directly or not.
-pub fn upstream_closure(
-    stages: &BTreeMap<String, StageDecl>,
-    targets: &[String],
-) -> BTreeSet<String> {
+pub fn upstream_closure(stages: &BTreeMap<String, StageDecl>, targets: &[String]) -> BTreeSet<String> {
     let mut seen = BTreeSet::new();
     let mut todo: Vec<&str> = targets.iter().map(String::as_str).collect();
     while let Some(n) = todo.pop() {
@@ -121,11 +107,7 @@ pub fn render_text(stages: &BTreeMap<String, StageDecl>, order: &[String]) -> St
         .map(|n| {
             let s = &stages[n];
             let ins = all_inputs(s);
-            let head = if ins.is_empty() {
-                n.clone()
-            } else {
-                format!("{n} <- {}", ins.join(", "))
-            };
+            let head = if ins.is_empty() { n.clone() } else { format!("{n} <- {}", ins.join(", ")) };
             (head, s.description.as_str())
         })
         .collect();
@@ -151,10 +133,7 @@ pub fn render_dot(stages: &BTreeMap<String, StageDecl>, order: &[String]) -> Str
     }
     for n in order {
         let s = &stages[n];
-        out.push_str(&format!(
-            "  \"{n}\" [tooltip=\"{}\"];\n",
-            s.description.replace('"', "\\\"")
-        ));
+        out.push_str(&format!("  \"{n}\" [tooltip=\"{}\"];\n", s.description.replace('"', "\\\"")));
         for i in all_inputs(s) {
             out.push_str(&format!("  \"{i}\" -> \"{n}\";\n"));
         }

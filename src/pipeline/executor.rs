@@ -8,9 +8,7 @@ use crate::pipeline::config::{PipelineConfig, StageDecl, PAPER_TABLES};
 use crate::pipeline::dag;
 use crate::pipeline::key::{KeyParts, KEY_SCHEME};
 use crate::pipeline::lock::ResultsLock;
-use crate::pipeline::manifest::{
-    directory_hash, output_set_hash, scan_outputs, tool_version, Manifest, MANIFEST,
-};
+use crate::pipeline::manifest::{directory_hash, output_set_hash, scan_outputs, tool_version, Manifest, MANIFEST};
 use crate::pipeline::store::{Entry, Store};
 use crate::pipeline::{Params, Stage, StageContext};
 use std::collections::{BTreeMap, BTreeSet};
@@ -29,10 +27,7 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        Self {
-            quiet: false,
-            wait_for_lock: true,
-        }
+        Self { quiet: false, wait_for_lock: true }
     }
 }
 
@@ -92,10 +87,7 @@ pub struct RunReport {
 impl RunReport {
     /// The outcome of `stage`, if it was planned.
     pub fn outcome(&self, stage: &str) -> Option<&Outcome> {
-        self.outcomes
-            .iter()
-            .find(|(n, _)| n == stage)
-            .map(|(_, o)| o)
+        self.outcomes.iter().find(|(n, _)| n == stage).map(|(_, o)| o)
     }
 
     /// Whether `stage` ran (and succeeded) in this run.
@@ -113,11 +105,7 @@ impl RunReport {
 
     /// Names of the stages that ran, in order.
     pub fn built_stages(&self) -> Vec<&str> {
-        self.outcomes
-            .iter()
-            .filter(|(_, o)| matches!(o, Outcome::Built { .. }))
-            .map(|(n, _)| n.as_str())
-            .collect()
+        self.outcomes.iter().filter(|(_, o)| matches!(o, Outcome::Built { .. })).map(|(n, _)| n.as_str()).collect()
     }
 
     /// Failed stages and their errors.
@@ -133,9 +121,7 @@ impl RunReport {
 
     /// True when no stage failed or was skipped.
     pub fn is_ok(&self) -> bool {
-        self.outcomes
-            .iter()
-            .all(|(_, o)| matches!(o, Outcome::Fresh { .. } | Outcome::Built { .. }))
+        self.outcomes.iter().all(|(_, o)| matches!(o, Outcome::Fresh { .. } | Outcome::Built { .. }))
     }
 
     /// `Ok` when every stage succeeded, else the first failure's error with
@@ -155,21 +141,14 @@ impl Pipeline {
     /// (`None`: the file's `default_profile`), match the declared stages to
     /// `registry`, order the DAG, and run every stage's `check`. Anything
     /// wrong is an [`InputError`]; nothing is written.
-    pub fn load(
-        root: &Path,
-        profile: Option<&str>,
-        registry: Vec<Box<dyn Stage>>,
-    ) -> anyhow::Result<Self> {
+    pub fn load(root: &Path, profile: Option<&str>, registry: Vec<Box<dyn Stage>>) -> anyhow::Result<Self> {
         let root = std::path::absolute(root)?;
         let config = PipelineConfig::load(&root)?;
         let profile = config.resolve_profile(profile)?;
         let mut impls: BTreeMap<&'static str, Box<dyn Stage>> = BTreeMap::new();
         for s in registry {
             let n = s.name();
-            anyhow::ensure!(
-                impls.insert(n, s).is_none(),
-                "two stage implementations are named `{n}`"
-            );
+            anyhow::ensure!(impls.insert(n, s).is_none(), "two stage implementations are named `{n}`");
         }
         for name in config.stages.keys() {
             if !impls.contains_key(name.as_str()) {
@@ -177,10 +156,7 @@ impl Pipeline {
                 return Err(InputError::new(
                     "pipeline.toml",
                     format!("stage.{name}"),
-                    format!(
-                        "no implementation of stage `{name}` in this build; implemented: {}",
-                        known.join(", ")
-                    ),
+                    format!("no implementation of stage `{name}` in this build; implemented: {}", known.join(", ")),
                 )
                 .into());
             }
@@ -194,28 +170,14 @@ impl Pipeline {
             stage.check(&params)?;
             let params_json = table_to_json(params.table());
             let params_hash = sha256_hex(canonical_json(&params_json).as_bytes());
-            let code_version = try_code_version(stage.code_deps())
-                .map_err(|e| anyhow::anyhow!("stage `{name}`: {e}"))?;
-            nodes.insert(
-                name.clone(),
-                Node {
-                    decl,
-                    stage,
-                    params,
-                    params_json,
-                    params_hash,
-                    code_version,
-                },
-            );
+            let code_version =
+                try_code_version(stage.code_deps()).map_err(|e| anyhow::anyhow!("stage `{name}`: {e}"))?;
+            nodes.insert(name.clone(), Node { decl, stage, params, params_json, params_hash, code_version });
         }
         let paper_tables_hash = if config.stages.values().any(|s| s.uses_paper_tables) {
             let dir = root.join(PAPER_TABLES);
             if !dir.is_dir() {
-                let user = config
-                    .stages
-                    .values()
-                    .find(|s| s.uses_paper_tables)
-                    .expect("some stage");
+                let user = config.stages.values().find(|s| s.uses_paper_tables).expect("some stage");
                 return Err(InputError::new(
                     "pipeline.toml",
                     format!("stage.{}.inputs", user.name),
@@ -228,16 +190,7 @@ impl Pipeline {
             None
         };
         let store = Store::new(root.join("results"));
-        Ok(Self {
-            root,
-            profile,
-            config,
-            order,
-            nodes,
-            paper_tables_hash,
-            store,
-            options: RunOptions::default(),
-        })
+        Ok(Self { root, profile, config, order, nodes, paper_tables_hash, store, options: RunOptions::default() })
     }
 
     /// Set the run-time options (builder style).
@@ -293,10 +246,7 @@ impl Pipeline {
                 return Err(InputError::new(
                     "pipeline.toml",
                     format!("stage.{n}"),
-                    format!(
-                        "no such stage (named on the command line); declared: {}",
-                        self.order.join(", ")
-                    ),
+                    format!("no such stage (named on the command line); declared: {}", self.order.join(", ")),
                 ));
             }
         }
@@ -311,10 +261,7 @@ impl Pipeline {
             inputs.insert(up.clone(), upstream.get(up).cloned().unwrap_or_default());
         }
         if n.decl.uses_paper_tables {
-            inputs.insert(
-                PAPER_TABLES.to_string(),
-                self.paper_tables_hash.clone().unwrap_or_default(),
-            );
+            inputs.insert(PAPER_TABLES.to_string(), self.paper_tables_hash.clone().unwrap_or_default());
         }
         KeyParts {
             scheme: KEY_SCHEME,
@@ -351,22 +298,13 @@ impl Pipeline {
             let node = &self.nodes[*name];
             if let Some(up) = node.decl.upstream.iter().find(|u| !hashes.contains_key(*u)) {
                 self.say(&format!("{tag} … skipped (upstream {up} failed)"));
-                report.outcomes.push((
-                    name.to_string(),
-                    Outcome::Skipped {
-                        upstream: up.clone(),
-                    },
-                ));
+                report.outcomes.push((name.to_string(), Outcome::Skipped { upstream: up.clone() }));
                 continue;
             }
             let parts = self.key_parts(name, &hashes);
             let key = parts.key();
             let forced = force && targets.contains(name);
-            let mut why = if forced {
-                vec!["forced".to_string()]
-            } else {
-                Vec::new()
-            };
+            let mut why = if forced { vec!["forced".to_string()] } else { Vec::new() };
             if !forced {
                 match self.store.check(name, &key) {
                     Entry::Valid(m) => {
@@ -374,9 +312,7 @@ impl Pipeline {
                         self.say(&format!("{tag} … fresh"));
                         hashes.insert(name.to_string(), m.output_set_hash.clone());
                         keys.insert(name.to_string(), key.clone());
-                        report
-                            .outcomes
-                            .push((name.to_string(), Outcome::Fresh { key }));
+                        report.outcomes.push((name.to_string(), Outcome::Fresh { key }));
                         continue;
                     }
                     Entry::Corrupt(r) => {
@@ -393,13 +329,7 @@ impl Pipeline {
                     self.say(&format!("{tag} … built in {:.1} s", m.wall_time_s));
                     hashes.insert(name.to_string(), m.output_set_hash.clone());
                     keys.insert(name.to_string(), key.clone());
-                    report.outcomes.push((
-                        name.to_string(),
-                        Outcome::Built {
-                            key,
-                            seconds: m.wall_time_s,
-                        },
-                    ));
+                    report.outcomes.push((name.to_string(), Outcome::Built { key, seconds: m.wall_time_s }));
                 }
                 Err(e) => {
                     self.say(&format!("{tag} … FAILED"));
@@ -417,11 +347,7 @@ impl Pipeline {
         match self.store.view_manifest(stage) {
             None => vec!["no build".to_string()],
             Some(old) => {
-                let d = parts.differences(
-                    &old.key_parts,
-                    Some(&old.params),
-                    &self.nodes[stage].params_json,
-                );
+                let d = parts.differences(&old.key_parts, Some(&old.params), &self.nodes[stage].params_json);
                 if d.is_empty() {
                     vec!["not in the store".to_string()]
                 } else {
@@ -441,12 +367,8 @@ impl Pipeline {
     ) -> anyhow::Result<Manifest> {
         let node = &self.nodes[name];
         let tmp = self.store.new_tmp(key)?;
-        let inputs: BTreeMap<String, PathBuf> = node
-            .decl
-            .upstream
-            .iter()
-            .map(|u| (u.clone(), self.store.entry_dir(&keys[u])))
-            .collect();
+        let inputs: BTreeMap<String, PathBuf> =
+            node.decl.upstream.iter().map(|u| (u.clone(), self.store.entry_dir(&keys[u]))).collect();
         let ctx = StageContext::new(
             node.params.clone(),
             tmp.clone(),
@@ -455,8 +377,7 @@ impl Pipeline {
             self.options.quiet,
         );
         let t0 = Instant::now();
-        let result =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| node.stage.run(&ctx)));
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| node.stage.run(&ctx)));
         let seconds = t0.elapsed().as_secs_f64();
         let result = match result {
             Ok(r) => r,

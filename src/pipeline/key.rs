@@ -48,10 +48,7 @@ impl KeyParts {
     ) -> Vec<String> {
         let mut why = Vec::new();
         if self.scheme != old.scheme {
-            why.push(format!(
-                "key scheme changed ({} -> {})",
-                old.scheme, self.scheme
-            ));
+            why.push(format!("key scheme changed ({} -> {})", old.scheme, self.scheme));
         }
         if self.params_hash != old.params_hash {
             match old_params {
@@ -69,8 +66,7 @@ impl KeyParts {
         if self.code_version != old.code_version {
             why.push("code changed".to_string());
         }
-        let names: std::collections::BTreeSet<&String> =
-            self.inputs.keys().chain(old.inputs.keys()).collect();
+        let names: std::collections::BTreeSet<&String> = self.inputs.keys().chain(old.inputs.keys()).collect();
         for n in names {
             let label = if n == crate::pipeline::config::PAPER_TABLES {
                 "paper tables".to_string()
@@ -100,11 +96,7 @@ mod tests {
             scheme: KEY_SCHEME,
             stage: "a".into(),
             params_hash: "p".into(),
-            inputs: [
-                ("paper_tables".to_string(), "t".to_string()),
-                ("b".to_string(), "h".to_string()),
-            ]
-            .into(),
+            inputs: [("paper_tables".to_string(), "t".to_string()), ("b".to_string(), "h".to_string())].into(),
             code_version: "c".into(),
         }
     }
@@ -136,9 +128,6 @@ mod tests {
         new.inputs.insert("paper_tables".into(), "t2".into());
         new.code_version = "x".into();
         let v = serde_json::json!({});
-        assert_eq!(
-            new.differences(&old, Some(&v), &v),
-            vec!["code changed", "paper tables changed"]
-        );
+        assert_eq!(new.differences(&old, Some(&v), &v), vec!["code changed", "paper tables changed"]);
     }
 }

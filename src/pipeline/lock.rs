@@ -15,11 +15,7 @@ pub struct LockBusy {
 
 impl std::fmt::Display for LockBusy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "another repro holds {}; retry later or drop --no-wait to wait for it",
-            self.path
-        )
+        write!(f, "another repro holds {}; retry later or drop --no-wait to wait for it", self.path)
     }
 }
 
@@ -39,20 +35,12 @@ impl ResultsLock {
     pub fn acquire(results: &Path, wait: bool) -> anyhow::Result<Self> {
         std::fs::create_dir_all(results)?;
         let path = results.join(".lock");
-        let file = File::options()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)?;
+        let file = File::options().read(true).write(true).create(true).truncate(false).open(&path)?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
                 if !wait {
-                    return Err(LockBusy {
-                        path: "results/.lock".into(),
-                    }
-                    .into());
+                    return Err(LockBusy { path: "results/.lock".into() }.into());
                 }
                 eprintln!("waiting for another repro holding results/.lock");
                 file.lock()?;

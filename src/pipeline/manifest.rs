@@ -56,20 +56,11 @@ pub fn scan_outputs(dir: &Path) -> std::io::Result<Vec<OutputFile>> {
 /// List and hash every regular file under `dir`, skipping a top-level file
 /// named `skip`.
 fn scan(dir: &Path, skip: Option<&str>) -> std::io::Result<Vec<OutputFile>> {
-    fn walk(
-        dir: &Path,
-        rel: &str,
-        skip: Option<&str>,
-        out: &mut Vec<OutputFile>,
-    ) -> std::io::Result<()> {
+    fn walk(dir: &Path, rel: &str, skip: Option<&str>, out: &mut Vec<OutputFile>) -> std::io::Result<()> {
         for e in std::fs::read_dir(dir)? {
             let e = e?;
             let name = e.file_name().to_string_lossy().into_owned();
-            let r = if rel.is_empty() {
-                name.clone()
-            } else {
-                format!("{rel}/{name}")
-            };
+            let r = if rel.is_empty() { name.clone() } else { format!("{rel}/{name}") };
             let ft = e.file_type()?;
             if ft.is_dir() {
                 walk(&e.path(), &r, None, out)?;
@@ -78,15 +69,9 @@ fn scan(dir: &Path, skip: Option<&str>) -> std::io::Result<Vec<OutputFile>> {
                     continue;
                 }
                 let size = e.metadata()?.len();
-                out.push(OutputFile {
-                    path: r,
-                    sha256: sha256_file(&e.path())?,
-                    size,
-                });
+                out.push(OutputFile { path: r, sha256: sha256_file(&e.path())?, size });
             } else {
-                return Err(std::io::Error::other(format!(
-                    "output `{r}` is not a regular file"
-                )));
+                return Err(std::io::Error::other(format!("output `{r}` is not a regular file")));
             }
         }
         Ok(())

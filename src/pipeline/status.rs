@@ -78,14 +78,8 @@ impl Pipeline {
                         (State::Fresh, r, Some(m.output_set_hash.clone()))
                     }
                     Entry::Corrupt(r) => (State::Stale, r, None),
-                    Entry::Missing if view.is_none() => {
-                        (State::Missing, "no build".to_string(), None)
-                    }
-                    Entry::Missing => (
-                        State::Stale,
-                        self.why_rebuild(name, &parts).join("; "),
-                        None,
-                    ),
+                    Entry::Missing if view.is_none() => (State::Missing, "no build".to_string(), None),
+                    Entry::Missing => (State::Stale, self.why_rebuild(name, &parts).join("; "), None),
                 }
             } else {
                 // The key is provisional; report the own-key differences that do not
@@ -105,11 +99,7 @@ impl Pipeline {
                     }
                 };
                 why.extend(unfresh_up);
-                let state = if view.is_none() {
-                    State::Missing
-                } else {
-                    State::Stale
-                };
+                let state = if view.is_none() { State::Missing } else { State::Stale };
                 (state, why.join("; "), None)
             };
             if let Some(h) = &hash {
@@ -119,12 +109,7 @@ impl Pipeline {
                 known_hash.insert(name.clone(), v.output_set_hash.clone());
             }
             states.insert(name.clone(), state);
-            out.push(StageStatus {
-                stage: name.clone(),
-                state,
-                key,
-                reason,
-            });
+            out.push(StageStatus { stage: name.clone(), state, key, reason });
         }
         Ok(out)
     }

@@ -35,9 +35,7 @@ pub struct Store {
 impl Store {
     /// The store rooted at the `results/` directory `results`.
     pub fn new(results: impl Into<PathBuf>) -> Self {
-        Self {
-            results: results.into(),
-        }
+        Self { results: results.into() }
     }
 
     /// The `results/` directory.
@@ -80,16 +78,11 @@ impl Store {
         for want in &m.outputs {
             match found.iter().find(|f| f.path == want.path) {
                 None => return Entry::Corrupt(format!("missing output {}", want.path)),
-                Some(f) if f != want => {
-                    return Entry::Corrupt(format!("corrupt output {}", want.path))
-                }
+                Some(f) if f != want => return Entry::Corrupt(format!("corrupt output {}", want.path)),
                 _ => {}
             }
         }
-        if let Some(extra) = found
-            .iter()
-            .find(|f| !m.outputs.iter().any(|w| w.path == f.path))
-        {
+        if let Some(extra) = found.iter().find(|f| !m.outputs.iter().any(|w| w.path == f.path)) {
             return Entry::Corrupt(format!("unexpected file {}", extra.path));
         }
         if output_set_hash(&m.outputs) != m.output_set_hash {
@@ -103,8 +96,7 @@ impl Store {
         let target = std::fs::read_link(self.view_path(stage)).ok()?;
         let key = target.file_name()?.to_str()?.to_string();
         let parent = target.parent()?.file_name()?.to_str()?;
-        (parent == "store" && key.len() == 64 && key.chars().all(|c| c.is_ascii_hexdigit()))
-            .then_some(key)
+        (parent == "store" && key.len() == 64 && key.chars().all(|c| c.is_ascii_hexdigit())).then_some(key)
     }
 
     /// The manifest of the build the view points at, read without verifying
@@ -141,9 +133,7 @@ impl Store {
         if dest.exists() {
             // Move the old entry aside first: `rename` cannot replace a
             // non-empty directory, and the store must never hold a half entry.
-            let old = self
-                .tmp_dir()
-                .join(format!("{}.old.{}", manifest.key, std::process::id()));
+            let old = self.tmp_dir().join(format!("{}.old.{}", manifest.key, std::process::id()));
             if old.exists() {
                 std::fs::remove_dir_all(&old)?;
             }
@@ -172,9 +162,7 @@ impl Store {
             return Ok(());
         }
         let view = self.view_path(stage);
-        let tmp = self
-            .results
-            .join(format!(".{stage}.view.{}", std::process::id()));
+        let tmp = self.results.join(format!(".{stage}.view.{}", std::process::id()));
         let _ = std::fs::remove_file(&tmp);
         symlink(&Path::new("store").join(key), &tmp)?;
         if let Ok(md) = std::fs::symlink_metadata(&view) {
@@ -207,10 +195,8 @@ impl Store {
         if !d.exists() {
             return Ok(Vec::new());
         }
-        let mut keys: Vec<String> = std::fs::read_dir(d)?
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().into_owned())
-            .collect();
+        let mut keys: Vec<String> =
+            std::fs::read_dir(d)?.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
         keys.sort();
         Ok(keys)
     }

@@ -15,20 +15,12 @@ pub struct Axis {
 impl Axis {
     /// A linear axis with automatic range.
     pub fn linear(label: impl Into<String>) -> Self {
-        Self {
-            label: label.into(),
-            log: false,
-            range: None,
-        }
+        Self { label: label.into(), log: false, range: None }
     }
 
     /// A logarithmic axis with automatic range.
     pub fn log(label: impl Into<String>) -> Self {
-        Self {
-            label: label.into(),
-            log: true,
-            range: None,
-        }
+        Self { label: label.into(), log: true, range: None }
     }
 
     /// Fix the range.
@@ -51,16 +43,9 @@ impl Axis {
             return if self.log { (1.0, 10.0) } else { (0.0, 1.0) };
         }
         if self.log {
-            (
-                10f64.powf(lo.log10().floor()),
-                10f64.powf(hi.log10().ceil().max(lo.log10().floor() + 1.0)),
-            )
+            (10f64.powf(lo.log10().floor()), 10f64.powf(hi.log10().ceil().max(lo.log10().floor() + 1.0)))
         } else {
-            let pad = if hi > lo {
-                0.05 * (hi - lo)
-            } else {
-                0.5f64.max(0.05 * hi.abs())
-            };
+            let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5f64.max(0.05 * hi.abs()) };
             (lo - pad, hi + pad)
         }
     }

@@ -49,21 +49,12 @@ impl BarChart {
             .iter()
             .flat_map(|s| {
                 s.values.iter().enumerate().map(move |(i, v)| {
-                    v + s
-                        .errors
-                        .as_ref()
-                        .and_then(|e| e.get(i))
-                        .copied()
-                        .filter(|e| e.is_finite())
-                        .unwrap_or(0.0)
+                    v + s.errors.as_ref().and_then(|e| e.get(i)).copied().filter(|e| e.is_finite()).unwrap_or(0.0)
                 })
             })
             .filter(|v| v.is_finite())
             .fold(0.0f64, f64::max);
-        let (y0, y1) = self
-            .y
-            .range
-            .unwrap_or((0.0, if top > 0.0 { 1.1 * top } else { 1.0 }));
+        let (y0, y1) = self.y.range.unwrap_or((0.0, if top > 0.0 { 1.1 * top } else { 1.0 }));
         let groups = self.groups.clone();
         let mut chart = ChartBuilder::on(area)
             .caption(&self.title, (style::FONT, style::TITLE_SIZE))
@@ -95,38 +86,24 @@ impl BarChart {
             .map_err(err)?;
         let width = 0.8 / ns as f64;
         for (si, s) in self.series.iter().enumerate() {
-            let c = if s.paper {
-                style::PAPER_COLOUR
-            } else {
-                colour(si)
-            };
-            let fill: ShapeStyle = if s.paper {
-                WHITE.filled()
-            } else {
-                c.mix(0.8).filled()
-            };
+            let c = if s.paper { style::PAPER_COLOUR } else { colour(si) };
+            let fill: ShapeStyle = if s.paper { WHITE.filled() } else { c.mix(0.8).filled() };
             let outline = ShapeStyle::from(c).stroke_width(if s.paper { 2 } else { 1 });
             let x_of = |g: usize| g as f64 - 0.4 + width * (si as f64 + 0.5);
-            let bars: Vec<_> = s
-                .values
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| v.is_finite())
-                .map(|(g, &v)| (x_of(g), v))
-                .collect();
+            let bars: Vec<_> =
+                s.values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(g, &v)| (x_of(g), v)).collect();
             chart
-                .draw_series(bars.iter().map(|&(x, v)| {
-                    Rectangle::new([(x - 0.45 * width, y0), (x + 0.45 * width, v)], fill)
-                }))
+                .draw_series(
+                    bars.iter().map(|&(x, v)| Rectangle::new([(x - 0.45 * width, y0), (x + 0.45 * width, v)], fill)),
+                )
                 .map_err(err)?;
             let anno = chart
-                .draw_series(bars.iter().map(|&(x, v)| {
-                    Rectangle::new([(x - 0.45 * width, y0), (x + 0.45 * width, v)], outline)
-                }))
+                .draw_series(
+                    bars.iter().map(|&(x, v)| Rectangle::new([(x - 0.45 * width, y0), (x + 0.45 * width, v)], outline)),
+                )
                 .map_err(err)?;
             let glyph = if s.paper { outline } else { fill };
-            anno.label(&s.label)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], glyph));
+            anno.label(&s.label).legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], glyph));
             if let Some(errs) = &s.errors {
                 let line = ShapeStyle::from(BLACK).stroke_width(1);
                 let cap = 0.15 * width;
@@ -140,9 +117,7 @@ impl BarChart {
                         vec![(x - cap, v - e), (x + cap, v - e)],
                         vec![(x - cap, v + e), (x + cap, v + e)],
                     ] {
-                        chart
-                            .draw_series(std::iter::once(PathElement::new(path, line)))
-                            .map_err(err)?;
+                        chart.draw_series(std::iter::once(PathElement::new(path, line))).map_err(err)?;
                     }
                 }
             }

@@ -29,21 +29,14 @@ pub struct Figure {
 impl Figure {
     /// A figure of `panels` with `columns` per row at the default panel size.
     pub fn new(panels: Vec<Panel>, columns: usize) -> Self {
-        Self {
-            panels,
-            columns: columns.max(1),
-            panel_size: super::style::PANEL_SIZE,
-        }
+        Self { panels, columns: columns.max(1), panel_size: super::style::PANEL_SIZE }
     }
 
     /// Render as an SVG document.
     pub fn to_svg(&self) -> anyhow::Result<String> {
         let cols = self.columns.min(self.panels.len().max(1));
         let rows = self.panels.len().div_ceil(cols).max(1);
-        let size = (
-            self.panel_size.0 * cols as u32,
-            self.panel_size.1 * rows as u32,
-        );
+        let size = (self.panel_size.0 * cols as u32, self.panel_size.1 * rows as u32);
         render_svg(size, |root| {
             let areas = root.split_evenly((rows, cols));
             for (p, a) in self.panels.iter().zip(areas.iter()) {
@@ -70,8 +63,7 @@ pub fn render_svg(
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
-        root.fill(&WHITE)
-            .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("plot: {e}"))?;
         draw(&root)?;
         root.present().map_err(|e| anyhow::anyhow!("plot: {e}"))?;
     }

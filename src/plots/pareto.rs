@@ -18,15 +18,9 @@ pub struct ParetoPoint {
 /// Indices of the non-dominated points (no other point is ≤ in both and < in
 /// one), sorted by increasing x. Non-finite points are ignored.
 pub fn pareto_front(points: &[ParetoPoint]) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..points.len())
-        .filter(|&i| points[i].x.is_finite() && points[i].y.is_finite())
-        .collect();
-    idx.sort_by(|&a, &b| {
-        points[a]
-            .x
-            .total_cmp(&points[b].x)
-            .then(points[a].y.total_cmp(&points[b].y))
-    });
+    let mut idx: Vec<usize> =
+        (0..points.len()).filter(|&i| points[i].x.is_finite() && points[i].y.is_finite()).collect();
+    idx.sort_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(points[a].y.total_cmp(&points[b].y)));
     let mut front = Vec::new();
     let mut best_y = f64::INFINITY;
     for i in idx {
@@ -44,12 +38,7 @@ pub fn pareto_chart(title: &str, x: Axis, y: Axis, points: &[ParetoPoint]) -> Xy
     let front = pareto_front(points);
     let mut c = XyChart::new(title, x, y)
         .with_series(
-            Series::new(
-                "variants",
-                points.iter().map(|p| (p.x, p.y)).collect(),
-                SeriesStyle::Scatter,
-            )
-            .with_colour(0),
+            Series::new("variants", points.iter().map(|p| (p.x, p.y)).collect(), SeriesStyle::Scatter).with_colour(0),
         )
         .with_series(
             Series::new(

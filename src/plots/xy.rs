@@ -37,12 +37,7 @@ pub struct Series {
 impl Series {
     /// A series in the given style with the next palette colour.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: SeriesStyle) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            style,
-            colour: None,
-        }
+        Self { label: label.into(), points, style, colour: None }
     }
 
     /// Pin the palette colour.
@@ -79,13 +74,7 @@ pub struct XyChart {
 impl XyChart {
     /// An empty chart.
     pub fn new(title: impl Into<String>, x: Axis, y: Axis) -> Self {
-        Self {
-            title: title.into(),
-            x,
-            y,
-            series: Vec::new(),
-            annotations: Vec::new(),
-        }
+        Self { title: title.into(), x, y, series: Vec::new(), annotations: Vec::new() }
     }
 
     /// Add a series.
@@ -96,10 +85,7 @@ impl XyChart {
 
     /// Add an annotation.
     pub fn with_annotation(mut self, at: (f64, f64), text: impl Into<String>) -> Self {
-        self.annotations.push(Annotation {
-            at,
-            text: text.into(),
-        });
+        self.annotations.push(Annotation { at, text: text.into() });
         self
     }
 
@@ -109,24 +95,11 @@ impl XyChart {
     }
 
     /// Draw onto a drawing area (one panel of a figure).
-    pub fn draw(
-        &self,
-        area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
-    ) -> anyhow::Result<()> {
-        let xs = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0));
-        let ys = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1));
-        let (x0, x1) = self
-            .x
-            .resolve(xs.chain(self.annotations.iter().map(|a| a.at.0)));
-        let (y0, y1) = self
-            .y
-            .resolve(ys.chain(self.annotations.iter().map(|a| a.at.1)));
+    pub fn draw(&self, area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> anyhow::Result<()> {
+        let xs = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+        let ys = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let (x0, x1) = self.x.resolve(xs.chain(self.annotations.iter().map(|a| a.at.0)));
+        let (y0, y1) = self.y.resolve(ys.chain(self.annotations.iter().map(|a| a.at.1)));
         match (self.x.log, self.y.log) {
             (false, false) => self.draw_in(area, x0..x1, y0..y1),
             (true, false) => self.draw_in(area, (x0..x1).log_scale(), y0..y1),
@@ -177,41 +150,24 @@ impl XyChart {
                     colour(next - 1)
                 }
             };
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .collect();
+            let pts: Vec<(f64, f64)> =
+                s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
             let line = ShapeStyle::from(c).stroke_width(style::LINE_WIDTH);
             let err = |e| anyhow::anyhow!("plot: {e}");
             let anno = match s.style {
                 SeriesStyle::Line => chart.draw_series(LineSeries::new(pts, line)).map_err(err)?,
-                SeriesStyle::Dashed => chart
-                    .draw_series(DashedLineSeries::new(pts, 8, 5, line))
-                    .map_err(err)?,
+                SeriesStyle::Dashed => chart.draw_series(DashedLineSeries::new(pts, 8, 5, line)).map_err(err)?,
                 SeriesStyle::Scatter => chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|&p| Circle::new(p, style::MARKER_SIZE, c.filled())),
-                    )
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, style::MARKER_SIZE, c.filled())))
                     .map_err(err)?,
                 SeriesStyle::LineMarkers => {
+                    chart.draw_series(LineSeries::new(pts.clone(), line)).map_err(err)?;
                     chart
-                        .draw_series(LineSeries::new(pts.clone(), line))
-                        .map_err(err)?;
-                    chart
-                        .draw_series(
-                            pts.iter()
-                                .map(|&p| Circle::new(p, style::MARKER_SIZE, c.filled())),
-                        )
+                        .draw_series(pts.iter().map(|&p| Circle::new(p, style::MARKER_SIZE, c.filled())))
                         .map_err(err)?
                 }
                 SeriesStyle::Paper => chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|&p| Cross::new(p, style::PAPER_MARKER_SIZE, line)),
-                    )
+                    .draw_series(pts.iter().map(|&p| Cross::new(p, style::PAPER_MARKER_SIZE, line)))
                     .map_err(err)?,
             };
             if !s.label.is_empty() {
@@ -219,9 +175,7 @@ impl XyChart {
                 let anno = anno.label(&s.label);
                 let (m, p) = (style::MARKER_SIZE, style::PAPER_MARKER_SIZE);
                 match s.style {
-                    SeriesStyle::Line => {
-                        anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line))
-                    }
+                    SeriesStyle::Line => anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line)),
                     SeriesStyle::LineMarkers => anno.legend(move |(x, y)| {
                         EmptyElement::at((x, y))
                             + PathElement::new(vec![(0, 0), (20, 0)], line)
@@ -232,20 +186,18 @@ impl XyChart {
                             + PathElement::new(vec![(0, 0), (7, 0)], line)
                             + PathElement::new(vec![(13, 0), (20, 0)], line)
                     }),
-                    SeriesStyle::Scatter => {
-                        anno.legend(move |(x, y)| Circle::new((x + 10, y), m, c.filled()))
-                    }
-                    SeriesStyle::Paper => {
-                        anno.legend(move |(x, y)| Cross::new((x + 10, y), p, line))
-                    }
+                    SeriesStyle::Scatter => anno.legend(move |(x, y)| Circle::new((x + 10, y), m, c.filled())),
+                    SeriesStyle::Paper => anno.legend(move |(x, y)| Cross::new((x + 10, y), p, line)),
                 };
             }
         }
         let font = (style::FONT, style::LEGEND_SIZE).into_font();
         chart
-            .draw_series(self.annotations.iter().map(|a| {
-                EmptyElement::at(a.at) + Text::new(a.text.clone(), (6, -14), font.clone())
-            }))
+            .draw_series(
+                self.annotations
+                    .iter()
+                    .map(|a| EmptyElement::at(a.at) + Text::new(a.text.clone(), (6, -14), font.clone())),
+            )
             .map_err(|e| anyhow::anyhow!("plot: {e}"))?;
         if any_label {
             chart

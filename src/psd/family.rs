@@ -29,11 +29,7 @@ pub enum Family {
 
 impl Family {
     /// Every family, in a fixed order (for comparison tables).
-    pub const ALL: [Family; 3] = [
-        Family::LogNormal,
-        Family::RosinRammler,
-        Family::SplitLogNormal,
-    ];
+    pub const ALL: [Family; 3] = [Family::LogNormal, Family::RosinRammler, Family::SplitLogNormal];
 
     /// The snake_case name used in parameter files and CSV outputs.
     pub fn name(self) -> &'static str {
@@ -101,16 +97,12 @@ impl VolumeDistribution {
         }
         for w in quantiles.windows(2) {
             if !(w[1].0 > w[0].0 && w[1].1 > w[0].1) {
-                return Err(FitError(format!(
-                    "quantiles must increase in p and size, got {w:?}"
-                )));
+                return Err(FitError(format!("quantiles must increase in p and size, got {w:?}")));
             }
         }
         for &(p, d) in quantiles {
             if !(p > 0.0 && p < 1.0 && d > 0.0 && d.is_finite()) {
-                return Err(FitError(format!(
-                    "quantile ({p}, {d}) must have p in (0,1) and D > 0"
-                )));
+                return Err(FitError(format!("quantile ({p}, {d}) must have p in (0,1) and D > 0")));
             }
         }
         let y: Vec<f64> = quantiles.iter().map(|q| q.1.ln()).collect();
@@ -118,18 +110,12 @@ impl VolumeDistribution {
             Family::LogNormal => {
                 let g: Vec<f64> = quantiles.iter().map(|q| phi_quantile(q.0)).collect();
                 let (a, b) = ols(&g, &y);
-                Ok(Self::LogNormal {
-                    median: a.exp(),
-                    sigma: b,
-                })
+                Ok(Self::LogNormal { median: a.exp(), sigma: b })
             }
             Family::RosinRammler => {
                 let g: Vec<f64> = quantiles.iter().map(|q| (-(1.0 - q.0).ln()).ln()).collect();
                 let (a, b) = ols(&g, &y);
-                Ok(Self::RosinRammler {
-                    scale: a.exp(),
-                    shape: 1.0 / b,
-                })
+                Ok(Self::RosinRammler { scale: a.exp(), shape: 1.0 / b })
             }
             Family::SplitLogNormal => {
                 let med = quantiles
@@ -149,17 +135,11 @@ impl VolumeDistribution {
                         }
                     }
                     if szz == 0.0 {
-                        return Err(FitError(
-                            "split_log_normal needs a quantile on each side of the median".into(),
-                        ));
+                        return Err(FitError("split_log_normal needs a quantile on each side of the median".into()));
                     }
                     Ok(szx / szz)
                 };
-                Ok(Self::SplitLogNormal {
-                    median: med,
-                    sigma_low: side(true)?,
-                    sigma_high: side(false)?,
-                })
+                Ok(Self::SplitLogNormal { median: med, sigma_low: side(true)?, sigma_high: side(false)? })
             }
         }
     }
@@ -178,16 +158,8 @@ impl VolumeDistribution {
         match *self {
             Self::LogNormal { median, sigma } => vec![("median", median), ("sigma_ln", sigma)],
             Self::RosinRammler { scale, shape } => vec![("scale", scale), ("shape", shape)],
-            Self::SplitLogNormal {
-                median,
-                sigma_low,
-                sigma_high,
-            } => {
-                vec![
-                    ("median", median),
-                    ("sigma_ln_low", sigma_low),
-                    ("sigma_ln_high", sigma_high),
-                ]
+            Self::SplitLogNormal { median, sigma_low, sigma_high } => {
+                vec![("median", median), ("sigma_ln_low", sigma_low), ("sigma_ln_high", sigma_high)]
             }
         }
     }
@@ -196,11 +168,7 @@ impl VolumeDistribution {
     /// median); numeric integrators put a grid node there.
     pub fn breakpoints_ln(&self) -> Vec<f64> {
         match *self {
-            Self::SplitLogNormal {
-                median,
-                sigma_low,
-                sigma_high,
-            } if sigma_low != sigma_high => vec![median.ln()],
+            Self::SplitLogNormal { median, sigma_low, sigma_high } if sigma_low != sigma_high => vec![median.ln()],
             _ => Vec::new(),
         }
     }
@@ -213,11 +181,7 @@ impl VolumeDistribution {
         match *self {
             Self::LogNormal { median, sigma } => phi_cdf((d / median).ln() / sigma),
             Self::RosinRammler { scale, shape } => -(-(d / scale).powf(shape)).exp_m1(),
-            Self::SplitLogNormal {
-                median,
-                sigma_low,
-                sigma_high,
-            } => {
+            Self::SplitLogNormal { median, sigma_low, sigma_high } => {
                 let x = (d / median).ln();
                 phi_cdf(x / if x < 0.0 { sigma_low } else { sigma_high })
             }
@@ -235,11 +199,7 @@ impl VolumeDistribution {
                 let t = (d / scale).powf(shape);
                 shape * t * (-t).exp()
             }
-            Self::SplitLogNormal {
-                median,
-                sigma_low,
-                sigma_high,
-            } => {
+            Self::SplitLogNormal { median, sigma_low, sigma_high } => {
                 let x = (d / median).ln();
                 let s = if x < 0.0 { sigma_low } else { sigma_high };
                 phi_pdf(x / s) / s
@@ -259,11 +219,7 @@ impl VolumeDistribution {
                 let lt = shape * (d / scale).ln();
                 shape.ln() + lt - lt.exp()
             }
-            Self::SplitLogNormal {
-                median,
-                sigma_low,
-                sigma_high,
-            } => {
+            Self::SplitLogNormal { median, sigma_low, sigma_high } => {
                 let x = (d / median).ln();
                 let s = if x < 0.0 { sigma_low } else { sigma_high };
                 let z = x / s;
@@ -277,11 +233,7 @@ impl VolumeDistribution {
         match *self {
             Self::LogNormal { median, sigma } => median * (sigma * phi_quantile(p)).exp(),
             Self::RosinRammler { scale, shape } => scale * (-(-p).ln_1p()).powf(1.0 / shape),
-            Self::SplitLogNormal {
-                median,
-                sigma_low,
-                sigma_high,
-            } => {
+            Self::SplitLogNormal { median, sigma_low, sigma_high } => {
                 let z = phi_quantile(p);
                 median * (z * if z < 0.0 { sigma_low } else { sigma_high }).exp()
             }

@@ -16,6 +16,4 @@ pub mod weighting;
 
 pub use family::{Family, FitError, VolumeDistribution};
 pub use sampler::{NumberSampler, SamplerSettings, Truncation};
-pub use weighting::{
-    number_to_volume, volume_quantiles, volume_to_number, volume_weights, weighted_quantiles,
-};
+pub use weighting::{number_to_volume, volume_quantiles, volume_to_number, volume_weights, weighted_quantiles};

@@ -31,13 +31,7 @@ pub struct SamplerSettings {
 
 impl Default for SamplerSettings {
     fn default() -> Self {
-        Self {
-            volume_exponent: 3.0,
-            min_size: 0.0,
-            max_size: f64::INFINITY,
-            tail_volume: 1e-12,
-            grid_points: 20_001,
-        }
+        Self { volume_exponent: 3.0, min_size: 0.0, max_size: f64::INFINITY, tail_volume: 1e-12, grid_points: 20_001 }
     }
 }
 
@@ -83,19 +77,9 @@ fn grid(dist: &VolumeDistribution, a: f64, b: f64, n: usize) -> Vec<f64> {
 
 /// Number mass of g(x) = exp(ln f_V(x) − k x − shift) on [a, b] by the
 /// trapezoid rule: the grid and the running integral.
-fn tabulate(
-    dist: &VolumeDistribution,
-    k: f64,
-    a: f64,
-    b: f64,
-    n: usize,
-    shift: f64,
-) -> (Vec<f64>, Vec<f64>) {
+fn tabulate(dist: &VolumeDistribution, k: f64, a: f64, b: f64, n: usize, shift: f64) -> (Vec<f64>, Vec<f64>) {
     let x = grid(dist, a, b, n);
-    let g: Vec<f64> = x
-        .iter()
-        .map(|&xi| (dist.ln_density_ln(xi.exp()) - k * xi - shift).exp())
-        .collect();
+    let g: Vec<f64> = x.iter().map(|&xi| (dist.ln_density_ln(xi.exp()) - k * xi - shift).exp()).collect();
     let mut cum = Vec::with_capacity(x.len());
     cum.push(0.0);
     for i in 1..x.len() {
@@ -114,22 +98,10 @@ impl NumberSampler {
         }
         let full_lo = dist.quantile(s.tail_volume).ln();
         let full_hi = dist.quantile(1.0 - s.tail_volume).ln();
-        let lo = if s.min_size > 0.0 {
-            s.min_size.ln().max(full_lo)
-        } else {
-            full_lo
-        };
-        let hi = if s.max_size.is_finite() {
-            s.max_size.ln().min(full_hi)
-        } else {
-            full_hi
-        };
+        let lo = if s.min_size > 0.0 { s.min_size.ln().max(full_lo) } else { full_lo };
+        let hi = if s.max_size.is_finite() { s.max_size.ln().min(full_hi) } else { full_hi };
         if lo.is_nan() || hi.is_nan() || lo >= hi {
-            return Err(format!(
-                "cut-offs leave an empty size range [{}, {}]",
-                lo.exp(),
-                hi.exp()
-            ));
+            return Err(format!("cut-offs leave an empty size range [{}, {}]", lo.exp(), hi.exp()));
         }
         // Scale by the largest log-density on the full grid so exp() stays finite.
         let shift = {
@@ -159,16 +131,7 @@ impl NumberSampler {
         // Includes the `tail_volume` left out of the grid when there is no cut-off.
         let volume_dropped = dist.cdf(lo.exp()) + (1.0 - dist.cdf(hi.exp()));
         let cum = cum.iter().map(|c| c / kept).collect();
-        Ok(Self {
-            x,
-            cum,
-            truncation: Truncation {
-                volume_dropped,
-                number_dropped,
-                lower: lo.exp(),
-                upper: hi.exp(),
-            },
-        })
+        Ok(Self { x, cum, truncation: Truncation { volume_dropped, number_dropped, lower: lo.exp(), upper: hi.exp() } })
     }
 
     /// What the cut-offs removed.
@@ -178,16 +141,9 @@ impl NumberSampler {
 
     /// Size at number-CDF value `u` in [0, 1] (linear in ln D between grid points).
     pub fn size_at(&self, u: f64) -> f64 {
-        let j = self
-            .cum
-            .partition_point(|&c| c < u)
-            .clamp(1, self.cum.len() - 1);
+        let j = self.cum.partition_point(|&c| c < u).clamp(1, self.cum.len() - 1);
         let (c0, c1) = (self.cum[j - 1], self.cum[j]);
-        let t = if c1 > c0 {
-            ((u - c0) / (c1 - c0)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let t = if c1 > c0 { ((u - c0) / (c1 - c0)).clamp(0.0, 1.0) } else { 0.0 };
         (self.x[j - 1] + t * (self.x[j] - self.x[j - 1])).exp()
     }
 
@@ -211,11 +167,7 @@ impl NumberSampler {
         let mut out: Vec<f64> = (0..n)
             .map(|i| {
                 let u: f64 = rng.random();
-                let u = if stratified {
-                    (i as f64 + u) / n as f64
-                } else {
-                    u
-                };
+                let u = if stratified { (i as f64 + u) / n as f64 } else { u };
                 self.size_at(u)
             })
             .collect();

@@ -15,32 +15,16 @@ pub fn volume_weights(sizes: &[f64], k: f64) -> Vec<f64> {
 /// Convert number fractions `number[i]` of size classes with representative
 /// size `sizes[i]` into volume fractions (normalised to sum to 1).
 pub fn number_to_volume(sizes: &[f64], number: &[f64], k: f64) -> Vec<f64> {
-    assert_eq!(
-        sizes.len(),
-        number.len(),
-        "sizes and fractions differ in length"
-    );
-    let v: Vec<f64> = sizes
-        .iter()
-        .zip(number)
-        .map(|(s, n)| n * s.powf(k))
-        .collect();
+    assert_eq!(sizes.len(), number.len(), "sizes and fractions differ in length");
+    let v: Vec<f64> = sizes.iter().zip(number).map(|(s, n)| n * s.powf(k)).collect();
     normalise(v)
 }
 
 /// Convert volume fractions `volume[i]` of size classes with representative
 /// size `sizes[i]` into number fractions (normalised to sum to 1).
 pub fn volume_to_number(sizes: &[f64], volume: &[f64], k: f64) -> Vec<f64> {
-    assert_eq!(
-        sizes.len(),
-        volume.len(),
-        "sizes and fractions differ in length"
-    );
-    let n: Vec<f64> = sizes
-        .iter()
-        .zip(volume)
-        .map(|(s, v)| v / s.powf(k))
-        .collect();
+    assert_eq!(sizes.len(), volume.len(), "sizes and fractions differ in length");
+    let n: Vec<f64> = sizes.iter().zip(volume).map(|(s, v)| v / s.powf(k)).collect();
     normalise(n)
 }
 
@@ -60,21 +44,13 @@ fn normalise(mut v: Vec<f64>) -> Vec<f64> {
 /// w = s^k, W their total), and a quantile interpolates ln s linearly in P
 /// (clamped to the smallest/largest size outside the first/last mid-point).
 pub fn volume_quantiles(sizes: &[f64], k: f64, ps: &[f64]) -> Vec<f64> {
-    weighted_quantiles(
-        sizes,
-        &sizes.iter().map(|s| s.powf(k)).collect::<Vec<_>>(),
-        ps,
-    )
+    weighted_quantiles(sizes, &sizes.iter().map(|s| s.powf(k)).collect::<Vec<_>>(), ps)
 }
 
 /// Quantiles of `values` weighted by `weights` (mid-point rule, log-linear
 /// interpolation; see [`volume_quantiles`]). Values must be positive.
 pub fn weighted_quantiles(values: &[f64], weights: &[f64], ps: &[f64]) -> Vec<f64> {
-    assert_eq!(
-        values.len(),
-        weights.len(),
-        "values and weights differ in length"
-    );
+    assert_eq!(values.len(), weights.len(), "values and weights differ in length");
     if values.is_empty() {
         return vec![f64::NAN; ps.len()];
     }

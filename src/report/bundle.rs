@@ -98,8 +98,7 @@ impl StageBundle {
             Ok(t) => match serde_json::from_str::<Manifest>(&t) {
                 Ok(m) => Some(m),
                 Err(e) => {
-                    b.problems
-                        .push(format!("{MANIFEST} is not a valid manifest: {e}"));
+                    b.problems.push(format!("{MANIFEST} is not a valid manifest: {e}"));
                     None
                 }
             },
@@ -108,10 +107,8 @@ impl StageBundle {
                 None
             }
         };
-        let files: Vec<String> = manifest
-            .as_ref()
-            .map(|m| m.outputs.iter().map(|o| o.path.clone()).collect())
-            .unwrap_or_default();
+        let files: Vec<String> =
+            manifest.as_ref().map(|m| m.outputs.iter().map(|o| o.path.clone()).collect()).unwrap_or_default();
         b.manifest = manifest;
         for f in &files {
             if f == VERIFY_FILE {
@@ -131,10 +128,7 @@ impl StageBundle {
                 }
             } else if f.to_ascii_lowercase().ends_with(".svg") {
                 match read(f) {
-                    Ok(svg) => b.figures.push(FigureFile {
-                        path: f.clone(),
-                        svg,
-                    }),
+                    Ok(svg) => b.figures.push(FigureFile { path: f.clone(), svg }),
                     Err(e) => b.problems.push(e),
                 }
             }
@@ -144,10 +138,7 @@ impl StageBundle {
 
     /// Names of the upstream stages this stage was built from (its key parts).
     pub fn upstream(&self) -> Vec<String> {
-        self.manifest
-            .as_ref()
-            .map(|m| m.key_parts.inputs.keys().cloned().collect())
-            .unwrap_or_default()
+        self.manifest.as_ref().map(|m| m.key_parts.inputs.keys().cloned().collect()).unwrap_or_default()
     }
 }
 
@@ -221,11 +212,7 @@ pub fn dependency_order(mut bundles: Vec<StageBundle>) -> Vec<StageBundle> {
     let deps: BTreeMap<String, BTreeSet<String>> = bundles
         .iter()
         .map(|b| {
-            let d = b
-                .upstream()
-                .into_iter()
-                .filter(|u| names.contains(u) && *u != b.name)
-                .collect();
+            let d = b.upstream().into_iter().filter(|u| names.contains(u) && *u != b.name).collect();
             (b.name.clone(), d)
         })
         .collect();
@@ -243,10 +230,6 @@ pub fn dependency_order(mut bundles: Vec<StageBundle>) -> Vec<StageBundle> {
         done.insert(next.clone());
         order.push(next);
     }
-    let mut by_name: BTreeMap<String, StageBundle> =
-        bundles.into_iter().map(|b| (b.name.clone(), b)).collect();
-    order
-        .into_iter()
-        .map(|n| by_name.remove(&n).expect("present"))
-        .collect()
+    let mut by_name: BTreeMap<String, StageBundle> = bundles.into_iter().map(|b| (b.name.clone(), b)).collect();
+    order.into_iter().map(|n| by_name.remove(&n).expect("present")).collect()
 }

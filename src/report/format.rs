@@ -112,16 +112,8 @@ pub fn base64(data: &[u8]) -> String {
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         o.push(T[(n >> 18) as usize & 63] as char);
         o.push(T[(n >> 12) as usize & 63] as char);
-        o.push(if c.len() > 1 {
-            T[(n >> 6) as usize & 63] as char
-        } else {
-            '='
-        });
-        o.push(if c.len() > 2 {
-            T[n as usize & 63] as char
-        } else {
-            '='
-        });
+        o.push(if c.len() > 1 { T[(n >> 6) as usize & 63] as char } else { '=' });
+        o.push(if c.len() > 2 { T[n as usize & 63] as char } else { '=' });
     }
     o
 }
@@ -129,10 +121,8 @@ pub fn base64(data: &[u8]) -> String {
 /// Namespace declarations an SVG file needs but inline SVG in HTML5 does not
 /// (the HTML parser puts `<svg>` in the SVG namespace by itself). They are
 /// identifiers, not network references.
-const NAMESPACE_ATTRS: [&str; 2] = [
-    " xmlns=\"http://www.w3.org/2000/svg\"",
-    " xmlns:xlink=\"http://www.w3.org/1999/xlink\"",
-];
+const NAMESPACE_ATTRS: [&str; 2] =
+    [" xmlns=\"http://www.w3.org/2000/svg\"", " xmlns:xlink=\"http://www.w3.org/1999/xlink\""];
 
 /// Whether `s` mentions an `http://` or `https://` address (case-insensitive).
 pub fn has_url(s: &str) -> bool {
@@ -195,10 +185,7 @@ pub fn embed_svg(svg: &str) -> Embedded {
     } else if lower.contains("<script") || lower.contains("<foreignobject") {
         Embedded::Refused("the SVG contains a script or foreign object".into())
     } else {
-        Embedded::DataUri(format!(
-            "data:image/svg+xml;base64,{}",
-            base64(svg.as_bytes())
-        ))
+        Embedded::DataUri(format!("data:image/svg+xml;base64,{}", base64(svg.as_bytes())))
     }
 }
 
@@ -209,10 +196,7 @@ pub fn short_key(k: &str) -> &str {
 
 /// An HTML anchor id for a stage (`stage-<name>`), non-alphanumerics replaced by `-`.
 pub fn anchor(prefix: &str, name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
-        .collect();
+    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect();
     format!("{prefix}-{s}")
 }
 
@@ -261,18 +245,9 @@ pub fn markdown_to_html(md: &str) -> String {
         out.push(cur.trim().replace("\\|", "|"));
         out
     }
-    let flush = |o: &mut String,
-                 para: &mut Vec<String>,
-                 table: &mut Vec<Vec<String>>,
-                 list: &mut Vec<String>| {
+    let flush = |o: &mut String, para: &mut Vec<String>, table: &mut Vec<Vec<String>>, list: &mut Vec<String>| {
         if !para.is_empty() {
-            o.push_str(&format!(
-                "<p>{}</p>\n",
-                para.iter()
-                    .map(|l| md_inline(l))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            ));
+            o.push_str(&format!("<p>{}</p>\n", para.iter().map(|l| md_inline(l)).collect::<Vec<_>>().join(" ")));
             para.clear();
         }
         if !table.is_empty() {

@@ -47,11 +47,7 @@ pub fn render(d: &ReportData) -> String {
 fn summary(h: &mut String, d: &ReportData) {
     let (n, ok) = d.verify_counts();
     let fail = n - ok;
-    let audit: Vec<String> = d
-        .audit_counts()
-        .iter()
-        .map(|(s, c)| format!("{c} {}", esc(s)))
-        .collect();
+    let audit: Vec<String> = d.audit_counts().iter().map(|(s, c)| format!("{c} {}", esc(s))).collect();
     let _ = write!(
         h,
         "<p>Every number this pipeline reproduces, beside the paper's; every figure; the paper \
@@ -112,11 +108,7 @@ fn contents(h: &mut String, d: &ReportData) {
 }
 
 fn prov_line(h: &mut String, s: &StageBundle) {
-    let key = s
-        .manifest
-        .as_ref()
-        .map(|m| m.key.as_str())
-        .unwrap_or("(no manifest)");
+    let key = s.manifest.as_ref().map(|m| m.key.as_str()).unwrap_or("(no manifest)");
     let _ = writeln!(
         h,
         "<p class=\"prov\">stage <code>{}</code> · build <code title=\"{}\">{}</code> · \
@@ -138,12 +130,7 @@ fn verify_section(h: &mut String, d: &ReportData) {
     let mut any = false;
     for s in d.stages.iter().filter(|s| !s.verify.is_empty()) {
         any = true;
-        let _ = writeln!(
-            h,
-            "<h3 id=\"{}\">{}</h3>",
-            anchor("verify", &s.name),
-            esc(&s.name)
-        );
+        let _ = writeln!(h, "<h3 id=\"{}\">{}</h3>", anchor("verify", &s.name), esc(&s.name));
         prov_line(h, s);
         h.push_str(
             "<table><thead><tr><th>location</th><th>paper</th><th>ours</th>\
@@ -182,8 +169,7 @@ fn audit_section(h: &mut String, d: &ReportData) {
         any = true;
         let _ = writeln!(h, "<h3>{}</h3>", esc(&s.name));
         prov_line(h, s);
-        let (agree, other): (Vec<&AuditRow>, Vec<&AuditRow>) =
-            s.audit.iter().partition(|r| r.status == "agrees");
+        let (agree, other): (Vec<&AuditRow>, Vec<&AuditRow>) = s.audit.iter().partition(|r| r.status == "agrees");
         let _ = writeln!(
             h,
             "<p>{} checks: {} agree, {} disagree or cannot be reproduced (listed first).</p>",
@@ -193,11 +179,7 @@ fn audit_section(h: &mut String, d: &ReportData) {
         );
         audit_table(h, &other);
         if !agree.is_empty() {
-            let _ = writeln!(
-                h,
-                "<details><summary>the {} agreeing checks</summary>",
-                agree.len()
-            );
+            let _ = writeln!(h, "<details><summary>the {} agreeing checks</summary>", agree.len());
             audit_table(h, &agree);
             h.push_str("</details>\n");
         }
@@ -218,12 +200,7 @@ fn notes_section(h: &mut String, d: &ReportData) {
         <p>What stages wrote for the reviewer (<code>report_notes.md</code>).</p>\n",
     );
     for s in with {
-        let _ = writeln!(
-            h,
-            "<h3 id=\"{}\">{}</h3>",
-            anchor("notes", &s.name),
-            esc(&s.name)
-        );
+        let _ = writeln!(h, "<h3 id=\"{}\">{}</h3>", anchor("notes", &s.name), esc(&s.name));
         prov_line(h, s);
         h.push_str(&format::markdown_to_html(s.notes.as_deref().unwrap_or("")));
     }
@@ -239,11 +216,7 @@ fn audit_table(h: &mut String, rows: &[&AuditRow]) {
                 <th>status</th><th>note</th></tr></thead><tbody>\n",
     );
     for r in rows {
-        let class: String = r
-            .status
-            .chars()
-            .filter(|c| c.is_ascii_alphanumeric() || *c == '_')
-            .collect();
+        let class: String = r.status.chars().filter(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
         let _ = writeln!(
             h,
             "<tr class=\"{class}\"><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td>\
@@ -265,12 +238,7 @@ fn figure_section(h: &mut String, d: &ReportData) {
         <code>figures/&lt;stage&gt;/</code> beside it.</p>\n",
     );
     for s in d.stages.iter().filter(|s| !s.figures.is_empty()) {
-        let _ = writeln!(
-            h,
-            "<h3 id=\"{}\">{}</h3>",
-            anchor("fig", &s.name),
-            esc(&s.name)
-        );
+        let _ = writeln!(h, "<h3 id=\"{}\">{}</h3>", anchor("fig", &s.name), esc(&s.name));
         prov_line(h, s);
         for f in &s.figures {
             h.push_str("<figure>\n");
@@ -329,11 +297,7 @@ fn provenance_section(h: &mut String, d: &ReportData) {
                     esc(&format::seconds(m.wall_time_s)),
                     m.outputs.len(),
                     esc(&format::bytes(m.outputs.iter().map(|o| o.size).sum())),
-                    if ups.is_empty() {
-                        "—".to_string()
-                    } else {
-                        ups.join("<br>")
-                    },
+                    if ups.is_empty() { "—".to_string() } else { ups.join("<br>") },
                     esc(&regenerate_command(&s.name))
                 );
             }
@@ -363,14 +327,8 @@ fn provenance_section(h: &mut String, d: &ReportData) {
             esc(&m.tool_version)
         );
         let params = serde_json::to_string_pretty(&m.params).unwrap_or_default();
-        let _ = writeln!(
-            h,
-            "<p>Parameters (canonical):</p><pre>{}</pre>",
-            esc(&params)
-        );
-        h.push_str(
-            "<table><thead><tr><th>output</th><th>size</th><th>SHA-256</th></tr></thead><tbody>\n",
-        );
+        let _ = writeln!(h, "<p>Parameters (canonical):</p><pre>{}</pre>", esc(&params));
+        h.push_str("<table><thead><tr><th>output</th><th>size</th><th>SHA-256</th></tr></thead><tbody>\n");
         for o in &m.outputs {
             let _ = writeln!(
                 h,
@@ -392,12 +350,7 @@ fn problem_section(h: &mut String, d: &ReportData) {
     }
     h.push_str("<section id=\"problems\"><h2>Problems reading the outputs</h2><ul>\n");
     for (s, m) in p {
-        let _ = writeln!(
-            h,
-            "<li class=\"bad\"><code>{}</code>: {}</li>",
-            esc(s),
-            esc(m)
-        );
+        let _ = writeln!(h, "<li class=\"bad\"><code>{}</code>: {}</li>", esc(s), esc(m));
     }
     h.push_str("</ul></section>\n");
 }

@@ -9,11 +9,7 @@ use std::fmt::Write;
 pub fn render(d: &ReportData) -> String {
     let mut m = String::new();
     let (n, ok) = d.verify_counts();
-    let audit: Vec<String> = d
-        .audit_counts()
-        .iter()
-        .map(|(s, k)| format!("{k} {s}"))
-        .collect();
+    let audit: Vec<String> = d.audit_counts().iter().map(|(s, k)| format!("{k} {s}")).collect();
     let _ = write!(
         m,
         "# {}\n\n\
@@ -69,11 +65,7 @@ pub fn render(d: &ReportData) -> String {
         prov(&mut m, s);
         for f in &s.figures {
             let p = figure_copy_path(&s.name, &f.path);
-            let _ = writeln!(
-                m,
-                "![{} / {}]({p})\n\n*`{}` of stage `{}`*\n",
-                s.name, f.path, f.path, s.name
-            );
+            let _ = writeln!(m, "![{} / {}]({p})\n\n*`{}` of stage `{}`*\n", s.name, f.path, f.path, s.name);
         }
     }
     if d.figure_count() == 0 {
@@ -93,8 +85,7 @@ pub fn render(d: &ReportData) -> String {
         any = true;
         let _ = writeln!(m, "### {}\n", s.name);
         prov(&mut m, s);
-        let (agree, other): (Vec<&AuditRow>, Vec<&AuditRow>) =
-            s.audit.iter().partition(|r| r.status == "agrees");
+        let (agree, other): (Vec<&AuditRow>, Vec<&AuditRow>) = s.audit.iter().partition(|r| r.status == "agrees");
         let _ = writeln!(
             m,
             "{} checks: {} agree, {} disagree or cannot be reproduced (listed first).\n",
@@ -110,17 +101,15 @@ pub fn render(d: &ReportData) -> String {
         m.push_str("No stage wrote an `audit.json`.\n\n");
     }
 
-    m.push_str("## 4. Provenance and cost\n\n\
-        | stage | cache key | wall time | outputs | built from | regenerate |\n|---|---|---:|---:|---|---|\n");
+    m.push_str(
+        "## 4. Provenance and cost\n\n\
+        | stage | cache key | wall time | outputs | built from | regenerate |\n|---|---|---:|---:|---|---|\n",
+    );
     for s in &d.stages {
         match &s.manifest {
             Some(mf) => {
-                let ups: Vec<String> = mf
-                    .key_parts
-                    .inputs
-                    .iter()
-                    .map(|(k, v)| format!("{k} `{}`", short_key(v)))
-                    .collect();
+                let ups: Vec<String> =
+                    mf.key_parts.inputs.iter().map(|(k, v)| format!("{k} `{}`", short_key(v))).collect();
                 let _ = writeln!(
                     m,
                     "| {} | `{}` | {} | {} files, {} | {} | `{}` |",
@@ -129,29 +118,17 @@ pub fn render(d: &ReportData) -> String {
                     format::seconds(mf.wall_time_s),
                     mf.outputs.len(),
                     format::bytes(mf.outputs.iter().map(|o| o.size).sum()),
-                    if ups.is_empty() {
-                        "—".to_string()
-                    } else {
-                        ups.join(", ")
-                    },
+                    if ups.is_empty() { "—".to_string() } else { ups.join(", ") },
                     regenerate_command(&s.name)
                 );
             }
             None => {
-                let _ = writeln!(
-                    m,
-                    "| {} | no readable manifest | | | | `{}` |",
-                    c(&s.name),
-                    regenerate_command(&s.name)
-                );
+                let _ =
+                    writeln!(m, "| {} | no readable manifest | | | | `{}` |", c(&s.name), regenerate_command(&s.name));
             }
         }
     }
-    let _ = writeln!(
-        m,
-        "| **total** | | **{}** | | | `repro all` |\n",
-        format::seconds(d.total_wall_time())
-    );
+    let _ = writeln!(m, "| **total** | | **{}** | | | `repro all` |\n", format::seconds(d.total_wall_time()));
 
     let p = d.problems();
     if !p.is_empty() {
@@ -184,11 +161,7 @@ fn audit_table(m: &mut String, rows: &[&AuditRow]) {
 }
 
 fn prov(m: &mut String, s: &StageBundle) {
-    let key = s
-        .manifest
-        .as_ref()
-        .map(|x| x.key.as_str())
-        .unwrap_or("(no manifest)");
+    let key = s.manifest.as_ref().map(|x| x.key.as_str()).unwrap_or("(no manifest)");
     let _ = writeln!(
         m,
         "stage `{}` · build `{}` · regenerate: `{}` · check: `repro verify`\n",

@@ -37,12 +37,7 @@ impl ReportData {
     /// Number of verify records, and how many of them pass.
     pub fn verify_counts(&self) -> (usize, usize) {
         let all = self.stages.iter().map(|s| s.verify.len()).sum();
-        let ok = self
-            .stages
-            .iter()
-            .flat_map(|s| &s.verify)
-            .filter(|r| r.ok)
-            .count();
+        let ok = self.stages.iter().flat_map(|s| &s.verify).filter(|r| r.ok).count();
         (all, ok)
     }
 
@@ -57,11 +52,7 @@ impl ReportData {
 
     /// Sum of the upstream wall times recorded in the manifests, s.
     pub fn total_wall_time(&self) -> f64 {
-        self.stages
-            .iter()
-            .filter_map(|s| s.manifest.as_ref())
-            .map(|m| m.wall_time_s)
-            .sum()
+        self.stages.iter().filter_map(|s| s.manifest.as_ref()).map(|m| m.wall_time_s).sum()
     }
 
     /// Number of figures over all stages.
@@ -71,14 +62,7 @@ impl ReportData {
 
     /// Every problem found while reading the upstream outputs, `(stage, message)`.
     pub fn problems(&self) -> Vec<(&str, &str)> {
-        self.stages
-            .iter()
-            .flat_map(|s| {
-                s.problems
-                    .iter()
-                    .map(move |p| (s.name.as_str(), p.as_str()))
-            })
-            .collect()
+        self.stages.iter().flat_map(|s| s.problems.iter().map(move |p| (s.name.as_str(), p.as_str()))).collect()
     }
 }
 

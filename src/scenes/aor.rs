@@ -26,9 +26,7 @@
 //!   `max_collapse_time`).
 
 use super::contact_table::{ContactTable, Phase};
-use super::powder_mix::{
-    draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder,
-};
+use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder};
 use crate::dem::clump::Bodies;
 use crate::dem::insertion::Region;
 use crate::dem::material::Material;
@@ -80,12 +78,7 @@ pub struct DemReduction {
 impl Validate for DemReduction {
     fn validate(&self) -> Result<(), FieldError> {
         check_closed("stiffness_scale", self.stiffness_scale, 1e-8, 1.0)?;
-        check_closed(
-            "surface_energy_cg_exponent",
-            self.surface_energy_cg_exponent,
-            0.0,
-            3.0,
-        )?;
+        check_closed("surface_energy_cg_exponent", self.surface_energy_cg_exponent, 0.0, 3.0)?;
         check_closed("dt_rayleigh_fraction", self.dt_rayleigh_fraction, 1e-3, 0.5)?;
         if !matches!(self.rolling_model.as_str(), "cdt" | "epsd") {
             return Err(FieldError::new(
@@ -128,12 +121,7 @@ impl DemReduction {
         let mut t = f64::INFINITY;
         for i in 0..particles.len() {
             let m = &materials[particles.material[i] as usize];
-            t = t.min(rayleigh_time(
-                particles.radius[i],
-                m.density,
-                m.youngs_modulus,
-                m.poisson,
-            ));
+            t = t.min(rayleigh_time(particles.radius[i], m.density, m.youngs_modulus, m.poisson));
         }
         self.dt_rayleigh_fraction * t
     }
@@ -173,12 +161,7 @@ impl Validate for AorScene {
         check_closed("tray_half_width", self.tray_half_width, 1.5, 100.0)?;
         check_positive("settle_time", self.settle_time)?;
         check_positive("max_collapse_time", self.max_collapse_time)?;
-        check_closed(
-            "min_collapse_time",
-            self.min_collapse_time,
-            0.0,
-            self.max_collapse_time,
-        )?;
+        check_closed("min_collapse_time", self.min_collapse_time, 0.0, self.max_collapse_time)?;
         check_positive("rest_speed", self.rest_speed)?;
         check_positive("measure_speed", self.measure_speed)
     }
@@ -241,17 +224,9 @@ impl From<&Placed> for PlacedSummary {
 /// contiguous run of radial bins (width d) from the axis holding a particle top above
 /// `base_cut`, h = the highest top within R_base; returns (angle in degrees, h, R_base),
 /// 0° for a flat spread.
-pub fn iso_angle(
-    pos: &[[f64; 3]],
-    radii: &[f64],
-    d: f64,
-    base_cut: f64,
-    centre: [f64; 2],
-) -> (f64, f64, f64) {
+pub fn iso_angle(pos: &[[f64; 3]], radii: &[f64], d: f64, base_cut: f64, centre: [f64; 2]) -> (f64, f64, f64) {
     let (cx, cy) = (centre[0], centre[1]);
-    let heap: Vec<usize> = (0..pos.len())
-        .filter(|&i| pos[i][2] + radii[i] > base_cut)
-        .collect();
+    let heap: Vec<usize> = (0..pos.len()).filter(|&i| pos[i][2] + radii[i] > base_cut).collect();
     // Occupied radial bins above the base cut; R_base = outer edge of the contiguous run from the axis.
     let mut occ = Vec::new();
     for &i in &heap {
@@ -277,23 +252,13 @@ pub fn iso_angle(
 
 /// Sum of the grains' bounding-sphere volumes, m³.
 pub fn bounding_volume(grains: &[super::powder_mix::Grain]) -> f64 {
-    grains
-        .iter()
-        .map(|g| 4.0 / 3.0 * PI * g.bounding_radius().powi(3))
-        .sum()
+    grains.iter().map(|g| 4.0 / 3.0 * PI * g.bounding_radius().powi(3)).sum()
 }
 
 /// Build the tray walls (floor and four sides, glass) around the origin.
 pub fn tray(half: f64) -> Vec<Wall> {
     let g = Phase::Glass.index();
-    let plane = |p: V3, n: V3| Wall {
-        shape: WallShape::Plane {
-            point: p,
-            normal: n,
-        },
-        material: g,
-        until_step: None,
-    };
+    let plane = |p: V3, n: V3| Wall { shape: WallShape::Plane { point: p, normal: n }, material: g, until_step: None };
     vec![
         plane(V3::zeros(), V3::z()),
         plane(V3::new(-half, 0.0, 0.0), V3::x()),
@@ -325,62 +290,32 @@ pub fn run_aor(
     reading: &AorParams,
     seed: u64,
 ) -> anyhow::Result<AorRun> {
-    scene
-        .validate()
-        .map_err(|e| anyhow::anyhow!("aor scene: {e}"))?;
+    scene.validate().map_err(|e| anyhow::anyhow!("aor scene: {e}"))?;
     let d = peek_median_diameter(powder, mix);
-    anyhow::ensure!(
-        d.is_finite() && d > 0.0,
-        "no PEEK diameter within the cut-offs"
-    );
+    anyhow::ensure!(d.is_finite() && d > 0.0, "no PEEK diameter within the cut-offs");
     let solid_volume = scene.particles * PI / 6.0 * d * d * d;
     let rc = (solid_volume / (0.55 * PI * scene.column_aspect)).cbrt();
     let grains = draw_grains(powder, mix, solid_volume, seed)?;
-    let rmax = grains
-        .iter()
-        .map(|g| g.bounding_radius())
-        .fold(0.0, f64::max);
+    let rmax = grains.iter().map(|g| g.bounding_radius()).fold(0.0, f64::max);
     // The insertion places bounding spheres: size the loose region on their volume.
     let region_h = bounding_volume(&grains) / (scene.insert_fraction * PI * rc * rc);
-    anyhow::ensure!(
-        rmax < 0.5 * rc,
-        "column radius {rc} m too small for a grain of bounding radius {rmax} m"
-    );
-    let region = Region::Cylinder {
-        center: V3::zeros(),
-        radius: rc,
-        z_min: 0.0,
-        z_max: region_h + 2.0 * rmax,
-    };
+    anyhow::ensure!(rmax < 0.5 * rc, "column radius {rc} m too small for a grain of bounding radius {rmax} m");
+    let region = Region::Cylinder { center: V3::zeros(), radius: rc, z_min: 0.0, z_max: region_h + 2.0 * rmax };
     let mut particles = Particles::default();
     let mut bodies = Bodies::default();
-    let placed = place_grains(
-        &grains,
-        &region,
-        (powder.peek_density, powder.cf_density),
-        seed,
-        &mut particles,
-        &mut bodies,
-    )?;
+    let placed =
+        place_grains(&grains, &region, (powder.peek_density, powder.cf_density), seed, &mut particles, &mut bodies)?;
     let materials = red.materials(solids);
     let dt = red.time_step(&particles, &materials);
     let settle_steps = (scene.settle_time / dt).ceil() as u64;
     let mut walls = tray(scene.tray_half_width * rc);
     walls.push(Wall {
-        shape: WallShape::Cylinder {
-            point: V3::zeros(),
-            axis: V3::z(),
-            radius: rc,
-        },
+        shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::z(), radius: rc },
         material: Phase::Glass.index(),
         until_step: Some(settle_steps),
     });
     let table = contacts.interaction_table(materials.clone(), red.gamma_scale(mix.coarse_graining));
-    let params = SimParams {
-        dt,
-        rolling: red.rolling(),
-        ..SimParams::default()
-    };
+    let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let mut w = World::with_bodies(particles, bodies, walls, table, params)?;
     for _ in 0..settle_steps {
         w.step()?;
@@ -403,9 +338,7 @@ pub fn run_aor(
     let pos_all: Vec<[f64; 3]> = p.pos.iter().map(|x| [x.x, x.y, x.z]).collect();
     // Read the heap from the particles that have come to rest: still-flying or bouncing
     // ones (near-elastic e keeps a few in the air for long) are left out.
-    let slow: Vec<usize> = (0..p.len())
-        .filter(|&i| p.vel[i].norm() < scene.measure_speed)
-        .collect();
+    let slow: Vec<usize> = (0..p.len()).filter(|&i| p.vel[i].norm() < scene.measure_speed).collect();
     let pos: Vec<[f64; 3]> = slow.iter().map(|&i| pos_all[i]).collect();
     let rad: Vec<f64> = slow.iter().map(|&i| p.radius[i]).collect();
     let mut rp = reading.clone();
@@ -415,33 +348,27 @@ pub fn run_aor(
     rp.axis = rp.axis.or(Some([0.0, 0.0]));
     let (reading, angle_deg, method) = match angle_of_repose(&pos, &rad, &rp) {
         Ok(r) => {
-            let a = if r.direction_mean_deg.is_finite() {
-                r.direction_mean_deg
-            } else {
-                r.overall.angle_deg
-            };
+            let a = if r.direction_mean_deg.is_finite() { r.direction_mean_deg } else { r.overall.angle_deg };
             (Some(r), a, "profile fit (four directions)".to_string())
         }
         Err(e) => {
             // No straight flank between the base layer and the cap (e.g. a cohesive column
             // that barely slumped): fall back to the ISO 4324 reading tan a = h / R_base.
-            let (a, h, rb) = iso_angle(
-                &pos,
-                &rad,
-                d,
-                rp.base_cut * d,
-                rp.axis.unwrap_or([0.0, 0.0]),
-            );
-            anyhow::ensure!(
-                a.is_finite(),
-                "AOR reading failed ({e}) and no heap for the ISO reading"
-            );
-            (None, a, format!("ISO 4324 tan a = h/R_base (h {:.2} d, R_base {:.2} d): profile fit failed: {e}", h / d, rb / d))
+            let (a, h, rb) = iso_angle(&pos, &rad, d, rp.base_cut * d, rp.axis.unwrap_or([0.0, 0.0]));
+            anyhow::ensure!(a.is_finite(), "AOR reading failed ({e}) and no heap for the ISO reading");
+            (
+                None,
+                a,
+                format!(
+                    "ISO 4324 tan a = h/R_base (h {:.2} d, R_base {:.2} d): profile fit failed: {e}",
+                    h / d,
+                    rb / d
+                ),
+            )
         }
     };
-    let mut spheres: Vec<(u32, [f64; 3], f64, u16)> = (0..p.len())
-        .map(|i| (p.id[i], pos_all[i], p.radius[i], p.material[i]))
-        .collect();
+    let mut spheres: Vec<(u32, [f64; 3], f64, u16)> =
+        (0..p.len()).map(|i| (p.id[i], pos_all[i], p.radius[i], p.material[i])).collect();
     spheres.sort_by_key(|s| s.0);
     Ok(AorRun {
         reading,
@@ -476,8 +403,7 @@ pub fn estimated_particle_steps(
         .fold(f64::INFINITY, f64::min)
         * 1e-6
         * mix.coarse_graining;
-    let r_cf =
-        0.5 * mix.cf_fibre_diameter_um * 1e-6 * mix.coarse_graining * mix.cf_extra_coarse_graining;
+    let r_cf = 0.5 * mix.cf_fibre_diameter_um * 1e-6 * mix.coarse_graining * mix.cf_extra_coarse_graining;
     let mut r_min = 0.5 * dmin;
     let mut e_rho = solids.peek.youngs_modulus / solids.peek.density;
     if powder.cf_mass_fraction > 0.0 && r_cf < r_min {

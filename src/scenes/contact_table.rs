@@ -84,10 +84,7 @@ impl ContactTable {
     /// Mutable coefficients of pair `p` (either order); `None` for glass–glass.
     pub fn get_mut(&mut self, p: (Phase, Phase)) -> Option<&mut PairCoefficients> {
         let p = if p.0 <= p.1 { p } else { (p.1, p.0) };
-        PAIRS
-            .iter()
-            .position(|&q| q == p)
-            .map(|k| &mut self.pairs[k])
+        PAIRS.iter().position(|&q| q == p).map(|k| &mut self.pairs[k])
     }
 
     /// Coefficients of pair `p` (either order). Glass–glass never touches in these
@@ -102,11 +99,7 @@ impl ContactTable {
 
     /// The engine's table for materials `[peek, cf, glass]` (already scaled), with
     /// every surface energy multiplied by `gamma_scale`.
-    pub fn interaction_table(
-        &self,
-        materials: [Material; 3],
-        gamma_scale: f64,
-    ) -> InteractionTable {
+    pub fn interaction_table(&self, materials: [Material; 3], gamma_scale: f64) -> InteractionTable {
         let phases = [Phase::Peek, Phase::Cf, Phase::Glass];
         InteractionTable::new(materials.to_vec(), |i, j| {
             let mut c = self.get((phases[i], phases[j]));

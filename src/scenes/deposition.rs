@@ -30,9 +30,7 @@ pub mod walls;
 
 use crate::dem::clump::Bodies;
 use crate::dem::material::PairCoefficients;
-use crate::dem::{
-    InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3,
-};
+use crate::dem::{InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3};
 use crate::error::{check_closed, check_positive, check_range_order, FieldError, Validate};
 use nalgebra::UnitQuaternion;
 use rand::{RngExt, SeedableRng};
@@ -157,33 +155,19 @@ impl Validate for DepositionParams {
         check_closed("blade_angle_deg", self.blade_angle_deg, 5.0, 175.0)?;
         check_closed("dt_rayleigh_fraction", self.dt_rayleigh_fraction, 1e-3, 0.5)?;
         check_closed("fibre_sphere_spacing", self.fibre_sphere_spacing, 0.1, 1.0)?;
-        check_range_order(
-            "peek_max_diameter_um",
-            self.peek_min_diameter_um,
-            self.peek_max_diameter_um,
-        )?;
-        check_range_order(
-            "fibre_max_length_um",
-            self.fibre_min_length_um,
-            self.fibre_max_length_um,
-        )?;
+        check_range_order("peek_max_diameter_um", self.peek_min_diameter_um, self.peek_max_diameter_um)?;
+        check_range_order("fibre_max_length_um", self.fibre_min_length_um, self.fibre_max_length_um)?;
         if self.fibre_min_length_um < self.fibre_diameter_um {
             return Err(FieldError::new(
                 "fibre_min_length_um",
-                format!(
-                    "must be >= fibre_diameter_um ({}), got {}",
-                    self.fibre_diameter_um, self.fibre_min_length_um
-                ),
+                format!("must be >= fibre_diameter_um ({}), got {}", self.fibre_diameter_um, self.fibre_min_length_um),
             ));
         }
         if self.insert_attempts == 0 {
             return Err(FieldError::new("insert_attempts", "must be >= 1"));
         }
         if self.peek_max_diameter_um * 1e-3 > self.width_mm {
-            return Err(FieldError::new(
-                "width_mm",
-                "must exceed peek_max_diameter_um",
-            ));
+            return Err(FieldError::new("width_mm", "must exceed peek_max_diameter_um"));
         }
         Ok(())
     }
@@ -305,17 +289,13 @@ impl Piece {
     fn volume(&self) -> f64 {
         // spherocylinder (the union of overlapping spheres is slightly smaller)
         let r = self.radius;
-        4.0 / 3.0 * std::f64::consts::PI * r * r * r
-            + std::f64::consts::PI * r * r * 2.0 * self.half_length()
+        4.0 / 3.0 * std::f64::consts::PI * r * r * r + std::f64::consts::PI * r * r * 2.0 * self.half_length()
     }
 }
 
 /// Scale a material's Young's modulus.
 fn scaled(m: &Material, s: f64) -> Material {
-    Material {
-        youngs_modulus: m.youngs_modulus * s,
-        ..m.clone()
-    }
+    Material { youngs_modulus: m.youngs_modulus * s, ..m.clone() }
 }
 
 /// The surface-energy factor γ_sim/γ of a rule at stiffness scale `s`.
@@ -337,8 +317,7 @@ pub fn build(
     cf_lengths_um: &[f64],
     seed: u64,
 ) -> anyhow::Result<DepositionScene> {
-    p.validate()
-        .map_err(|e| anyhow::anyhow!("deposition parameters: {e}"))?;
+    p.validate().map_err(|e| anyhow::anyhow!("deposition parameters: {e}"))?;
     anyhow::ensure!(
         (0.0..1.0).contains(&powder.cf_mass_fraction),
         "powder {}: cf_mass_fraction must be in [0, 1)",
@@ -346,11 +325,7 @@ pub fn build(
     );
     let mm = 1e-3;
     let um = 1e-6;
-    let (depth, lg, width) = (
-        p.groove_depth_mm * mm,
-        p.groove_length_mm * mm,
-        p.width_mm * mm,
-    );
+    let (depth, lg, width) = (p.groove_depth_mm * mm, p.groove_length_mm * mm, p.width_mm * mm);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // Sizes.
     let peek_d: Vec<f64> = peek_diameters_um
@@ -358,37 +333,19 @@ pub fn build(
         .copied()
         .filter(|d| *d >= p.peek_min_diameter_um && *d <= p.peek_max_diameter_um)
         .collect();
-    let cf_l: Vec<f64> = cf_lengths_um
-        .iter()
-        .copied()
-        .filter(|l| *l >= p.fibre_min_length_um && *l <= p.fibre_max_length_um)
-        .collect();
-    anyhow::ensure!(
-        !peek_d.is_empty(),
-        "no PEEK sample within the diameter cut-offs"
-    );
+    let cf_l: Vec<f64> =
+        cf_lengths_um.iter().copied().filter(|l| *l >= p.fibre_min_length_um && *l <= p.fibre_max_length_um).collect();
+    anyhow::ensure!(!peek_d.is_empty(), "no PEEK sample within the diameter cut-offs");
     let wc = powder.cf_mass_fraction;
-    anyhow::ensure!(
-        wc == 0.0 || !cf_l.is_empty(),
-        "no CF sample within the length cut-offs"
-    );
+    anyhow::ensure!(wc == 0.0 || !cf_l.is_empty(), "no CF sample within the length cut-offs");
     let solid = p.powder_excess * p.reference_packing * depth * lg * width;
     let (rho_p, rho_c) = (solids.peek.density, solids.cf.density);
-    let vf_cf = if wc > 0.0 {
-        (wc / rho_c) / (wc / rho_c + (1.0 - wc) / rho_p)
-    } else {
-        0.0
-    };
+    let vf_cf = if wc > 0.0 { (wc / rho_c) / (wc / rho_c + (1.0 - wc) / rho_p) } else { 0.0 };
     let mut pieces = Vec::new();
     let mut v = 0.0;
     while v < (1.0 - vf_cf) * solid {
         let d = peek_d[rng.random_range(0..peek_d.len())] * um;
-        let pc = Piece {
-            material: PEEK,
-            radius: 0.5 * d,
-            members: 1,
-            spacing: 0.0,
-        };
+        let pc = Piece { material: PEEK, radius: 0.5 * d, members: 1, spacing: 0.0 };
         v += pc.volume();
         pieces.push(pc);
     }
@@ -399,12 +356,7 @@ pub fn build(
     while v < vf_cf * solid {
         let l = cf_l[rng.random_range(0..cf_l.len())] * um;
         let members = 1 + ((l - df) / sp).round().max(0.0) as usize;
-        let pc = Piece {
-            material: CF,
-            radius: 0.5 * df,
-            members,
-            spacing: sp,
-        };
+        let pc = Piece { material: CF, radius: 0.5 * df, members, spacing: sp };
         v += pc.volume();
         pieces.push(pc);
     }
@@ -414,26 +366,12 @@ pub fn build(
     let box_x1 = -p.heap_gap_mm * mm;
     let box_x0 = box_x1 - heap_l;
     let box_h = v_total(&pieces) / (p.insert_packing * heap_l * width);
-    let placed = place_pieces(
-        &pieces,
-        [box_x0, 0.0, 0.0],
-        [box_x1, width, box_h],
-        p.insert_attempts,
-        &mut rng,
-    )?;
+    let placed = place_pieces(&pieces, [box_x0, 0.0, 0.0], [box_x1, width, box_h], p.insert_attempts, &mut rng)?;
     // Materials (scaled stiffness) and pairs.
     let s = p.youngs_scale;
     let fac = surface_energy_factor(p.surface_energy_rule, s);
-    let side = Material {
-        name: "side".into(),
-        ..scaled(&solids.glass, s)
-    };
-    let mats = vec![
-        scaled(&solids.peek, s),
-        scaled(&solids.cf, s),
-        scaled(&solids.glass, s),
-        side,
-    ];
+    let side = Material { name: "side".into(), ..scaled(&solids.glass, s) };
+    let mats = vec![scaled(&solids.peek, s), scaled(&solids.cf, s), scaled(&solids.glass, s), side];
     let c = *contacts;
     let table = InteractionTable::new(mats.clone(), move |i, j| {
         let pc = match (i as u16, j as u16) {
@@ -442,18 +380,8 @@ pub fn build(
             (CF, CF) => c.cf_cf,
             (PEEK, GLASS) => c.peek_glass,
             (CF, GLASS) => c.cf_glass,
-            (_, SIDE) => PairContact {
-                mu: 0.0,
-                e: c.peek_glass.e,
-                mu_r: 0.0,
-                gamma: 0.0,
-            },
-            _ => PairContact {
-                mu: 0.0,
-                e: 0.5,
-                mu_r: 0.0,
-                gamma: 0.0,
-            },
+            (_, SIDE) => PairContact { mu: 0.0, e: c.peek_glass.e, mu_r: 0.0, gamma: 0.0 },
+            _ => PairContact { mu: 0.0, e: 0.5, mu_r: 0.0, gamma: 0.0 },
         };
         PairCoefficients {
             restitution: pc.e,
@@ -467,30 +395,12 @@ pub fn build(
     for (pc, (x, q)) in pieces.iter().zip(&placed) {
         let m = &mats[pc.material as usize];
         if pc.members == 1 {
-            particles.push(
-                pc.material,
-                pc.radius,
-                m.density,
-                *x,
-                V3::zeros(),
-                V3::zeros(),
-            );
+            particles.push(pc.material, pc.radius, m.density, *x, V3::zeros(), V3::zeros());
         } else {
             let hl = pc.half_length();
-            let spheres: Vec<(V3, f64)> = (0..pc.members)
-                .map(|k| (V3::new(-hl + k as f64 * pc.spacing, 0.0, 0.0), pc.radius))
-                .collect();
-            bodies.add(
-                &mut particles,
-                pc.material,
-                m.density,
-                &spheres,
-                *x,
-                *q,
-                V3::zeros(),
-                V3::zeros(),
-                6,
-            );
+            let spheres: Vec<(V3, f64)> =
+                (0..pc.members).map(|k| (V3::new(-hl + k as f64 * pc.spacing, 0.0, 0.0), pc.radius)).collect();
+            bodies.add(&mut particles, pc.material, m.density, &spheres, *x, *q, V3::zeros(), V3::zeros(), 6);
         }
     }
     let n = particles.len();
@@ -498,48 +408,25 @@ pub fn build(
     let mut t_r = f64::INFINITY;
     for i in 0..n {
         let m = &mats[particles.material[i] as usize];
-        t_r = t_r.min(crate::dem::timestep::rayleigh_time(
-            particles.radius[i],
-            m.density,
-            m.youngs_modulus,
-            m.poisson,
-        ));
+        t_r = t_r.min(crate::dem::timestep::rayleigh_time(particles.radius[i], m.density, m.youngs_modulus, m.poisson));
     }
     let dt = p.dt_rayleigh_fraction * t_r;
     let rolling = match p.rolling {
         Rolling::Cdt => RollingModel::Cdt,
         Rolling::Epsd => RollingModel::Epsd { damping_ratio: 0.3 },
     };
-    let params = SimParams {
-        dt,
-        rolling,
-        ..SimParams::default()
-    };
+    let params = SimParams { dt, rolling, ..SimParams::default() };
     let side_walls = vec![
+        Wall { shape: WallShape::Plane { point: V3::zeros(), normal: V3::y() }, material: SIDE, until_step: None },
         Wall {
-            shape: WallShape::Plane {
-                point: V3::zeros(),
-                normal: V3::y(),
-            },
-            material: SIDE,
-            until_step: None,
-        },
-        Wall {
-            shape: WallShape::Plane {
-                point: V3::new(0.0, width, 0.0),
-                normal: -V3::y(),
-            },
+            shape: WallShape::Plane { point: V3::new(0.0, width, 0.0), normal: -V3::y() },
             material: SIDE,
             until_step: None,
         },
     ];
     let world = World::with_bodies(particles, bodies, side_walls, table, params)
         .map_err(|e| anyhow::anyhow!("deposition scene: {e}"))?;
-    let plate = GroovePlate {
-        x0: 0.0,
-        x1: lg,
-        depth,
-    };
+    let plate = GroovePlate { x0: 0.0, x1: lg, depth };
     let r_max = pieces.iter().map(|p| p.radius).fold(0.0, f64::max);
     // Start behind the box so that a forward-leaning blade does not cut into it.
     let cot = p.blade_angle_deg.to_radians().cos() / p.blade_angle_deg.to_radians().sin();
@@ -592,16 +479,13 @@ fn place_pieces(
     let h = 2.0 * r_max;
     let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / h).ceil() as usize).max(1));
     let mut cells: Vec<Vec<(V3, f64)>> = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
-    let cell = |x: &V3| -> [usize; 3] {
-        [0, 1, 2].map(|k| (((x[k] - lo[k]) / h).floor().max(0.0) as usize).min(dims[k] - 1))
-    };
+    let cell =
+        |x: &V3| -> [usize; 3] { [0, 1, 2].map(|k| (((x[k] - lo[k]) / h).floor().max(0.0) as usize).min(dims[k] - 1)) };
     let lin = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
     let mut order: Vec<usize> = (0..pieces.len()).collect();
     order.sort_by(|&a, &b| {
         let (pa, pb) = (&pieces[a], &pieces[b]);
-        (pb.half_length() + pb.radius)
-            .total_cmp(&(pa.half_length() + pa.radius))
-            .then(a.cmp(&b))
+        (pb.half_length() + pb.radius).total_cmp(&(pa.half_length() + pa.radius)).then(a.cmp(&b))
     });
     let mut out = vec![(V3::zeros(), UnitQuaternion::identity()); pieces.len()];
     let mut members: Vec<V3> = Vec::new();
@@ -616,8 +500,7 @@ fn place_pieces(
                 let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
                 let s = (1.0 - u * u).sqrt();
                 let dir = V3::new(s * phi.cos(), s * phi.sin(), u);
-                UnitQuaternion::rotation_between(&V3::x(), &dir)
-                    .unwrap_or_else(UnitQuaternion::identity)
+                UnitQuaternion::rotation_between(&V3::x(), &dir).unwrap_or_else(UnitQuaternion::identity)
             } else {
                 UnitQuaternion::identity()
             };
@@ -689,19 +572,9 @@ impl DepositionScene {
         let g = self.world.params.gravity;
         for s in 0..total {
             let moving = s >= settle && s < settle + sweep;
-            self.world.params.gravity = if s < settle {
-                g * self.settle_gravity_factor
-            } else {
-                g
-            };
-            self.walls.blade.velocity = if moving {
-                V3::new(speed, 0.0, 0.0)
-            } else {
-                V3::zeros()
-            };
-            self.world
-                .step()
-                .map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
+            self.world.params.gravity = if s < settle { g * self.settle_gravity_factor } else { g };
+            self.walls.blade.velocity = if moving { V3::new(speed, 0.0, 0.0) } else { V3::zeros() };
+            self.world.step().map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
             if moving {
                 x_edge += speed * dt;
             }
@@ -712,16 +585,11 @@ impl DepositionScene {
                 progress(s + 1, total);
             }
         }
-        self.world
-            .check()
-            .map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
+        self.world.check().map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
         let p = &self.world.particles;
         let mut slots = Vec::new();
         self.world.slots_by_id(&mut slots);
-        let positions = slots
-            .iter()
-            .map(|&s| [p.pos[s].x, p.pos[s].y, p.pos[s].z])
-            .collect();
+        let positions = slots.iter().map(|&s| [p.pos[s].x, p.pos[s].y, p.pos[s].z]).collect();
         let radii = slots.iter().map(|&s| p.radius[s]).collect();
         let material = slots.iter().map(|&s| p.material[s]).collect();
         Ok(DepositionResult {

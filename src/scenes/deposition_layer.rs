@@ -12,8 +12,7 @@
 
 use crate::error::{check_non_negative, check_positive, FieldError, Validate};
 use crate::measure::{
-    packing_profile_z, profile_roughness, surface_profile, CrossSection, SurfaceProfileParams,
-    XyWindow,
+    packing_profile_z, profile_roughness, surface_profile, CrossSection, SurfaceProfileParams, XyWindow,
 };
 use serde::Deserialize;
 
@@ -104,22 +103,13 @@ pub fn read_layer(
     p: &LayerParams,
 ) -> Result<LayerReading, crate::measure::MeasureError> {
     p.validate()?;
-    let (xa, xb) = (
-        g.x0 + p.section_margin_mm * 1e-3,
-        g.x1 - p.section_margin_mm * 1e-3,
-    );
+    let (xa, xb) = (g.x0 + p.section_margin_mm * 1e-3, g.x1 - p.section_margin_mm * 1e-3);
     if xb <= xa {
-        return Err(FieldError::new(
-            "section_margin_mm",
-            "leaves no section length inside the groove",
-        )
-        .into());
+        return Err(FieldError::new("section_margin_mm", "leaves no section length inside the groove").into());
     }
     let wm = p.wall_margin_um * 1e-6;
     if 2.0 * wm >= g.width {
-        return Err(
-            FieldError::new("wall_margin_um", "leaves no room between the side walls").into(),
-        );
+        return Err(FieldError::new("wall_margin_um", "leaves no room between the side walls").into());
     }
     // Only particles over the groove (the heap pushed beyond it is not part of the layer).
     let (mut pos, mut rad) = (Vec::new(), Vec::new());
@@ -133,10 +123,7 @@ pub fn read_layer(
             }
         }
     }
-    let sp = SurfaceProfileParams {
-        spacing: p.spacing_um * 1e-6,
-        floor_z: -g.depth,
-    };
+    let sp = SurfaceProfileParams { spacing: p.spacing_um * 1e-6, floor_z: -g.depth };
     let mut sections = Vec::with_capacity(p.sections);
     for k in 0..p.sections {
         let y = if p.sections == 1 {
@@ -144,14 +131,10 @@ pub fn read_layer(
         } else {
             wm + (g.width - 2.0 * wm) * k as f64 / (p.sections - 1) as f64
         };
-        let cs = CrossSection {
-            start: [xa, y],
-            end: [xb, y],
-        };
+        let cs = CrossSection { start: [xa, y], end: [xb, y] };
         let prof = surface_profile(&pos, &rad, &cs, &sp)?;
         let r = profile_roughness(&prof.s, &prof.height)?;
-        let covered =
-            prof.covered.iter().filter(|c| **c).count() as f64 / prof.covered.len() as f64;
+        let covered = prof.covered.iter().filter(|c| **c).count() as f64 / prof.covered.len() as f64;
         sections.push(SectionReading {
             y,
             x: prof.s.iter().map(|s| xa + s).collect(),
@@ -162,19 +145,10 @@ pub fn read_layer(
             covered,
         });
     }
-    let win = XyWindow {
-        x: [xa, xb],
-        y: [0.0, g.width],
-    };
+    let win = XyWindow { x: [xa, xb], y: [0.0, g.width] };
     let pp = packing_profile_z(&pos, &rad, &win, -g.depth, 0.0, p.packing_bins)?;
     let packing_mean = pp.fraction.iter().sum::<f64>() / pp.fraction.len() as f64;
-    Ok(LayerReading {
-        sections,
-        packing_z: pp.z,
-        packing: pp.fraction,
-        packing_mean,
-        above_plate,
-    })
+    Ok(LayerReading { sections, packing_z: pp.z, packing: pp.fraction, packing_mean, above_plate })
 }
 
 /// Mean and sample standard deviation (n − 1) of `v`; the deviation is 0 for one value.

@@ -61,10 +61,7 @@ impl Blade {
 
     /// Blade position at time `t` for a start position `x_start` (rigid translation along x).
     pub fn at_time(&self, x_start: f64, t: f64) -> Blade {
-        Blade {
-            x_edge: x_start + self.velocity.x * t,
-            ..*self
-        }
+        Blade { x_edge: x_start + self.velocity.x * t, ..*self }
     }
 }
 
@@ -192,23 +189,9 @@ impl SceneWalls {
                 let mut fb = V3::zeros();
                 for (k, hk) in h.iter_mut().enumerate() {
                     let (geo, v_wall) = if k < 7 {
-                        (
-                            if near_plate {
-                                plate_feature(&plate, k, x.x, x.z)
-                            } else {
-                                None
-                            },
-                            V3::zeros(),
-                        )
+                        (if near_plate { plate_feature(&plate, k, x.x, x.z) } else { None }, V3::zeros())
                     } else {
-                        (
-                            if near_blade {
-                                blade_feature(&blade, x.x, x.z)
-                            } else {
-                                None
-                            },
-                            blade.velocity,
-                        )
+                        (if near_blade { blade_feature(&blade, x.x, x.z) } else { None }, blade.velocity)
                     };
                     let contact = geo.and_then(|(d, (nx, nz))| {
                         let delta = r - d;
@@ -226,18 +209,8 @@ impl SceneWalls {
                     let arm = r - delta;
                     let (v, om) = (p.vel[s], p.omega[s]);
                     let v_rel = v - (om * arm).cross(&nrm) - v_wall;
-                    let inertia = if p.body[s] == FREE {
-                        p.inertia[s]
-                    } else {
-                        0.4 * m * r * r
-                    };
-                    let geom = ContactGeom {
-                        n: nrm,
-                        delta,
-                        r_eff: r,
-                        m_eff: m,
-                        inertia_roll: inertia + m * r * r,
-                    };
+                    let inertia = if p.body[s] == FREE { p.inertia[s] } else { 0.4 * m * r * r };
+                    let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: inertia + m * r * r };
                     let props = table.get(p.material[s] as usize, mat);
                     if let Some(cf) = law.evaluate(props, &geom, &v_rel, &om, hk) {
                         f += cf.force;
@@ -287,8 +260,7 @@ impl SceneWalls {
         if !w.bodies.is_empty() {
             self.slots_u32.clear();
             self.slots_u32.extend(self.slots.iter().map(|&s| s as u32));
-            w.bodies
-                .place_members(&mut w.particles, &self.slots_u32, false);
+            w.bodies.place_members(&mut w.particles, &self.slots_u32, false);
         }
     }
 }

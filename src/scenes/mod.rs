@@ -9,8 +9,8 @@
 
 pub mod aor;
 pub mod assemble;
-pub mod deposition;
 pub mod contact_table;
+pub mod deposition;
 pub mod format;
 pub mod output;
 pub mod powder_bulk_density;

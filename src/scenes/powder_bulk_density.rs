@@ -79,72 +79,35 @@ pub fn run_bulk_density(
     contacts: &ContactTable,
     seed: u64,
 ) -> anyhow::Result<BulkRun> {
-    scene
-        .validate()
-        .map_err(|e| anyhow::anyhow!("bulk-density scene: {e}"))?;
+    scene.validate().map_err(|e| anyhow::anyhow!("bulk-density scene: {e}"))?;
     let d = peek_median_diameter(powder, mix);
-    anyhow::ensure!(
-        d.is_finite() && d > 0.0,
-        "no PEEK diameter within the cut-offs"
-    );
+    anyhow::ensure!(d.is_finite() && d > 0.0, "no PEEK diameter within the cut-offs");
     let (rc, hc) = (scene.cup_radius * d, scene.cup_height * d);
     let solid_volume = scene.overfill * 0.6 * PI * rc * rc * hc;
     let grains = draw_grains(powder, mix, solid_volume, seed)?;
-    let rmax = grains
-        .iter()
-        .map(|g| g.bounding_radius())
-        .fold(0.0, f64::max);
+    let rmax = grains.iter().map(|g| g.bounding_radius()).fold(0.0, f64::max);
     let z0 = hc + scene.drop_height * d;
     let region_h = super::aor::bounding_volume(&grains) / (scene.insert_fraction * PI * rc * rc);
-    let region = Region::Cylinder {
-        center: V3::zeros(),
-        radius: rc,
-        z_min: z0,
-        z_max: z0 + region_h + 2.0 * rmax,
-    };
+    let region = Region::Cylinder { center: V3::zeros(), radius: rc, z_min: z0, z_max: z0 + region_h + 2.0 * rmax };
     let mut particles = Particles::default();
     let mut bodies = Bodies::default();
-    let placed = place_grains(
-        &grains,
-        &region,
-        (powder.peek_density, powder.cf_density),
-        seed,
-        &mut particles,
-        &mut bodies,
-    )?;
+    let placed =
+        place_grains(&grains, &region, (powder.peek_density, powder.cf_density), seed, &mut particles, &mut bodies)?;
     let materials = red.materials(solids);
     let dt = red.time_step(&particles, &materials);
     let g = Phase::Glass.index();
     let walls = vec![
+        Wall { shape: WallShape::Plane { point: V3::zeros(), normal: V3::z() }, material: g, until_step: None },
         Wall {
-            shape: WallShape::Plane {
-                point: V3::zeros(),
-                normal: V3::z(),
-            },
-            material: g,
-            until_step: None,
-        },
-        Wall {
-            shape: WallShape::Cylinder {
-                point: V3::zeros(),
-                axis: V3::z(),
-                radius: rc,
-            },
+            shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::z(), radius: rc },
             material: g,
             until_step: None,
         },
     ];
     let table = contacts.interaction_table(materials.clone(), red.gamma_scale(mix.coarse_graining));
-    let params = SimParams {
-        dt,
-        rolling: red.rolling(),
-        ..SimParams::default()
-    };
+    let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let mut w = World::with_bodies(particles, bodies, walls, table, params)?;
-    let (max_steps, min_steps) = (
-        (scene.max_time / dt).ceil() as u64,
-        (scene.min_time / dt).ceil() as u64,
-    );
+    let (max_steps, min_steps) = ((scene.max_time / dt).ceil() as u64, (scene.min_time / dt).ceil() as u64);
     let mut at_rest = false;
     let mut k = 0u64;
     while k < max_steps {
@@ -158,29 +121,8 @@ pub fn run_bulk_density(
     w.check()?;
     let p = &w.particles;
     let pos: Vec<[f64; 3]> = p.pos.iter().map(|x| [x.x, x.y, x.z]).collect();
-    let dens: Vec<f64> = p
-        .material
-        .iter()
-        .map(|&m| materials[m as usize].density)
-        .collect();
-    let region = CylinderRegion {
-        centre: [0.0, 0.0],
-        radius: rc,
-        z_bottom: 0.0,
-        z_top: hc,
-    };
-    let reading = bulk_density(
-        &pos,
-        &p.radius,
-        &dens,
-        &region,
-        &BulkDensityParams::default(),
-    )?;
-    Ok(BulkRun {
-        reading,
-        d,
-        steps: w.step_count(),
-        at_rest,
-        placed: PlacedSummary::from(&placed),
-    })
+    let dens: Vec<f64> = p.material.iter().map(|&m| materials[m as usize].density).collect();
+    let region = CylinderRegion { centre: [0.0, 0.0], radius: rc, z_bottom: 0.0, z_top: hc };
+    let reading = bulk_density(&pos, &p.radius, &dens, &region, &BulkDensityParams::default())?;
+    Ok(BulkRun { reading, d, steps: w.step_count(), at_rest, placed: PlacedSummary::from(&placed) })
 }

@@ -49,32 +49,16 @@ pub struct MixScaling {
 impl Validate for MixScaling {
     fn validate(&self) -> Result<(), FieldError> {
         check_closed("coarse_graining", self.coarse_graining, 1.0, 1e4)?;
-        check_closed(
-            "cf_extra_coarse_graining",
-            self.cf_extra_coarse_graining,
-            1.0,
-            100.0,
-        )?;
-        check_closed(
-            "cf_fibre_diameter_um",
-            self.cf_fibre_diameter_um,
-            0.1,
-            100.0,
-        )?;
+        check_closed("cf_extra_coarse_graining", self.cf_extra_coarse_graining, 1.0, 100.0)?;
+        check_closed("cf_fibre_diameter_um", self.cf_fibre_diameter_um, 0.1, 100.0)?;
         check_non_negative("cf_min_length_um", self.cf_min_length_um)?;
         if self.cf_max_spheres == 0 || self.cf_max_spheres > 64 {
-            return Err(FieldError::new(
-                "cf_max_spheres",
-                format!("must be in [1, 64], got {}", self.cf_max_spheres),
-            ));
+            return Err(FieldError::new("cf_max_spheres", format!("must be in [1, 64], got {}", self.cf_max_spheres)));
         }
         check_non_negative("peek_min_diameter_um", self.peek_min_diameter_um)?;
         check_positive("peek_max_diameter_um", self.peek_max_diameter_um)?;
         if self.peek_max_diameter_um <= self.peek_min_diameter_um {
-            return Err(FieldError::new(
-                "peek_max_diameter_um",
-                "must exceed peek_min_diameter_um",
-            ));
+            return Err(FieldError::new("peek_max_diameter_um", "must exceed peek_min_diameter_um"));
         }
         Ok(())
     }
@@ -129,9 +113,7 @@ impl Grain {
     pub fn volume(&self) -> f64 {
         match *self {
             Grain::Sphere { r } => 4.0 / 3.0 * PI * r * r * r,
-            Grain::Fibre { r, n, s } => {
-                PI * r * r * (n - 1) as f64 * s + 4.0 / 3.0 * PI * r * r * r
-            }
+            Grain::Fibre { r, n, s } => PI * r * r * (n - 1) as f64 * s + 4.0 / 3.0 * PI * r * r * r,
         }
     }
 
@@ -165,11 +147,7 @@ pub fn fibre(len_um: f64, s: &MixScaling) -> Grain {
         return Grain::Fibre { r, n: 1, s: 0.0 };
     }
     n = n.min(s.cf_max_spheres);
-    let spacing = if n > 1 {
-        ((len - 2.0 * r) / (n - 1) as f64).min(2.0 * r)
-    } else {
-        0.0
-    };
+    let spacing = if n > 1 { ((len - 2.0 * r) / (n - 1) as f64).min(2.0 * r) } else { 0.0 };
     if n == 1 || spacing <= 0.0 {
         Grain::Fibre { r, n: 1, s: 0.0 }
     } else {
@@ -189,12 +167,7 @@ pub fn peek_median_diameter(powder: &Powder, s: &MixScaling) -> f64 {
 
 /// Draw grains until the phases hold their mass shares of `solid_volume` (m³).
 /// The order is PEEK first, then CF, each drawn uniformly with replacement.
-pub fn draw_grains(
-    powder: &Powder,
-    s: &MixScaling,
-    solid_volume: f64,
-    seed: u64,
-) -> anyhow::Result<Vec<Grain>> {
+pub fn draw_grains(powder: &Powder, s: &MixScaling, solid_volume: f64, seed: u64) -> anyhow::Result<Vec<Grain>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let w = powder.cf_mass_fraction.clamp(0.0, 1.0);
     let denom = (1.0 - w) / powder.peek_density + w / powder.cf_density;
@@ -202,23 +175,13 @@ pub fn draw_grains(
     let v_peek = (1.0 - w) * mass / powder.peek_density;
     let v_cf = w * mass / powder.cf_density;
     let peek = peek_diameters(powder, s);
-    let cf: Vec<f64> = powder
-        .cf_lengths_um
-        .iter()
-        .cloned()
-        .filter(|&l| l >= s.cf_min_length_um)
-        .collect();
+    let cf: Vec<f64> = powder.cf_lengths_um.iter().cloned().filter(|&l| l >= s.cf_min_length_um).collect();
     let mut out = Vec::new();
     if v_peek > 0.0 {
-        anyhow::ensure!(
-            !peek.is_empty(),
-            "no PEEK sample within the diameter cut-offs"
-        );
+        anyhow::ensure!(!peek.is_empty(), "no PEEK sample within the diameter cut-offs");
         let mut v = 0.0;
         while v < v_peek {
-            let g = Grain::Sphere {
-                r: 0.5 * peek[rng.random_range(0..peek.len())],
-            };
+            let g = Grain::Sphere { r: 0.5 * peek[rng.random_range(0..peek.len())] };
             v += g.volume();
             out.push(g);
         }
@@ -265,54 +228,26 @@ pub fn place_grains(
     let radii: Vec<f64> = grains.iter().map(|g| g.bounding_radius()).collect();
     let pos = place(region, &radii, &[], seed, 2000)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
-    let mut placed = Placed {
-        n_spheres: 0,
-        n_fibres: 0,
-        n_fibre_spheres: 0,
-        peek_mass: 0.0,
-        cf_mass: 0.0,
-    };
+    let mut placed = Placed { n_spheres: 0, n_fibres: 0, n_fibre_spheres: 0, peek_mass: 0.0, cf_mass: 0.0 };
     // Spheres first so their ids are contiguous.
     for (g, x) in grains.iter().zip(&pos) {
         if let Grain::Sphere { r } = *g {
-            particles.push(
-                Phase::Peek.index(),
-                r,
-                densities.0,
-                *x,
-                V3::zeros(),
-                V3::zeros(),
-            );
+            particles.push(Phase::Peek.index(), r, densities.0, *x, V3::zeros(), V3::zeros());
             placed.n_spheres += 1;
             placed.peek_mass += densities.0 * g.volume();
         }
     }
     for (g, x) in grains.iter().zip(&pos) {
         if let Grain::Fibre { r, n, s } = *g {
-            let members: Vec<(V3, f64)> = (0..n)
-                .map(|k| (V3::new((k as f64 - 0.5 * (n - 1) as f64) * s, 0.0, 0.0), r))
-                .collect();
+            let members: Vec<(V3, f64)> =
+                (0..n).map(|k| (V3::new((k as f64 - 0.5 * (n - 1) as f64) * s, 0.0, 0.0), r)).collect();
             // Uniform random orientation: a random unit axis and a random roll.
             let z: f64 = rng.random_range(-1.0..1.0);
             let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            let axis = V3::new(
-                (1.0 - z * z).sqrt() * phi.cos(),
-                (1.0 - z * z).sqrt() * phi.sin(),
-                z,
-            );
-            let q = UnitQuaternion::rotation_between(&V3::x(), &axis)
-                .unwrap_or_else(UnitQuaternion::identity);
-            let (_, mp) = bodies.add(
-                particles,
-                Phase::Cf.index(),
-                densities.1,
-                &members,
-                *x,
-                q,
-                V3::zeros(),
-                V3::zeros(),
-                6,
-            );
+            let axis = V3::new((1.0 - z * z).sqrt() * phi.cos(), (1.0 - z * z).sqrt() * phi.sin(), z);
+            let q = UnitQuaternion::rotation_between(&V3::x(), &axis).unwrap_or_else(UnitQuaternion::identity);
+            let (_, mp) =
+                bodies.add(particles, Phase::Cf.index(), densities.1, &members, *x, q, V3::zeros(), V3::zeros(), 6);
             placed.n_fibres += 1;
             placed.n_fibre_spheres += n;
             placed.cf_mass += mp.mass;

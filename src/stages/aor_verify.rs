@@ -62,10 +62,7 @@ pub fn cf_fraction(label: &str) -> Option<f64> {
         return Some(0.0);
     }
     let rest = label.split("CF_").nth(1)?;
-    let num: String = rest
-        .chars()
-        .take_while(|c| c.is_ascii_digit() || *c == '.')
-        .collect();
+    let num: String = rest.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
     num.parse::<f64>().ok().map(|v| v / 100.0)
 }
 
@@ -87,9 +84,8 @@ pub fn side_view(title: &str, r: &AorRun) -> XyChart {
         .filter(|(x, _, _)| (x[1] - cy).abs() < d)
         .map(|(x, _, _)| ((x[0] - cx) * mm, x[2] * mm))
         .collect();
-    let mut ch = XyChart::new(title, Axis::linear("x (mm)"), Axis::linear("z (mm)")).with_series(
-        Series::new("particles (slab |y| < d)", slab, SeriesStyle::Scatter).with_colour(0),
-    );
+    let mut ch = XyChart::new(title, Axis::linear("x (mm)"), Axis::linear("z (mm)"))
+        .with_series(Series::new("particles (slab |y| < d)", slab, SeriesStyle::Scatter).with_colour(0));
     for (k, dr) in reading.directions.iter().enumerate() {
         let sign = match dr.direction {
             crate::measure::Direction::XPlus => 1.0,
@@ -98,19 +94,12 @@ pub fn side_view(title: &str, r: &AorRun) -> XyChart {
         };
         if let Some(f) = &dr.fit {
             let pts = vec![
-                (
-                    sign * f.r_from * mm,
-                    (f.intercept + f.slope * f.r_from) * mm,
-                ),
+                (sign * f.r_from * mm, (f.intercept + f.slope * f.r_from) * mm),
                 (sign * f.r_to * mm, (f.intercept + f.slope * f.r_to) * mm),
             ];
             ch = ch.with_series(
-                Series::new(
-                    format!("{} fit {:.1}°", dr.direction.label(), f.angle_deg),
-                    pts,
-                    SeriesStyle::Line,
-                )
-                .with_colour(k + 1),
+                Series::new(format!("{} fit {:.1}°", dr.direction.label(), f.angle_deg), pts, SeriesStyle::Line)
+                    .with_colour(k + 1),
             );
         }
     }
@@ -126,16 +115,7 @@ impl Stage for AorVerify {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "stages/aor_verify.rs",
-            "stages/pb.rs",
-            "stages/calibration.rs",
-            "scenes",
-            "dem",
-            "measure",
-            "plots",
-            "paper",
-        ]
+        &["stages/aor_verify.rs", "stages/pb.rs", "stages/calibration.rs", "scenes", "dem", "measure", "plots", "paper"]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {
@@ -149,33 +129,23 @@ impl Stage for AorVerify {
             model.inputs.solids == p.materials,
             "pipeline.toml [materials] changed since the calibration (pb) ran"
         );
-        let choice: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(
-            ctx.input("ga", "ga_choice.json")?,
-        )?)?;
+        let choice: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(ctx.input("ga", "ga_choice.json")?)?)?;
         let values: Vec<f64> = serde_json::from_value(choice["values"].clone())?;
         let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
-        let t11: Vec<Table11Row> =
-            crate::paper::read_csv(&ctx.paper_table("table11_aor_experiment.csv"))?;
-        let t12: Vec<Table12Row> =
-            crate::paper::read_csv(&ctx.paper_table("table12_aor_simulation.csv"))?;
+        let t11: Vec<Table11Row> = crate::paper::read_csv(&ctx.paper_table("table11_aor_experiment.csv"))?;
+        let t12: Vec<Table12Row> = crate::paper::read_csv(&ctx.paper_table("table12_aor_simulation.csv"))?;
         let powders: Vec<(String, f64)> = t11
             .iter()
             .map(|r| {
                 Ok((
                     r.powder.clone(),
-                    cf_fraction(&r.powder)
-                        .ok_or_else(|| anyhow::anyhow!("powder label {}", r.powder))?,
+                    cf_fraction(&r.powder).ok_or_else(|| anyhow::anyhow!("powder label {}", r.powder))?,
                 ))
             })
             .collect::<anyhow::Result<_>>()?;
-        let cases: Vec<Case> = powders
-            .iter()
-            .map(|(_, w)| Case {
-                cf_mass_fraction: *w,
-                values: values.clone(),
-                seed: p.seed,
-            })
-            .collect();
+        let cases: Vec<Case> =
+            powders.iter().map(|(_, w)| Case { cf_mass_fraction: *w, values: values.clone(), seed: p.seed }).collect();
         super::calibration::announce(ctx, "aor_verify", &model, cases.len(), 0.5);
         let bar = ctx.progress(cases.len() as u64, "aor_verify: AOR runs");
         let runs = run_cases(&model, &factors, &cases, &bar)?;
@@ -198,10 +168,7 @@ impl Stage for AorVerify {
                 exp.average_deg,
                 paper.map(|r| r.average_deg).unwrap_or(f64::NAN),
                 paper.map(|r| r.error_pct).unwrap_or(f64::NAN),
-                run.reading
-                    .as_ref()
-                    .map(|x| x.overall.h_max * 1e3)
-                    .unwrap_or(f64::NAN),
+                run.reading.as_ref().map(|x| x.overall.h_max * 1e3).unwrap_or(f64::NAN),
                 run.at_rest
             )?;
             if let Some(pr) = paper {
@@ -212,12 +179,7 @@ impl Stage for AorVerify {
                     ("y-", pr.y_minus_deg, dir[3]),
                     ("Average", pr.average_deg, avg),
                 ] {
-                    records.push(VerifyRecord::new(
-                        format!("Table 12 / {name} / {lab}"),
-                        pv,
-                        ov,
-                        p.tolerance,
-                    ));
+                    records.push(VerifyRecord::new(format!("Table 12 / {name} / {lab}"), pv, ov, p.tolerance));
                 }
                 records.push(VerifyRecord::new(
                     format!("Table 12 / {name} / Error (%)"),
@@ -232,10 +194,8 @@ impl Stage for AorVerify {
                 avg,
                 p.tolerance,
             ));
-            panels.push(Panel::Xy(side_view(
-                &format!("Fig. 10 {name}: {avg:.1}° (exp. {:.1}°)", exp.average_deg),
-                run,
-            )));
+            panels
+                .push(Panel::Xy(side_view(&format!("Fig. 10 {name}: {avg:.1}° (exp. {:.1}°)", exp.average_deg), run)));
         }
         std::fs::write(ctx.out("aor_verify.csv")?, csv)?;
         Figure::new(panels, 3).write_svg(&ctx.out("fig10.svg")?)?;

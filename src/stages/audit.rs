@@ -18,14 +18,7 @@ impl Stage for Audit {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "stages/audit.rs",
-            "audit",
-            "stats",
-            "doe",
-            "paper",
-            "pipeline/records.rs",
-        ]
+        &["stages/audit.rs", "audit", "stats", "doe", "paper", "pipeline/records.rs"]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {
@@ -36,47 +29,17 @@ impl Stage for Audit {
         let p: AuditParams = ctx.params().parse()?;
         let inputs = PaperInputs::load(&|f| ctx.paper_table(f))?;
         let out = crate::audit::run(&inputs, &p)?;
-        std::fs::write(
-            ctx.out("audit.json")?,
-            serde_json::to_string_pretty(&out.records)? + "\n",
-        )?;
+        std::fs::write(ctx.out("audit.json")?, serde_json::to_string_pretty(&out.records)? + "\n")?;
         std::fs::write(ctx.out("audit.md")?, report::markdown(&out))?;
-        std::fs::write(
-            ctx.out("audit/records.csv")?,
-            report::records_csv(&out.records),
-        )?;
-        std::fs::write(
-            ctx.out("audit/table07_recomputed.csv")?,
-            report::anova_csv(&out.table7),
-        )?;
-        std::fs::write(
-            ctx.out("audit/table09_recomputed.csv")?,
-            report::anova_csv(&out.table9),
-        )?;
-        std::fs::write(
-            ctx.out("audit/table09_coefficients.csv")?,
-            report::coefficients_csv(&out.table9),
-        )?;
+        std::fs::write(ctx.out("audit/records.csv")?, report::records_csv(&out.records))?;
+        std::fs::write(ctx.out("audit/table07_recomputed.csv")?, report::anova_csv(&out.table7))?;
+        std::fs::write(ctx.out("audit/table09_recomputed.csv")?, report::anova_csv(&out.table9))?;
+        std::fs::write(ctx.out("audit/table09_coefficients.csv")?, report::coefficients_csv(&out.table9))?;
         for (label, a) in &out.table9_alternatives {
-            let slug: String = label
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() {
-                        c.to_ascii_lowercase()
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
-            let slug = slug
-                .split('_')
-                .filter(|s| !s.is_empty())
-                .collect::<Vec<_>>()
-                .join("_");
-            std::fs::write(
-                ctx.out(&format!("audit/table09_{slug}.csv"))?,
-                report::anova_csv(a),
-            )?;
+            let slug: String =
+                label.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+            let slug = slug.split('_').filter(|s| !s.is_empty()).collect::<Vec<_>>().join("_");
+            std::fs::write(ctx.out(&format!("audit/table09_{slug}.csv"))?, report::anova_csv(a))?;
         }
         std::fs::write(ctx.out("audit/eq25_eq26.csv")?, report::equations_csv(&out))?;
         Ok(())

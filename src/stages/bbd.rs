@@ -51,20 +51,12 @@ impl Validate for BbdParams {
         if self.centre_points < 2 || self.centre_points > 20 {
             return Err(FieldError::new(
                 "centre_points",
-                format!(
-                    "must be in [2, 20] (pure error needs replicates), got {}",
-                    self.centre_points
-                ),
+                format!("must be in [2, 20] (pure error needs replicates), got {}", self.centre_points),
             ));
         }
         check_closed("cf_mass_fraction", self.cf_mass_fraction, 0.0, 1.0)?;
         check_closed("alpha", self.alpha, 1e-6, 0.5)?;
-        check_closed(
-            "fixed_rolling_friction",
-            self.fixed_rolling_friction,
-            0.0,
-            1.0,
-        )?;
+        check_closed("fixed_rolling_friction", self.fixed_rolling_friction, 0.0, 1.0)?;
         check_closed("fixed_surface_energy", self.fixed_surface_energy, 0.0, 1.0)?;
         check_positive("aor_tolerance", self.aor_tolerance)?;
         check_positive("anova_tolerance", self.anova_tolerance)
@@ -94,25 +86,12 @@ pub struct BbdModel {
 impl BbdModel {
     /// Evaluate the coded model at coded point `c`.
     pub fn predict_coded(&self, c: &[f64]) -> f64 {
-        self.terms
-            .iter()
-            .map(|(p, b)| {
-                b * p
-                    .iter()
-                    .zip(c)
-                    .map(|(&e, &x)| x.powi(e as i32))
-                    .product::<f64>()
-            })
-            .sum()
+        self.terms.iter().map(|(p, b)| b * p.iter().zip(c).map(|(&e, &x)| x.powi(e as i32)).product::<f64>()).sum()
     }
 
     /// Eq. 23 decoding with our box: x = x0 + X·Δx.
     pub fn decode(&self, c: &[f64]) -> Vec<f64> {
-        self.ranges
-            .iter()
-            .zip(c)
-            .map(|(&(lo, hi), &x)| FactorRange::new("", lo, hi).to_actual(x))
-            .collect()
+        self.ranges.iter().zip(c).map(|(&(lo, hi), &x)| FactorRange::new("", lo, hi).to_actual(x)).collect()
     }
 }
 
@@ -145,16 +124,8 @@ fn anova_csv(a: &Anova) -> String {
     let mut s = String::from("source,sum_sq,df,mean_sq,f_value,p_value\n");
     let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
     for r in &a.rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{}",
-            r.source,
-            r.sum_sq,
-            r.df,
-            opt(r.mean_sq),
-            opt(r.f_value),
-            opt(r.p_value)
-        );
+        let _ =
+            writeln!(s, "{},{},{},{},{},{}", r.source, r.sum_sq, r.df, opt(r.mean_sq), opt(r.f_value), opt(r.p_value));
     }
     let _ = writeln!(s, "R2,{},,,,\nAdjR2,{},,,,", a.r2, a.adj_r2);
     if let Some(p) = a.pred_r2 {
@@ -194,32 +165,20 @@ impl Stage for Bbd {
         let p: BbdParams = ctx.params().parse()?;
         let model = ModelFile::read(&ctx.input("pb", "model.json")?)?;
         model.write(&ctx.out("model.json")?)?;
-        let sig: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(
-            ctx.input("pb", "pb_significant.json")?,
-        )?)?;
+        let sig: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(ctx.input("pb", "pb_significant.json")?)?)?;
         let chosen: Vec<String> = serde_json::from_value(sig["bbd_factors"].clone())?;
         let rule = sig["rule"].as_str().unwrap_or("").to_string();
         let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
         let idx: Vec<usize> = chosen
             .iter()
-            .map(|s| {
-                factors
-                    .iter()
-                    .position(|f| &f.symbol == s)
-                    .ok_or_else(|| anyhow::anyhow!("unknown factor {s}"))
-            })
+            .map(|s| factors.iter().position(|f| &f.symbol == s).ok_or_else(|| anyhow::anyhow!("unknown factor {s}")))
             .collect::<anyhow::Result<_>>()?;
         let sel: Vec<&Factor> = idx.iter().map(|&i| &factors[i]).collect();
-        let box_ = Factors(
-            sel.iter()
-                .map(|f| FactorRange::new(f.symbol.clone(), f.low, f.high))
-                .collect(),
-        );
+        let box_ = Factors(sel.iter().map(|f| FactorRange::new(f.symbol.clone(), f.low, f.high)).collect());
         let coded = box_behnken(sel.len(), p.centre_points).map_err(|e| anyhow::anyhow!(e))?;
-        let base: Vec<f64> = factors
-            .iter()
-            .map(|f| fixed_value(f, p.fixed_rolling_friction, p.fixed_surface_energy))
-            .collect();
+        let base: Vec<f64> =
+            factors.iter().map(|f| fixed_value(f, p.fixed_rolling_friction, p.fixed_surface_energy)).collect();
         let actual: Vec<Vec<f64>> = coded.iter().map(|c| box_.to_actual(c)).collect();
         let cases: Vec<Case> = actual
             .iter()
@@ -229,11 +188,7 @@ impl Stage for Bbd {
                 for (k, &j) in idx.iter().enumerate() {
                     v[j] = a[k];
                 }
-                Case {
-                    cf_mass_fraction: p.cf_mass_fraction,
-                    values: v,
-                    seed: p.seed + i as u64,
-                }
+                Case { cf_mass_fraction: p.cf_mass_fraction, values: v, seed: p.seed + i as u64 }
             })
             .collect();
         super::calibration::announce(ctx, "bbd", &model, cases.len(), p.cf_mass_fraction);
@@ -241,10 +196,7 @@ impl Stage for Bbd {
         let runs = run_cases(&model, &factors, &cases, &bar)?;
         bar.finish_and_clear();
         let y: Vec<f64> = runs.iter().map(aor_value).collect();
-        anyhow::ensure!(
-            y.iter().all(|v| v.is_finite()),
-            "a BBD run gave no AOR: {y:?}"
-        );
+        anyhow::ensure!(y.iter().all(|v| v.is_finite()), "a BBD run gave no AOR: {y:?}");
 
         let coded_names = ["A", "B", "C", "D", "E"];
         let cn = &coded_names[..sel.len()];
@@ -265,10 +217,7 @@ impl Stage for Bbd {
                 csv,
                 ",{},{},{}",
                 y[i],
-                r.reading
-                    .as_ref()
-                    .map(|x| x.overall.angle_deg)
-                    .unwrap_or(f64::NAN),
+                r.reading.as_ref().map(|x| x.overall.angle_deg).unwrap_or(f64::NAN),
                 cases[i].seed
             )?;
         }
@@ -288,23 +237,16 @@ impl Stage for Bbd {
             fixed: base.clone(),
             rule,
         };
-        std::fs::write(
-            ctx.out("bbd_model.json")?,
-            serde_json::to_string_pretty(&bm)? + "\n",
-        )?;
+        std::fs::write(ctx.out("bbd_model.json")?, serde_json::to_string_pretty(&bm)? + "\n")?;
 
         // Verify: only comparable when our design factors are the paper's X0, X1, X5.
         let mut records = Vec::new();
         let same = chosen == ["X0", "X1", "X5"];
         if same {
-            let t8: Vec<Table8Row> =
-                crate::paper::read_csv(&ctx.paper_table("table08_bbd_design.csv"))?;
+            let t8: Vec<Table8Row> = crate::paper::read_csv(&ctx.paper_table("table08_bbd_design.csv"))?;
             for row in &t8 {
                 let want = [row.x0, row.x1, row.x5];
-                if let Some(i) = actual
-                    .iter()
-                    .position(|a| a.iter().zip(&want).all(|(x, w)| (x - w).abs() < 1e-9))
-                {
+                if let Some(i) = actual.iter().position(|a| a.iter().zip(&want).all(|(x, w)| (x - w).abs() < 1e-9)) {
                     records.push(VerifyRecord::new(
                         format!("Table 8 / run {} / AOR", row.run),
                         row.aor_deg,
@@ -314,8 +256,7 @@ impl Stage for Bbd {
                 }
             }
             let sym: Vec<&str> = chosen.iter().map(|s| s.as_str()).collect();
-            let t9: Vec<PaperAnova> =
-                crate::paper::read_csv(&ctx.paper_table("table09_bbd_anova.csv"))?;
+            let t9: Vec<PaperAnova> = crate::paper::read_csv(&ctx.paper_table("table09_bbd_anova.csv"))?;
             for pr in &t9 {
                 let Some(pf) = pr.f_value else { continue };
                 let ours = if pr.source == "Model" {
@@ -335,14 +276,9 @@ impl Stage for Bbd {
                     p.anova_tolerance,
                 ));
             }
-            let eq26: Vec<Coef> =
-                crate::paper::read_csv(&ctx.paper_table("eq26_coded_coefficients.csv"))?;
+            let eq26: Vec<Coef> = crate::paper::read_csv(&ctx.paper_table("eq26_coded_coefficients.csv"))?;
             for c in &eq26 {
-                let ours = poly
-                    .iter()
-                    .find(|(t, _)| t.name(cn) == c.term)
-                    .map(|(_, b)| *b)
-                    .unwrap_or(0.0);
+                let ours = poly.iter().find(|(t, _)| t.name(cn) == c.term).map(|(_, b)| *b).unwrap_or(0.0);
                 records.push(VerifyRecord::new(
                     format!("Eq. 26 / {} / coefficient", c.term),
                     c.coefficient,
@@ -359,10 +295,7 @@ impl Stage for Bbd {
         for i in 0..n {
             let j = (i + 1) % n;
             let mut ch = XyChart::new(
-                format!(
-                    "reduced RSM: AOR vs {} ({} at -1/0/+1)",
-                    sel[i].symbol, sel[j].symbol
-                ),
+                format!("reduced RSM: AOR vs {} ({} at -1/0/+1)", sel[i].symbol, sel[j].symbol),
                 Axis::linear(format!("{} (real)", sel[i].symbol)),
                 Axis::linear("AOR (°)"),
             );
@@ -376,23 +309,14 @@ impl Stage for Bbd {
                     })
                     .collect();
                 ch = ch.with_series(
-                    Series::new(
-                        format!("{} = {lv:+}", sel[j].symbol),
-                        pts,
-                        SeriesStyle::Line,
-                    )
-                    .with_colour(s),
+                    Series::new(format!("{} = {lv:+}", sel[j].symbol), pts, SeriesStyle::Line).with_colour(s),
                 );
             }
             let dem: Vec<(f64, f64)> = actual
                 .iter()
                 .zip(&coded)
                 .zip(&y)
-                .filter(|((_, c), _)| {
-                    c.iter()
-                        .enumerate()
-                        .all(|(k, v)| k == i || k == j || *v == 0.0)
-                })
+                .filter(|((_, c), _)| c.iter().enumerate().all(|(k, v)| k == i || k == j || *v == 0.0))
                 .map(|((a, _), v)| (a[i], *v))
                 .collect();
             ch = ch.with_series(Series::new("DEM runs", dem, SeriesStyle::Scatter).with_colour(4));

@@ -81,19 +81,16 @@ impl Stage for BulkDensity {
             model.inputs.solids == p.materials,
             "pipeline.toml [materials] changed since the calibration (pb) ran"
         );
-        let choice: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(
-            ctx.input("ga", "ga_choice.json")?,
-        )?)?;
+        let choice: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(ctx.input("ga", "ga_choice.json")?)?)?;
         let values: Vec<f64> = serde_json::from_value(choice["values"].clone())?;
         let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
         let table = contact_table(&model.inputs, &factors, &values)?;
-        let t5: Vec<Table5Row> =
-            crate::paper::read_csv(&ctx.paper_table("table05_bulk_density.csv"))?;
+        let t5: Vec<Table5Row> = crate::paper::read_csv(&ctx.paper_table("table05_bulk_density.csv"))?;
         let fr: Vec<f64> = t5
             .iter()
             .map(|r| {
-                super::aor_verify::cf_fraction(&r.powder)
-                    .ok_or_else(|| anyhow::anyhow!("powder label {}", r.powder))
+                super::aor_verify::cf_fraction(&r.powder).ok_or_else(|| anyhow::anyhow!("powder label {}", r.powder))
             })
             .collect::<anyhow::Result<_>>()?;
         let bar = ctx.progress(fr.len() as u64, "bulk_density: pours");
@@ -117,7 +114,9 @@ impl Stage for BulkDensity {
             .collect();
         bar.finish_and_clear();
         let runs: Vec<BulkRun> = runs.into_iter().collect::<anyhow::Result<_>>()?;
-        let mut csv = String::from("powder,paper_g_cm3,from_masses_g_cm3,dem_g_cm3,dem_packing_fraction,dem_particles_kept,at_rest\n");
+        let mut csv = String::from(
+            "powder,paper_g_cm3,from_masses_g_cm3,dem_g_cm3,dem_packing_fraction,dem_particles_kept,at_rest\n",
+        );
         let mut records = Vec::new();
         for (row, run) in t5.iter().zip(&runs) {
             let from_masses = (row.full_g - row.empty_g) / row.volume_ml;
@@ -125,11 +124,7 @@ impl Stage for BulkDensity {
             writeln!(
                 csv,
                 "{},{},{from_masses},{dem},{},{},{}",
-                row.powder,
-                row.bulk_density_g_cm3,
-                run.reading.packing_fraction,
-                run.reading.kept,
-                run.at_rest
+                row.powder, row.bulk_density_g_cm3, run.reading.packing_fraction, run.reading.kept, run.at_rest
             )?;
             records.push(VerifyRecord::new(
                 format!("Table 5 / {} / Bulk density (from masses)", row.powder),
@@ -153,10 +148,7 @@ impl Stage for BulkDensity {
             series: vec![
                 BarSeries {
                     label: "this DEM".into(),
-                    values: runs
-                        .iter()
-                        .map(|r| r.reading.mass_bulk_density * 1e-3)
-                        .collect(),
+                    values: runs.iter().map(|r| r.reading.mass_bulk_density * 1e-3).collect(),
                     errors: None,
                     paper: false,
                 },

@@ -88,9 +88,7 @@ impl ModelFile {
 
 /// Read a one-column-of-interest CSV (header row) into the values of column `col`.
 pub fn read_column(path: &Path, col: &str) -> anyhow::Result<Vec<f64>> {
-    let mut r = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .from_path(path)?;
+    let mut r = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(path)?;
     let h = r.headers()?.clone();
     let k = h
         .iter()
@@ -106,9 +104,7 @@ pub fn read_column(path: &Path, col: &str) -> anyhow::Result<Vec<f64>> {
 
 /// Read `pair` → `col` from a per-pair CSV, keyed by the canonical pair label.
 pub fn read_pair_column(path: &Path, col: &str) -> anyhow::Result<BTreeMap<String, f64>> {
-    let mut r = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .from_path(path)?;
+    let mut r = csv::ReaderBuilder::new().comment(Some(b'#')).from_path(path)?;
     let h = r.headers()?.clone();
     let kp = h
         .iter()
@@ -122,12 +118,8 @@ pub fn read_pair_column(path: &Path, col: &str) -> anyhow::Result<BTreeMap<Strin
     for rec in r.records() {
         let rec = rec?;
         let label = rec.get(kp).unwrap_or("");
-        let p = parse_pair(label)
-            .ok_or_else(|| anyhow::anyhow!("{}: unknown pair `{label}`", path.display()))?;
-        out.insert(
-            pair_label(p).to_string(),
-            rec.get(kv).unwrap_or("").trim().parse::<f64>()?,
-        );
+        let p = parse_pair(label).ok_or_else(|| anyhow::anyhow!("{}: unknown pair `{label}`", path.display()))?;
+        out.insert(pair_label(p).to_string(), rec.get(kv).unwrap_or("").trim().parse::<f64>()?);
     }
     Ok(out)
 }
@@ -143,13 +135,7 @@ pub fn load_inputs(ctx: &StageContext, solids: Solids) -> anyhow::Result<ModelIn
         anyhow::ensure!(mu.contains_key(l), "incline.csv has no pair {l}");
         anyhow::ensure!(e.contains_key(l), "restitution.csv has no pair {l}");
     }
-    Ok(ModelInputs {
-        solids,
-        mu,
-        e,
-        peek_diameters_um: peek,
-        cf_lengths_um: cf,
-    })
+    Ok(ModelInputs { solids, mu, e, peek_diameters_um: peek, cf_lengths_um: cf })
 }
 
 /// Which pair parameter a factor sets.
@@ -196,15 +182,9 @@ pub fn read_factors(path: &Path) -> anyhow::Result<Vec<Factor>> {
                 "surface_energy" => FactorKind::SurfaceEnergy,
                 other => anyhow::bail!("{}: unknown parameter `{other}`", path.display()),
             };
-            let p = parse_pair(&r.pair)
-                .ok_or_else(|| anyhow::anyhow!("{}: unknown pair `{}`", path.display(), r.pair))?;
-            Ok(Factor {
-                symbol: r.symbol,
-                kind,
-                pair: pair_label(p).to_string(),
-                low: r.low,
-                high: r.high,
-            })
+            let p =
+                parse_pair(&r.pair).ok_or_else(|| anyhow::anyhow!("{}: unknown pair `{}`", path.display(), r.pair))?;
+            Ok(Factor { symbol: r.symbol, kind, pair: pair_label(p).to_string(), low: r.low, high: r.high })
         })
         .collect()
 }
@@ -212,17 +192,8 @@ pub fn read_factors(path: &Path) -> anyhow::Result<Vec<Factor>> {
 /// The contact table for factor values `values` (real units, one per factor): μ and e
 /// per pair from the inputs; μ_r and γ from the factors; pairs without a γ factor
 /// (PEEK–glass, CF–glass: Table 2 lists none) have γ = 0.
-pub fn contact_table(
-    inputs: &ModelInputs,
-    factors: &[Factor],
-    values: &[f64],
-) -> anyhow::Result<ContactTable> {
-    anyhow::ensure!(
-        values.len() == factors.len(),
-        "{} values for {} factors",
-        values.len(),
-        factors.len()
-    );
+pub fn contact_table(inputs: &ModelInputs, factors: &[Factor], values: &[f64]) -> anyhow::Result<ContactTable> {
+    anyhow::ensure!(values.len() == factors.len(), "{} values for {} factors", values.len(), factors.len());
     let mut t = ContactTable::uniform(PairCoefficients {
         restitution: 1.0,
         sliding_friction: 0.0,
@@ -238,9 +209,7 @@ pub fn contact_table(
     }
     for (f, &v) in factors.iter().zip(values) {
         let p = parse_pair(&f.pair).ok_or_else(|| anyhow::anyhow!("bad pair {}", f.pair))?;
-        let c = t
-            .get_mut(p)
-            .ok_or_else(|| anyhow::anyhow!("factor {} on a non-powder pair", f.symbol))?;
+        let c = t.get_mut(p).ok_or_else(|| anyhow::anyhow!("factor {} on a non-powder pair", f.symbol))?;
         match f.kind {
             FactorKind::RollingFriction => c.rolling_friction = v,
             FactorKind::SurfaceEnergy => c.surface_energy = v,
@@ -284,12 +253,7 @@ pub struct Case {
 }
 
 /// Run `cases` in parallel; `bar` advances by one per finished case.
-pub fn run_cases(
-    m: &ModelFile,
-    factors: &[Factor],
-    cases: &[Case],
-    bar: &ProgressBar,
-) -> anyhow::Result<Vec<AorRun>> {
+pub fn run_cases(m: &ModelFile, factors: &[Factor], cases: &[Case], bar: &ProgressBar) -> anyhow::Result<Vec<AorRun>> {
     let out: Vec<anyhow::Result<AorRun>> = cases
         .par_iter()
         .with_max_len(1)
@@ -328,33 +292,24 @@ pub fn estimated_seconds(m: &ModelFile, n: usize, w: f64, threads: usize) -> f64
 pub fn announce(ctx: &StageContext, stage: &str, m: &ModelFile, n: usize, w: f64) {
     if !ctx.quiet() {
         let t = estimated_seconds(m, n, w, rayon::current_num_threads());
-        eprintln!("  {stage}: {n} DEM AOR cases, estimated {:.0} s (upper bound at {:.1e} particle-steps/s per core)", t, m.model.throughput);
+        eprintln!(
+            "  {stage}: {n} DEM AOR cases, estimated {:.0} s (upper bound at {:.1e} particle-steps/s per core)",
+            t, m.model.throughput
+        );
     }
 }
 
 /// The BBD factor choice: the factors whose p-value is below `alpha`, ranked by F
 /// (descending); when fewer than `min` are significant, the top `min` by F; at most `max`.
 /// `ranked` holds (symbol, F, p). Returns (chosen symbols, rule applied).
-pub fn choose_bbd_factors(
-    ranked: &[(String, f64, f64)],
-    alpha: f64,
-    min: usize,
-    max: usize,
-) -> (Vec<String>, String) {
+pub fn choose_bbd_factors(ranked: &[(String, f64, f64)], alpha: f64, min: usize, max: usize) -> (Vec<String>, String) {
     let mut r: Vec<&(String, f64, f64)> = ranked.iter().filter(|x| x.1.is_finite()).collect();
     r.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-    let sig: Vec<String> = r
-        .iter()
-        .filter(|x| x.2 < alpha)
-        .map(|x| x.0.clone())
-        .collect();
+    let sig: Vec<String> = r.iter().filter(|x| x.2 < alpha).map(|x| x.0.clone()).collect();
     if sig.len() >= min {
         let n = sig.len().min(max);
         let rule = if sig.len() > max {
-            format!(
-                "{} factors with p < {alpha}; the {max} with the largest F kept",
-                sig.len()
-            )
+            format!("{} factors with p < {alpha}; the {max} with the largest F kept", sig.len())
         } else {
             format!("the {} factors with p < {alpha}", sig.len())
         };
@@ -363,10 +318,7 @@ pub fn choose_bbd_factors(
         let n = min.min(r.len());
         (
             r[..n].iter().map(|x| x.0.clone()).collect(),
-            format!(
-                "only {} factor(s) with p < {alpha}: the top {min} by F taken",
-                sig.len()
-            ),
+            format!("only {} factor(s) with p < {alpha}: the top {min} by F taken", sig.len()),
         )
     }
 }

@@ -19,9 +19,7 @@ use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{Params, Stage, StageContext};
 use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel, Series, SeriesStyle, XyChart};
 use crate::scenes::deposition::layer::{self, LayerGeometry, LayerParams};
-use crate::scenes::deposition::{
-    self as dep, Contacts, DepositionParams, PairContact, Powder, Solids,
-};
+use crate::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -168,12 +166,9 @@ impl Validate for DepositionStageParams {
             let Some(e) = self.materials.get(m) else {
                 return Err(FieldError::new(format!("materials.{m}"), "missing"));
             };
-            check_positive("youngs_modulus", e.youngs_modulus)
-                .map_err(|x| x.within(&format!("materials.{m}")))?;
-            check_positive("density", e.density)
-                .map_err(|x| x.within(&format!("materials.{m}")))?;
-            crate::error::check_poisson("poisson", e.poisson)
-                .map_err(|x| x.within(&format!("materials.{m}")))?;
+            check_positive("youngs_modulus", e.youngs_modulus).map_err(|x| x.within(&format!("materials.{m}")))?;
+            check_positive("density", e.density).map_err(|x| x.within(&format!("materials.{m}")))?;
+            crate::error::check_poisson("poisson", e.poisson).map_err(|x| x.within(&format!("materials.{m}")))?;
         }
         Ok(())
     }
@@ -216,9 +211,7 @@ pub fn ga_factors(v: &serde_json::Value) -> BTreeMap<usize, f64> {
                         .filter(|i| *i <= 7);
                     if let Some(i) = idx {
                         let num = x.as_f64().or_else(|| {
-                            ["real", "real_value", "value"]
-                                .iter()
-                                .find_map(|f| x.get(*f).and_then(|y| y.as_f64()))
+                            ["real", "real_value", "value"].iter().find_map(|f| x.get(*f).and_then(|y| y.as_f64()))
                         });
                         if let Some(n) = num {
                             out.insert(i, n);
@@ -228,15 +221,9 @@ pub fn ga_factors(v: &serde_json::Value) -> BTreeMap<usize, f64> {
                     // {"factor": "X0", "real": …} rows
                     if let (Some(f), Some(n)) = (
                         m.get("factor").and_then(|f| f.as_str()),
-                        ["real", "real_value", "value"]
-                            .iter()
-                            .find_map(|f| m.get(*f).and_then(|y| y.as_f64())),
+                        ["real", "real_value", "value"].iter().find_map(|f| m.get(*f).and_then(|y| y.as_f64())),
                     ) {
-                        if let Some(i) = f
-                            .strip_prefix('X')
-                            .and_then(|d| d.parse::<usize>().ok())
-                            .filter(|i| *i <= 7)
-                        {
+                        if let Some(i) = f.strip_prefix('X').and_then(|d| d.parse::<usize>().ok()).filter(|i| *i <= 7) {
                             out.insert(i, n);
                         }
                     }
@@ -252,12 +239,7 @@ pub fn ga_factors(v: &serde_json::Value) -> BTreeMap<usize, f64> {
 }
 
 fn solid(name: &str, e: &Elastic) -> crate::dem::Material {
-    crate::dem::Material {
-        name: name.into(),
-        density: e.density,
-        youngs_modulus: e.youngs_modulus,
-        poisson: e.poisson,
-    }
+    crate::dem::Material { name: name.into(), density: e.density, youngs_modulus: e.youngs_modulus, poisson: e.poisson }
 }
 
 /// One run's readings.
@@ -299,66 +281,37 @@ impl Stage for Deposition {
         // μ per pair from the incline stage.
         let mus: Vec<PairMu> = crate::paper::read_csv(&ctx.input("incline", "incline.csv")?)?;
         let mu_of = |p: &str| -> anyhow::Result<f64> {
-            mus.iter()
-                .find(|r| r.pair == p)
-                .map(|r| r.mu)
-                .ok_or_else(|| anyhow::anyhow!("incline.csv has no pair {p}"))
+            mus.iter().find(|r| r.pair == p).map(|r| r.mu).ok_or_else(|| anyhow::anyhow!("incline.csv has no pair {p}"))
         };
         // e per pair.
         let es: Vec<PairE> = match prm.restitution_source {
-            RestitutionSource::Stage => {
-                crate::paper::read_csv(&ctx.input("restitution", "restitution.csv")?)?
-            }
-            RestitutionSource::Paper => {
-                crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?
-            }
+            RestitutionSource::Stage => crate::paper::read_csv(&ctx.input("restitution", "restitution.csv")?)?,
+            RestitutionSource::Paper => crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?,
         };
         let e_of = |p: &str| -> anyhow::Result<f64> {
-            es.iter()
-                .find(|r| r.pair == p)
-                .map(|r| r.e)
-                .ok_or_else(|| anyhow::anyhow!("no restitution for pair {p}"))
+            es.iter().find(|r| r.pair == p).map(|r| r.e).ok_or_else(|| anyhow::anyhow!("no restitution for pair {p}"))
         };
         // Rolling friction and surface energy: ga if declared, else [contacts].
         let mut table = prm.contacts;
         let mut source = BTreeMap::new();
         for k in 0..8 {
-            source.insert(
-                format!("X{k}"),
-                "stages/deposition.toml [contacts]".to_string(),
-            );
+            source.insert(format!("X{k}"), "stages/deposition.toml [contacts]".to_string());
         }
         if let Ok(path) = ctx.input("ga", "ga_choice.json") {
             let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path)?)?;
             let f = ga_factors(&v);
-            anyhow::ensure!(
-                !f.is_empty(),
-                "ga_choice.json holds none of the factors X0..X7"
-            );
+            anyhow::ensure!(!f.is_empty(), "ga_choice.json holds none of the factors X0..X7");
             for (k, x) in f {
                 table.set_factor(k, x);
                 source.insert(format!("X{k}"), "ga stage (ga_choice.json)".to_string());
             }
         }
         let pc = |pair: &str, mu_r: f64, gamma: f64| -> anyhow::Result<PairContact> {
-            Ok(PairContact {
-                mu: mu_of(pair)?,
-                e: e_of(pair)?,
-                mu_r,
-                gamma,
-            })
+            Ok(PairContact { mu: mu_of(pair)?, e: e_of(pair)?, mu_r, gamma })
         };
         let contacts = Contacts {
-            peek_peek: pc(
-                "PEEK-PEEK",
-                table.peek_peek_rolling,
-                table.peek_peek_surface_energy,
-            )?,
-            peek_cf: pc(
-                "CF-PEEK",
-                table.peek_cf_rolling,
-                table.peek_cf_surface_energy,
-            )?,
+            peek_peek: pc("PEEK-PEEK", table.peek_peek_rolling, table.peek_peek_surface_energy)?,
+            peek_cf: pc("CF-PEEK", table.peek_cf_rolling, table.peek_cf_surface_energy)?,
             cf_cf: pc("CF-CF", table.cf_cf_rolling, table.cf_cf_surface_energy)?,
             peek_glass: pc("PEEK-glass", table.peek_glass_rolling, 0.0)?,
             cf_glass: pc("CF-glass", table.cf_glass_rolling, 0.0)?,
@@ -389,28 +342,16 @@ impl Stage for Deposition {
                     "CF-glass": pair(&contacts.cf_glass)
                 }
             });
-            std::fs::write(
-                ctx.out("contacts.json")?,
-                serde_json::to_string_pretty(&j)? + "\n",
-            )?;
+            std::fs::write(ctx.out("contacts.json")?, serde_json::to_string_pretty(&j)? + "\n")?;
         }
-        let source_label = if source.values().any(|s| s.starts_with("ga")) {
-            "ga"
-        } else {
-            "contacts_table"
-        };
+        let source_label = if source.values().any(|s| s.starts_with("ga")) { "ga" } else { "contacts_table" };
 
         // Build every scene first (cheap) to size the progress bar.
         let mut scenes = Vec::new();
         for (ip, p) in prm.powders.iter().enumerate() {
-            let powder = Powder {
-                name: p.name.clone(),
-                cf_mass_fraction: p.cf_mass_fraction,
-            };
+            let powder = Powder { name: p.name.clone(), cf_mass_fraction: p.cf_mass_fraction };
             for &seed in &prm.seeds {
-                let sc = dep::build(
-                    &prm.scene, &solids, &contacts, &powder, &peek_d, &cf_l, seed,
-                )?;
+                let sc = dep::build(&prm.scene, &solids, &contacts, &powder, &peek_d, &cf_l, seed)?;
                 scenes.push((ip, seed, sc));
             }
         }
@@ -420,25 +361,13 @@ impl Stage for Deposition {
         let mut runs = Vec::new();
         for (ip, seed, sc) in scenes {
             let steps = sc.total_steps();
-            let geom = LayerGeometry {
-                x0: sc.plate.x0,
-                x1: sc.plate.x1,
-                depth: sc.plate.depth,
-                width: sc.width,
-            };
+            let geom = LayerGeometry { x0: sc.plate.x0, x1: sc.plate.x1, depth: sc.plate.depth, width: sc.width };
             let result = sc.run(&mut |d, _| pb.set_position(done + d))?;
             done += steps;
             pb.set_position(done);
             let reading = layer::read_layer(&result.positions, &result.radii, &geom, &prm.layer)
-                .map_err(|e| {
-                    anyhow::anyhow!("layer reading ({} seed {seed}): {e}", prm.powders[ip].name)
-                })?;
-            runs.push(RunOut {
-                powder: ip,
-                seed,
-                reading,
-                result,
-            });
+                .map_err(|e| anyhow::anyhow!("layer reading ({} seed {seed}): {e}", prm.powders[ip].name))?;
+            runs.push(RunOut { powder: ip, seed, reading, result });
         }
         pb.finish_and_clear();
         write_outputs(ctx, &prm, &runs, source_label)
@@ -461,68 +390,32 @@ fn stats(prm: &DepositionStageParams, runs: &[RunOut]) -> Vec<PowderStats> {
     let mut out: Vec<PowderStats> = Vec::new();
     for ip in 0..prm.powders.len() {
         let rs: Vec<&RunOut> = runs.iter().filter(|r| r.powder == ip).collect();
-        let all: Vec<f64> = rs
-            .iter()
-            .flat_map(|r| r.reading.sections.iter().map(|s| s.std * 1e6))
-            .collect();
+        let all: Vec<f64> = rs.iter().flat_map(|r| r.reading.sections.iter().map(|s| s.std * 1e6)).collect();
         let (mean, spread) = layer::mean_std(&all);
         // standard error: over seed means when there are several seeds (sections of one
         // layer are correlated), else over the sections of the one run
         let se = if rs.len() > 1 {
             let per: Vec<f64> = rs
                 .iter()
-                .map(|r| {
-                    layer::mean_std(
-                        &r.reading
-                            .sections
-                            .iter()
-                            .map(|s| s.std * 1e6)
-                            .collect::<Vec<_>>(),
-                    )
-                    .0
-                })
+                .map(|r| layer::mean_std(&r.reading.sections.iter().map(|s| s.std * 1e6).collect::<Vec<_>>()).0)
                 .collect();
             layer::mean_std(&per).1 / (per.len() as f64).sqrt()
         } else {
             spread / (all.len() as f64).sqrt()
         };
         let height = layer::mean_std(
-            &rs.iter()
-                .flat_map(|r| r.reading.sections.iter().map(|s| s.mean * 1e6))
-                .collect::<Vec<_>>(),
+            &rs.iter().flat_map(|r| r.reading.sections.iter().map(|s| s.mean * 1e6)).collect::<Vec<_>>(),
         )
         .0;
-        let packing = layer::mean_std(
-            &rs.iter()
-                .map(|r| r.reading.packing_mean)
-                .collect::<Vec<_>>(),
-        )
-        .0;
-        let (improvement, improvement_u) = if ip == 0 {
-            (0.0, 0.0)
-        } else {
-            layer::improvement(out[0].mean, out[0].se, mean, se)
-        };
-        out.push(PowderStats {
-            mean,
-            spread,
-            se,
-            n: all.len(),
-            improvement,
-            improvement_u,
-            height,
-            packing,
-        });
+        let packing = layer::mean_std(&rs.iter().map(|r| r.reading.packing_mean).collect::<Vec<_>>()).0;
+        let (improvement, improvement_u) =
+            if ip == 0 { (0.0, 0.0) } else { layer::improvement(out[0].mean, out[0].se, mean, se) };
+        out.push(PowderStats { mean, spread, se, n: all.len(), improvement, improvement_u, height, packing });
     }
     out
 }
 
-fn write_outputs(
-    ctx: &StageContext,
-    prm: &DepositionStageParams,
-    runs: &[RunOut],
-    source: &str,
-) -> anyhow::Result<()> {
+fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut], source: &str) -> anyhow::Result<()> {
     let st = stats(prm, runs);
     let mut csv = String::from(
         "powder,cf_mass_fraction,sigma_um_mean,sigma_um_spread,sigma_um_se,n_readings,improvement_pct,improvement_u_pct,mean_height_um,packing_fraction,contacts_source\n",
@@ -593,23 +486,12 @@ fn write_outputs(
         if let Some(r) = runs.iter().find(|r| r.powder == ip) {
             let mid = r.reading.sections.len() / 2;
             let s = &r.reading.sections[mid];
-            let pts: Vec<(f64, f64)> =
-                s.x.iter()
-                    .zip(&s.height)
-                    .map(|(x, h)| (x * 1e3, h * 1e6))
-                    .collect();
+            let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.height).map(|(x, h)| (x * 1e3, h * 1e6)).collect();
             let depth_um = prm.scene.groove_depth_mm * 1e3;
             let chart = XyChart::new(
-                format!(
-                    "{} (seed {}, y = {:.0} µm): σ = {:.2} µm",
-                    p.name,
-                    r.seed,
-                    s.y * 1e6,
-                    s.std * 1e6
-                ),
+                format!("{} (seed {}, y = {:.0} µm): σ = {:.2} µm", p.name, r.seed, s.y * 1e6, s.std * 1e6),
                 Axis::linear("x along the groove (mm)"),
-                Axis::linear("surface height (µm, plate top = 0)")
-                    .with_range(-depth_um.min(200.0), 60.0),
+                Axis::linear("surface height (µm, plate top = 0)").with_range(-depth_um.min(200.0), 60.0),
             )
             .with_series(Series::new("surface contour", pts, SeriesStyle::Line).with_colour(ip));
             panels.push(Panel::Xy(chart));
@@ -619,30 +501,15 @@ fn write_outputs(
 
     // Fig. 13: experiment and simulation (paper) beside ours.
     let groups: Vec<String> = prm.powders.iter().map(|p| p.name.clone()).collect();
-    let pv = |f: fn(&Table13Row) -> f64| {
-        groups
-            .iter()
-            .map(|g| paper(g).map(f).unwrap_or(f64::NAN))
-            .collect::<Vec<_>>()
-    };
+    let pv = |f: fn(&Table13Row) -> f64| groups.iter().map(|g| paper(g).map(f).unwrap_or(f64::NAN)).collect::<Vec<_>>();
     let chart = BarChart {
         title: "Fig. 13: standard deviation of the surface contour".into(),
         groups: groups.clone(),
         x_label: "powder".into(),
         y: Axis::linear("standard deviation (µm)"),
         series: vec![
-            BarSeries {
-                label: "paper experiment".into(),
-                values: pv(|r| r.experiment_std),
-                errors: None,
-                paper: true,
-            },
-            BarSeries {
-                label: "paper simulation".into(),
-                values: pv(|r| r.simulation_std),
-                errors: None,
-                paper: true,
-            },
+            BarSeries { label: "paper experiment".into(), values: pv(|r| r.experiment_std), errors: None, paper: true },
+            BarSeries { label: "paper simulation".into(), values: pv(|r| r.simulation_std), errors: None, paper: true },
             BarSeries {
                 label: "this DEM (±1 spread)".into(),
                 values: st.iter().map(|s| s.mean).collect(),
@@ -651,10 +518,7 @@ fn write_outputs(
             },
         ],
     };
-    crate::plots::write(
-        &ctx.out("fig13_std.svg")?,
-        &chart.to_svg(crate::plots::style::PANEL_SIZE)?,
-    )?;
+    crate::plots::write(&ctx.out("fig13_std.svg")?, &chart.to_svg(crate::plots::style::PANEL_SIZE)?)?;
 
     // Packing profile (first seed per powder).
     let mut chart = XyChart::new(
@@ -664,27 +528,14 @@ fn write_outputs(
     );
     for (ip, p) in prm.powders.iter().enumerate() {
         if let Some(r) = runs.iter().find(|r| r.powder == ip) {
-            let pts = r
-                .reading
-                .packing
-                .iter()
-                .zip(&r.reading.packing_z)
-                .map(|(f, z)| (*f, z * 1e6))
-                .collect();
+            let pts = r.reading.packing.iter().zip(&r.reading.packing_z).map(|(f, z)| (*f, z * 1e6)).collect();
             chart = chart.with_series(
-                Series::new(
-                    format!("{} (mean {:.3})", p.name, r.reading.packing_mean),
-                    pts,
-                    SeriesStyle::LineMarkers,
-                )
-                .with_colour(ip),
+                Series::new(format!("{} (mean {:.3})", p.name, r.reading.packing_mean), pts, SeriesStyle::LineMarkers)
+                    .with_colour(ip),
             );
         }
     }
-    crate::plots::write(
-        &ctx.out("packing_profile.svg")?,
-        &chart.to_svg(crate::plots::style::PANEL_SIZE)?,
-    )?;
+    crate::plots::write(&ctx.out("packing_profile.svg")?, &chart.to_svg(crate::plots::style::PANEL_SIZE)?)?;
 
     // Verify records.
     let mut rec = Vec::new();
@@ -732,9 +583,10 @@ mod tests {
 
     #[test]
     fn ga_factors_forms() {
-        let v: serde_json::Value =
-            serde_json::from_str(r#"{"optimum": {"X0": 0.13, "X1": {"real": 0.15}}, "rows": [{"factor": "X5", "real_value": 0.005}]}"#)
-                .unwrap();
+        let v: serde_json::Value = serde_json::from_str(
+            r#"{"optimum": {"X0": 0.13, "X1": {"real": 0.15}}, "rows": [{"factor": "X5", "real_value": 0.005}]}"#,
+        )
+        .unwrap();
         let f = ga_factors(&v);
         assert_eq!(f.get(&0), Some(&0.13));
         assert_eq!(f.get(&1), Some(&0.15));

@@ -100,11 +100,8 @@ impl Stage for Ga {
         let p: GaStageParams = ctx.params().parse()?;
         let model = ModelFile::read(&ctx.input("bbd", "model.json")?)?;
         model.write(&ctx.out("model.json")?)?;
-        let bm: BbdModel = serde_json::from_str(&std::fs::read_to_string(
-            ctx.input("bbd", "bbd_model.json")?,
-        )?)?;
-        let t11: Vec<Table11Row> =
-            crate::paper::read_csv(&ctx.paper_table("table11_aor_experiment.csv"))?;
+        let bm: BbdModel = serde_json::from_str(&std::fs::read_to_string(ctx.input("bbd", "bbd_model.json")?)?)?;
+        let t11: Vec<Table11Row> = crate::paper::read_csv(&ctx.paper_table("table11_aor_experiment.csv"))?;
         let target = t11
             .iter()
             .find(|r| r.powder.starts_with("PEEK/CF_30"))
@@ -131,13 +128,7 @@ impl Stage for Ga {
             for v in r.best_x.iter().chain(bm.decode(&r.best_x).iter()) {
                 write!(csv, ",{v}")?;
             }
-            writeln!(
-                csv,
-                ",{},{},{}",
-                bm.predict_coded(&r.best_x),
-                r.best_f,
-                r.generations
-            )?;
+            writeln!(csv, ",{},{},{}", bm.predict_coded(&r.best_x), r.best_f, r.generations)?;
         }
         std::fs::write(ctx.out("ga_solutions.csv")?, csv)?;
         // Rule: the solution nearest to the box centre (ties: lowest seed order).
@@ -155,10 +146,7 @@ impl Stage for Ga {
         let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
         let mut values = bm.fixed.clone();
         for (s, v) in bm.symbols.iter().zip(&real) {
-            let j = factors
-                .iter()
-                .position(|f| &f.symbol == s)
-                .ok_or_else(|| anyhow::anyhow!("unknown factor {s}"))?;
+            let j = factors.iter().position(|f| &f.symbol == s).ok_or_else(|| anyhow::anyhow!("unknown factor {s}"))?;
             values[j] = *v;
         }
         let predicted = bm.predict_coded(&coded);
@@ -167,11 +155,7 @@ impl Stage for Ga {
         let runs = run_cases(
             &model,
             &factors,
-            &[Case {
-                cf_mass_fraction: p.cf_mass_fraction,
-                values: values.clone(),
-                seed: p.seed,
-            }],
+            &[Case { cf_mass_fraction: p.cf_mass_fraction, values: values.clone(), seed: p.seed }],
             &bar,
         )?;
         bar.finish_and_clear();
@@ -190,22 +174,14 @@ impl Stage for Ga {
             "dem_minus_surrogate_deg": dem - predicted,
             "spread": {"min": set.spread.min, "max": set.spread.max, "mean": set.spread.mean, "std": set.spread.std},
         });
-        std::fs::write(
-            ctx.out("ga_choice.json")?,
-            serde_json::to_string_pretty(&choice)? + "\n",
-        )?;
+        std::fs::write(ctx.out("ga_choice.json")?, serde_json::to_string_pretty(&choice)? + "\n")?;
         let names: Vec<&str> = bm.symbols.iter().map(|s| s.as_str()).collect();
         let fig = solution_figure(&set, &names, &lo, &hi, None);
         fig.write_svg(&ctx.out("ga_solutions.svg")?)?;
 
-        let mut records = vec![VerifyRecord::new(
-            "Eq. 27 / DEM AOR at the GA optimum (vs target)",
-            target,
-            dem,
-            p.confirm_tolerance,
-        )];
-        let t10: Vec<Table10Row> =
-            crate::paper::read_csv(&ctx.paper_table("table10_ga_optimum.csv"))?;
+        let mut records =
+            vec![VerifyRecord::new("Eq. 27 / DEM AOR at the GA optimum (vs target)", target, dem, p.confirm_tolerance)];
+        let t10: Vec<Table10Row> = crate::paper::read_csv(&ctx.paper_table("table10_ga_optimum.csv"))?;
         for row in &t10 {
             if let Some(i) = bm.symbols.iter().position(|s| *s == row.real) {
                 records.push(VerifyRecord::new(

@@ -4,10 +4,10 @@
 
 pub mod aor_verify;
 pub mod audit;
-pub mod deposition;
 pub mod bbd;
 pub mod bulk_density;
 pub mod calibration;
+pub mod deposition;
 pub mod ga;
 pub mod incline;
 pub mod pb;

@@ -121,10 +121,7 @@ impl Stage for Pb {
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         let p: PbParams = ctx.params().parse()?;
         let inputs = load_inputs(ctx, p.materials)?;
-        let model = ModelFile {
-            model: p.model.clone(),
-            inputs,
-        };
+        let model = ModelFile { model: p.model.clone(), inputs };
         model.write(&ctx.out("model.json")?)?;
         let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
         let k = factors.len();
@@ -135,11 +132,7 @@ impl Stage for Pb {
             .enumerate()
             .map(|(i, row)| Case {
                 cf_mass_fraction: p.cf_mass_fraction,
-                values: factors
-                    .iter()
-                    .zip(row)
-                    .map(|(f, &c)| if c > 0.0 { f.high } else { f.low })
-                    .collect(),
+                values: factors.iter().zip(row).map(|(f, &c)| if c > 0.0 { f.high } else { f.low }).collect(),
                 seed: p.seed + i as u64,
             })
             .collect();
@@ -148,13 +141,9 @@ impl Stage for Pb {
         let runs = run_cases(&model, &factors, &cases, &bar)?;
         bar.finish_and_clear();
         let y: Vec<f64> = runs.iter().map(aor_value).collect();
-        anyhow::ensure!(
-            y.iter().all(|v| v.is_finite()),
-            "a PB run gave no AOR: {y:?}"
-        );
+        anyhow::ensure!(y.iter().all(|v| v.is_finite()), "a PB run gave no AOR: {y:?}");
 
-        let paper6: Vec<Table6Row> =
-            crate::paper::read_csv(&ctx.paper_table("table06_pb_design.csv"))?;
+        let paper6: Vec<Table6Row> = crate::paper::read_csv(&ctx.paper_table("table06_pb_design.csv"))?;
         let paper6: BTreeMap<usize, f64> = paper6.into_iter().map(|r| (r.run, r.aor_deg)).collect();
         let mut records = Vec::new();
         let mut csv = String::from("run");
@@ -180,25 +169,14 @@ impl Stage for Pb {
                 dir[1],
                 dir[2],
                 dir[3],
-                run.reading
-                    .as_ref()
-                    .map(|x| x.overall.angle_deg)
-                    .unwrap_or(f64::NAN),
-                run.reading
-                    .as_ref()
-                    .map(|x| x.overall.h_max / run.d)
-                    .unwrap_or(f64::NAN),
+                run.reading.as_ref().map(|x| x.overall.angle_deg).unwrap_or(f64::NAN),
+                run.reading.as_ref().map(|x| x.overall.h_max / run.d).unwrap_or(f64::NAN),
                 run.at_rest,
                 pa,
                 run.method
             )?;
             if pa.is_finite() {
-                records.push(VerifyRecord::new(
-                    format!("Table 6 / run {} / AOR", i + 1),
-                    pa,
-                    y[i],
-                    p.aor_tolerance,
-                ));
+                records.push(VerifyRecord::new(format!("Table 6 / run {} / AOR", i + 1), pa, y[i], p.aor_tolerance));
             }
         }
         std::fs::write(ctx.out("pb_design.csv")?, csv)?;
@@ -208,23 +186,13 @@ impl Stage for Pb {
         let mut a = String::from("source,sum_sq,df,mean_sq,f_value,p_value\n");
         let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         for r in &anova.rows {
-            writeln!(
-                a,
-                "{},{},{},{},{},{}",
-                r.source,
-                r.sum_sq,
-                r.df,
-                opt(r.mean_sq),
-                opt(r.f_value),
-                opt(r.p_value)
-            )?;
+            writeln!(a, "{},{},{},{},{},{}", r.source, r.sum_sq, r.df, opt(r.mean_sq), opt(r.f_value), opt(r.p_value))?;
         }
         writeln!(a, "R2,{},,,,", anova.r2)?;
         writeln!(a, "AdjR2,{},,,,", anova.adj_r2)?;
         std::fs::write(ctx.out("pb_anova.csv")?, a)?;
 
-        let paper7: Vec<AnovaRowPaper> =
-            crate::paper::read_csv(&ctx.paper_table("table07_pb_anova.csv"))?;
+        let paper7: Vec<AnovaRowPaper> = crate::paper::read_csv(&ctx.paper_table("table07_pb_anova.csv"))?;
         for pr in &paper7 {
             if let Some(our) = anova.row(&pr.source) {
                 if let (Some(pf), Some(of)) = (pr.f_value, our.f_value) {
@@ -254,19 +222,10 @@ impl Stage for Pb {
             let fv = row.and_then(|r| r.f_value).unwrap_or(f64::NAN);
             let pv = row.and_then(|r| r.p_value).unwrap_or(f64::NAN);
             ranked.push((f.symbol.clone(), fv, pv));
-            effects.push((
-                f.symbol.clone(),
-                2.0 * anova.fit.coefficients[j + 1],
-                fv,
-                pv,
-            ));
+            effects.push((f.symbol.clone(), 2.0 * anova.fit.coefficients[j + 1], fv, pv));
         }
         let (chosen, rule) = choose_bbd_factors(&ranked, p.alpha, 3, 3);
-        let sig: Vec<&String> = ranked
-            .iter()
-            .filter(|r| r.2 < p.alpha)
-            .map(|r| &r.0)
-            .collect();
+        let sig: Vec<&String> = ranked.iter().filter(|r| r.2 < p.alpha).map(|r| &r.0).collect();
         let json = serde_json::json!({
             "alpha": p.alpha,
             "significant": sig,
@@ -276,17 +235,12 @@ impl Stage for Pb {
             "r2": anova.r2,
             "adj_r2": anova.adj_r2,
         });
-        std::fs::write(
-            ctx.out("pb_significant.json")?,
-            serde_json::to_string_pretty(&json)? + "\n",
-        )?;
+        std::fs::write(ctx.out("pb_significant.json")?, serde_json::to_string_pretty(&json)? + "\n")?;
 
         // Pareto chart: |effect| sorted, ours beside the paper's (from Table 6 by the same ANOVA).
         let mut order: Vec<usize> = (0..k).collect();
         order.sort_by(|&a, &b| effects[b].1.abs().total_cmp(&effects[a].1.abs()));
-        let paper_y: Vec<f64> = (1..=12)
-            .map(|r| paper6.get(&r).copied().unwrap_or(f64::NAN))
-            .collect();
+        let paper_y: Vec<f64> = (1..=12).map(|r| paper6.get(&r).copied().unwrap_or(f64::NAN)).collect();
         let paper_eff: Vec<f64> = match main_effect_anova(&coded, &paper_y, &names) {
             Ok(pa) => (0..k).map(|j| 2.0 * pa.fit.coefficients[j + 1]).collect(),
             Err(_) => vec![f64::NAN; k],

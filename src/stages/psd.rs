@@ -11,15 +11,10 @@
 //!   quantiles against the paper's;
 //! - `fig9_peek.svg`, `fig9_cf.svg`: cumulative volume and volume density vs size.
 
-use crate::error::{
-    check_closed, check_non_negative, check_positive, FieldError, InputError, Validate,
-};
+use crate::error::{check_closed, check_non_negative, check_positive, FieldError, InputError, Validate};
 use crate::pipeline::{Params, Stage, StageContext, VerifyRecord};
 use crate::plots::{Axis, Figure, Panel, Series, SeriesStyle, XyChart};
-use crate::psd::{
-    volume_quantiles, weighted_quantiles, Family, NumberSampler, SamplerSettings,
-    VolumeDistribution,
-};
+use crate::psd::{volume_quantiles, weighted_quantiles, Family, NumberSampler, SamplerSettings, VolumeDistribution};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
@@ -76,10 +71,7 @@ impl Validate for MaterialPsd {
         if let Some(m) = self.max_size_um {
             check_positive("max_size_um", m)?;
             if m <= self.min_size_um {
-                return Err(FieldError::new(
-                    "max_size_um",
-                    format!("must be > min_size_um, got {m}"),
-                ));
+                return Err(FieldError::new("max_size_um", format!("must be > min_size_um, got {m}")));
             }
         }
         for (i, c) in self.cutoff_report_um.iter().enumerate() {
@@ -113,15 +105,8 @@ fn quantile_fraction(label: &str) -> anyhow::Result<f64> {
     let n: f64 = label
         .strip_prefix('D')
         .and_then(|s| s.parse().ok())
-        .ok_or_else(|| {
-            anyhow::anyhow!(
-                "table03_psd.csv: quantile label `{label}` is not of the form D<percent>"
-            )
-        })?;
-    anyhow::ensure!(
-        n > 0.0 && n < 100.0,
-        "table03_psd.csv: quantile `{label}` outside (0, 100)"
-    );
+        .ok_or_else(|| anyhow::anyhow!("table03_psd.csv: quantile label `{label}` is not of the form D<percent>"))?;
+    anyhow::ensure!(n > 0.0 && n < 100.0, "table03_psd.csv: quantile `{label}` outside (0, 100)");
     Ok(n / 100.0)
 }
 
@@ -136,12 +121,7 @@ struct MaterialResult {
 }
 
 fn settings(m: &MaterialPsd, min: f64, max: f64) -> SamplerSettings {
-    SamplerSettings {
-        volume_exponent: m.volume_exponent,
-        min_size: min,
-        max_size: max,
-        ..SamplerSettings::default()
-    }
+    SamplerSettings { volume_exponent: m.volume_exponent, min_size: min, max_size: max, ..SamplerSettings::default() }
 }
 
 fn process(
@@ -152,18 +132,12 @@ fn process(
 ) -> anyhow::Result<MaterialResult> {
     let mut fits = Vec::new();
     for f in Family::ALL {
-        fits.push(
-            VolumeDistribution::fit(f, paper)
-                .map_err(|e| anyhow::anyhow!("table03_psd.csv: {e}"))?,
-        );
+        fits.push(VolumeDistribution::fit(f, paper).map_err(|e| anyhow::anyhow!("table03_psd.csv: {e}"))?);
     }
-    let selected = *fits
-        .iter()
-        .find(|d| d.family() == m.family)
-        .expect("every family fitted");
+    let selected = *fits.iter().find(|d| d.family() == m.family).expect("every family fitted");
     let max = m.max_size_um.unwrap_or(f64::INFINITY);
-    let sampler = NumberSampler::new(&selected, &settings(m, m.min_size_um, max))
-        .map_err(|e| anyhow::anyhow!("psd: {e}"))?;
+    let sampler =
+        NumberSampler::new(&selected, &settings(m, m.min_size_um, max)).map_err(|e| anyhow::anyhow!("psd: {e}"))?;
     let sample = sampler.sample(m.n_samples, stratified, rng);
     let ps: Vec<f64> = paper.iter().map(|q| q.0).collect();
     let sample_q = volume_quantiles(&sample, m.volume_exponent, &ps);
@@ -178,14 +152,7 @@ fn process(
             .map_err(|e| anyhow::anyhow!("psd: cut-off {c} µm: {e}"))?;
         cutoff_report.push((format!("above_{c}um"), s.truncation()));
     }
-    Ok(MaterialResult {
-        fits,
-        selected,
-        sample,
-        sample_q,
-        truncation: sampler.truncation(),
-        cutoff_report,
-    })
+    Ok(MaterialResult { fits, selected, sample, sample_q, truncation: sampler.truncation(), cutoff_report })
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -201,13 +168,7 @@ fn num(v: f64) -> String {
     }
 }
 
-fn fit_rows(
-    out: &mut String,
-    material: &str,
-    paper: &[(f64, f64)],
-    labels: &[String],
-    r: &MaterialResult,
-) {
+fn fit_rows(out: &mut String, material: &str, paper: &[(f64, f64)], labels: &[String], r: &MaterialResult) {
     for d in &r.fits {
         let fam = d.family().name();
         let sel = d.family() == r.selected.family();
@@ -240,17 +201,9 @@ fn fit_rows(
     }
     let nq = weighted_quantiles(&r.sample, &vec![1.0; r.sample.len()], &[0.1, 0.5, 0.9]);
     for (name, v) in ["number_D10", "number_D50", "number_D90"].iter().zip(nq) {
-        let _ = writeln!(
-            out,
-            "{material},{fam},true,sample_number_quantile,{name},{},,",
-            num(v)
-        );
+        let _ = writeln!(out, "{material},{fam},true,sample_number_quantile,{name},{},,", num(v));
     }
-    let _ = writeln!(
-        out,
-        "{material},{fam},true,sample,n_particles,{},,",
-        r.sample.len()
-    );
+    let _ = writeln!(out, "{material},{fam},true,sample,n_particles,{},,", r.sample.len());
     let t = r.truncation;
     for (name, v) in [
         ("lower_um", t.lower),
@@ -261,16 +214,8 @@ fn fit_rows(
         let _ = writeln!(out, "{material},{fam},true,truncation,{name},{},,", num(v));
     }
     for (c, t) in &r.cutoff_report {
-        let _ = writeln!(
-            out,
-            "{material},{fam},true,cutoff_report,volume_dropped_{c},{},,",
-            num(t.volume_dropped)
-        );
-        let _ = writeln!(
-            out,
-            "{material},{fam},true,cutoff_report,number_dropped_{c},{},,",
-            num(t.number_dropped)
-        );
+        let _ = writeln!(out, "{material},{fam},true,cutoff_report,volume_dropped_{c},{},,", num(t.volume_dropped));
+        let _ = writeln!(out, "{material},{fam},true,cutoff_report,number_dropped_{c},{},,", num(t.number_dropped));
     }
 }
 
@@ -283,11 +228,7 @@ pub fn read_samples(path: &std::path::Path) -> anyhow::Result<Vec<f64>> {
     }
     let rows: Vec<Row> = crate::paper::read_csv(path)?;
     let v: Vec<f64> = rows.into_iter().map(|r| r.size_um).collect();
-    anyhow::ensure!(
-        v.iter().all(|x| x.is_finite() && *x > 0.0),
-        "{}: non-positive size",
-        path.display()
-    );
+    anyhow::ensure!(v.iter().all(|x| x.is_finite() && *x > 0.0), "{}: non-positive size", path.display());
     Ok(v)
 }
 
@@ -312,13 +253,8 @@ fn figure(
     k: f64,
 ) -> Figure {
     let lo = r.selected.quantile(1e-4).min(paper[0].1) * 0.7;
-    let hi = r
-        .selected
-        .quantile(1.0 - 1e-3)
-        .max(paper[paper.len() - 1].1);
-    let grid: Vec<f64> = (0..=300)
-        .map(|i| lo * (hi / lo).powf(i as f64 / 300.0))
-        .collect();
+    let hi = r.selected.quantile(1.0 - 1e-3).max(paper[paper.len() - 1].1);
+    let grid: Vec<f64> = (0..=300).map(|i| lo * (hi / lo).powf(i as f64 / 300.0)).collect();
     let mut cum = XyChart::new(
         format!("{title}: cumulative volume"),
         Axis::log(size_label.to_string()),
@@ -354,59 +290,29 @@ fn figure(
     let sample_hist: Vec<(f64, f64)> = bins
         .iter()
         .enumerate()
-        .map(|(j, b)| {
-            (
-                (blo + (j as f64 + 0.5) * (bhi - blo) / nb as f64).exp(),
-                100.0 * b / total / dlog10,
-            )
-        })
+        .map(|(j, b)| ((blo + (j as f64 + 0.5) * (bhi - blo) / nb as f64).exp(), 100.0 * b / total / dlog10))
         .collect();
     for (i, d) in r.fits.iter().enumerate() {
         let sel = d.family() == r.selected.family();
-        let st = if sel {
-            SeriesStyle::Line
-        } else {
-            SeriesStyle::Dashed
-        };
-        let name = format!(
-            "{}{}",
-            d.family().name(),
-            if sel { " (sampled)" } else { "" }
-        );
+        let st = if sel { SeriesStyle::Line } else { SeriesStyle::Dashed };
+        let name = format!("{}{}", d.family().name(), if sel { " (sampled)" } else { "" });
         cum = cum.with_series(
-            Series::new(
-                name.clone(),
-                grid.iter().map(|&x| (x, 100.0 * d.cdf(x))).collect(),
-                st,
-            )
-            .with_colour(i),
+            Series::new(name.clone(), grid.iter().map(|&x| (x, 100.0 * d.cdf(x))).collect(), st).with_colour(i),
         );
         dens = dens.with_series(
             Series::new(
                 name,
-                grid.iter()
-                    .map(|&x| (x, 100.0 * std::f64::consts::LN_10 * d.density_ln(x)))
-                    .collect(),
+                grid.iter().map(|&x| (x, 100.0 * std::f64::consts::LN_10 * d.density_ln(x))).collect(),
                 st,
             )
             .with_colour(i),
         );
     }
     cum = cum.with_series(
-        Series::new(
-            format!("sample, n = {}", r.sample.len()),
-            sample_cum,
-            SeriesStyle::Scatter,
-        )
-        .with_colour(4),
+        Series::new(format!("sample, n = {}", r.sample.len()), sample_cum, SeriesStyle::Scatter).with_colour(4),
     );
     dens = dens.with_series(
-        Series::new(
-            format!("sample, n = {}", r.sample.len()),
-            sample_hist,
-            SeriesStyle::Scatter,
-        )
-        .with_colour(4),
+        Series::new(format!("sample, n = {}", r.sample.len()), sample_hist, SeriesStyle::Scatter).with_colour(4),
     );
     cum = cum.with_series(Series::new(
         "paper (Table 3)",
@@ -463,15 +369,8 @@ impl Stage for Psd {
                     p.tolerance,
                 ));
             }
-            figure(
-                &format!("Fig. 9 {label}"),
-                axis,
-                q,
-                &labels,
-                &r,
-                m.volume_exponent,
-            )
-            .write_svg(&ctx.out(&format!("fig9_{key}.svg"))?)?;
+            figure(&format!("Fig. 9 {label}"), axis, q, &labels, &r, m.volume_exponent)
+                .write_svg(&ctx.out(&format!("fig9_{key}.svg"))?)?;
         }
         std::fs::write(ctx.out("psd_fit.csv")?, fit_csv)?;
         ctx.write_verify(&verify)

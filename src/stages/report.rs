@@ -36,9 +36,7 @@ pub struct ReportParams {
 
 impl Default for ReportParams {
     fn default() -> Self {
-        Self {
-            title: "repro: PEEK/CF powder DEM calibration, reproduced".into(),
-        }
+        Self { title: "repro: PEEK/CF powder DEM calibration, reproduced".into() }
     }
 }
 
@@ -60,12 +58,7 @@ impl Stage for Report {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "stages/report.rs",
-            "report",
-            "pipeline/manifest.rs",
-            "pipeline/records.rs",
-        ]
+        &["stages/report.rs", "report", "pipeline/manifest.rs", "pipeline/records.rs"]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {
@@ -89,10 +82,7 @@ pub fn run_with_candidates(ctx: &StageContext, candidates: &[&str]) -> anyhow::R
         }
         bundles.push(StageBundle::load(name, &|rel| ctx.input(name, rel)));
     }
-    let data = ReportData {
-        title: p.title,
-        stages: dependency_order(bundles),
-    };
+    let data = ReportData { title: p.title, stages: dependency_order(bundles) };
     for s in &data.stages {
         for f in &s.figures {
             std::fs::write(ctx.out(&figure_copy_path(&s.name, &f.path))?, &f.svg)?;

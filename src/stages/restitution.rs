@@ -127,24 +127,15 @@ impl Validate for RestitutionParams {
         }
         check_positive("fine_extent_factor", self.fine_extent_factor)?;
         if !(self.growth.is_finite() && (1.0..=2.0).contains(&self.growth)) {
-            return Err(FieldError::new(
-                "growth",
-                format!("must be in [1, 2], got {}", self.growth),
-            ));
+            return Err(FieldError::new("growth", format!("must be in [1, 2], got {}", self.growth)));
         }
         check_positive("plate_radius_factor", self.plate_radius_factor)?;
         check_positive("plate_thickness_factor", self.plate_thickness_factor)?;
         if !(self.end_time_factor.is_finite() && self.end_time_factor >= 1.5) {
-            return Err(FieldError::new(
-                "end_time_factor",
-                format!("must be >= 1.5, got {}", self.end_time_factor),
-            ));
+            return Err(FieldError::new("end_time_factor", format!("must be >= 1.5, got {}", self.end_time_factor)));
         }
         if !(self.cfl_safety > 0.0 && self.cfl_safety <= 1.0) {
-            return Err(FieldError::new(
-                "cfl_safety",
-                format!("must be in (0, 1], got {}", self.cfl_safety),
-            ));
+            return Err(FieldError::new("cfl_safety", format!("must be in (0, 1], got {}", self.cfl_safety)));
         }
         crate::error::check_non_negative("hourglass", self.hourglass)?;
         check_positive("penalty_scale", self.penalty_scale)?;
@@ -169,10 +160,7 @@ impl Validate for RestitutionParams {
             if let Some(y) = p.yield_stress {
                 check_positive(&format!("plasticity.{name}.yield_stress"), y)?;
             }
-            crate::error::check_non_negative(
-                &format!("plasticity.{name}.hardening_modulus"),
-                p.hardening_modulus,
-            )?;
+            crate::error::check_non_negative(&format!("plasticity.{name}.hardening_modulus"), p.hardening_modulus)?;
         }
         for (i, p) in self.pair.iter().enumerate() {
             for (key, m) in [("ball", &p.ball), ("plate", &p.plate)] {
@@ -214,11 +202,7 @@ impl RestitutionParams {
                 radius: self.plate_radius_factor * self.ball_radius,
                 thickness: self.plate_thickness_factor * self.ball_radius,
             }),
-            velocity: if symmetric {
-                0.5 * self.impact_speed
-            } else {
-                self.impact_speed
-            },
+            velocity: if symmetric { 0.5 * self.impact_speed } else { self.impact_speed },
             element_size: 1.0,
             fine_extent: None,
             growth: self.growth,
@@ -261,22 +245,15 @@ impl Stage for Restitution {
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         let prm: RestitutionParams = ctx.params().parse()?;
-        let paper: Vec<PaperRow> =
-            crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?;
+        let paper: Vec<PaperRow> = crate::paper::read_csv(&ctx.paper_table("table04_friction_restitution.csv"))?;
         let paper_of = |name: &str| {
-            paper
-                .iter()
-                .find(|r| r.pair == name)
-                .ok_or_else(|| anyhow::anyhow!("pair `{name}` not in paper Table 4"))
+            paper.iter().find(|r| r.pair == name).ok_or_else(|| anyhow::anyhow!("pair `{name}` not in paper Table 4"))
         };
         let mut csv = String::from("pair,e,v_app,v_off,contact_duration,max_force,source\n");
         if prm.source == Source::Paper {
             for p in &prm.pair {
                 let r = paper_of(&p.name)?;
-                csv.push_str(&format!(
-                    "{},{},{},{},,,paper\n",
-                    p.name, r.e, r.v_app_m_s, r.v_off_m_s
-                ));
+                csv.push_str(&format!("{},{},{},{},,,paper\n", p.name, r.e, r.v_app_m_s, r.v_off_m_s));
             }
             std::fs::write(ctx.out("restitution.csv")?, csv)?;
             // nothing reproduced: no verify records
@@ -317,12 +294,7 @@ impl Stage for Restitution {
                 "{},{},{},{},{},{},fem\n",
                 p.name, r.e, v_app, v_off, r.contact_duration, r.max_contact_force
             ));
-            verify.push(VerifyRecord::new(
-                format!("Table 4 / {} / e", p.name),
-                pr.e,
-                r.e,
-                prm.tolerance,
-            ));
+            verify.push(VerifyRecord::new(format!("Table 4 / {} / e", p.name), pr.e, r.e, prm.tolerance));
             verify.push(VerifyRecord::new(
                 format!("Table 4 / {} / v_off", p.name),
                 pr.v_off_m_s,
@@ -331,23 +303,15 @@ impl Stage for Restitution {
             ));
             let h = spec.hertz();
             // Thornton's V_y for the yielding body (the ball if it yields, else the plate)
-            let (vy, eth) = match (
-                &spec.ball.yield_stress,
-                spec.plate.as_ref().and_then(|pl| pl.material.yield_stress),
-            ) {
+            let (vy, eth) = match (&spec.ball.yield_stress, spec.plate.as_ref().and_then(|pl| pl.material.yield_stress))
+            {
                 (Some(y), _) => {
-                    let vy = theory::yield_velocity(
-                        *y,
-                        spec.ball.poisson,
-                        spec.e_star(),
-                        spec.ball.density,
-                    );
+                    let vy = theory::yield_velocity(*y, spec.ball.poisson, spec.e_star(), spec.ball.density);
                     (vy, theory::thornton_restitution(spec.velocity, vy))
                 }
                 (None, Some(y)) => {
                     let pm = &spec.plate.as_ref().unwrap().material;
-                    let vy =
-                        theory::yield_velocity(y, pm.poisson, spec.e_star(), spec.ball.density);
+                    let vy = theory::yield_velocity(y, pm.poisson, spec.e_star(), spec.ball.density);
                     (vy, theory::thornton_restitution(spec.velocity, vy))
                 }
                 _ => (f64::INFINITY, 1.0),
@@ -376,29 +340,18 @@ impl Stage for Restitution {
                 r.n_elements,
                 r.steps
             ));
-            fem::write_outputs(
-                &r,
-                ctx.out(&format!("pairs/{}/summary.json", p.name))?
-                    .parent()
-                    .unwrap(),
-            )?;
+            fem::write_outputs(&r, ctx.out(&format!("pairs/{}/summary.json", p.name))?.parent().unwrap())?;
             let snaps = &r.snapshots;
             figures::deformed_meshes(
                 &ctx.out(&format!("fig06_{}.svg", p.name))?,
-                &format!(
-                    "Fig. 6 — {} ball on {} plate at {} m/s, e = {:.3}",
-                    p.ball, p.plate, spec.velocity, r.e
-                ),
+                &format!("Fig. 6 — {} ball on {} plate at {} m/s, e = {:.3}", p.ball, p.plate, spec.velocity, r.e),
                 &problem.mesh,
                 snaps,
                 3.0 * h.max_contact_radius,
             )?;
             figures::energy_balance(
                 &ctx.out(&format!("energy_{}.svg", p.name))?,
-                &format!(
-                    "Energy balance — {} (max error {:.1e})",
-                    p.name, r.max_energy_error
-                ),
+                &format!("Energy balance — {} (max error {:.1e})", p.name, r.max_energy_error),
                 &r.history,
             )?;
         }

@@ -35,11 +35,7 @@ pub struct LimitsParams {
 
 impl Default for LimitsParams {
     fn default() -> Self {
-        Self {
-            centre_points: 5,
-            reach: 3.0,
-            points: 61,
-        }
+        Self { centre_points: 5, reach: 3.0, points: 61 }
     }
 }
 
@@ -60,19 +56,13 @@ impl Validate for StabilityParams {
         let t = &self.timestep;
         let k = |e: FieldError| e.within("timestep");
         if t.fractions.is_empty() {
-            return Err(FieldError::new(
-                "timestep.fractions",
-                "must list at least one dt / T_R",
-            ));
+            return Err(FieldError::new("timestep.fractions", "must list at least one dt / T_R"));
         }
         for (i, &f) in t.fractions.iter().enumerate() {
             check_closed(&format!("fractions[{i}]"), f, 1e-4, 100.0).map_err(k)?;
         }
         if !(1..=12).contains(&t.per_edge) {
-            return Err(FieldError::new(
-                "timestep.per_edge",
-                format!("must be in [1, 12], got {}", t.per_edge),
-            ));
+            return Err(FieldError::new("timestep.per_edge", format!("must be in [1, 12], got {}", t.per_edge)));
         }
         check_positive("radius", t.radius).map_err(k)?;
         check_closed("spacing", t.spacing, 1.0, 3.0).map_err(k)?;
@@ -102,18 +92,12 @@ impl Validate for StabilityParams {
         check_closed("dt_fraction", r.dt_fraction, 1e-4, 0.5).map_err(k)?;
         check_positive("duration", r.duration).map_err(k)?;
         if r.sample_every == 0 {
-            return Err(FieldError::new(
-                "rolling_jitter.sample_every",
-                "must be >= 1",
-            ));
+            return Err(FieldError::new("rolling_jitter.sample_every", "must be >= 1"));
         }
         let l = &self.limits;
         check_closed("limits.reach", l.reach, 1.0, 100.0)?;
         if l.points < 3 {
-            return Err(FieldError::new(
-                "limits.points",
-                format!("must be >= 3, got {}", l.points),
-            ));
+            return Err(FieldError::new("limits.points", format!("must be >= 3, got {}", l.points)));
         }
         Ok(())
     }
@@ -128,14 +112,7 @@ impl Stage for Stability {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &[
-            "stages/stability.rs",
-            "report/stability",
-            "dem",
-            "doe",
-            "stats",
-            "plots",
-        ]
+        &["stages/stability.rs", "report/stability", "dem", "doe", "stats", "plots"]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {
@@ -144,8 +121,7 @@ impl Stage for Stability {
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         let p: StabilityParams = ctx.params().parse()?;
-        let mut notes =
-            String::from("Stability studies (stage `stability`, docs/stability.md).\n\n");
+        let mut notes = String::from("Stability studies (stage `stability`, docs/stability.md).\n\n");
 
         // (1) DEM time step past the Rayleigh limit.
         let bar = ctx.progress(p.timestep.fractions.len() as u64, "dt sweep");
@@ -169,19 +145,11 @@ impl Stage for Stability {
                 q.fraction,
                 q.steps,
                 q.max_drift,
-                if q.refused_by_default.is_some() {
-                    "refused"
-                } else {
-                    "accepted"
-                },
+                if q.refused_by_default.is_some() { "refused" } else { "accepted" },
                 q.blow_up.as_deref().unwrap_or("—")
             );
         }
-        if let Some(q) = sweep
-            .points
-            .iter()
-            .find_map(|q| q.refused_by_default.as_ref())
-        {
+        if let Some(q) = sweep.points.iter().find_map(|q| q.refused_by_default.as_ref()) {
             let _ = writeln!(notes, "\nDefault limit message: `{q}`\n");
         }
 
@@ -216,30 +184,16 @@ impl Stage for Stability {
         std::fs::write(ctx.out("extrapolation.csv")?, limits::profile_csv(&lim))?;
         extrapolation_figure(&lim)?.write_svg(&ctx.out("extrapolation.svg")?)?;
         let mut csv = String::from("case,message\n");
-        notes.push_str(
-            "\n**Refusals** (the messages the code gives):\n\n| case | message |\n|---|---|\n",
-        );
+        notes.push_str("\n**Refusals** (the messages the code gives):\n\n| case | message |\n|---|---|\n");
         for (case, msg) in &lim.messages {
-            csv += &format!(
-                "\"{}\",\"{}\"\n",
-                case.replace('"', "'"),
-                msg.replace('"', "'")
-            );
+            csv += &format!("\"{}\",\"{}\"\n", case.replace('"', "'"), msg.replace('"', "'"));
             let _ = writeln!(notes, "| {case} | `{msg}` |");
         }
         std::fs::write(ctx.out("refusals.csv")?, csv)?;
-        let worst_out = lim
-            .profile
-            .iter()
-            .filter(|q| q.answer.is_err())
-            .map(|q| (q.forced - q.truth).abs())
-            .fold(0.0, f64::max);
-        let worst_in = lim
-            .profile
-            .iter()
-            .filter(|q| q.answer.is_ok())
-            .map(|q| (q.forced - q.truth).abs())
-            .fold(0.0, f64::max);
+        let worst_out =
+            lim.profile.iter().filter(|q| q.answer.is_err()).map(|q| (q.forced - q.truth).abs()).fold(0.0, f64::max);
+        let worst_in =
+            lim.profile.iter().filter(|q| q.answer.is_ok()).map(|q| (q.forced - q.truth).abs()).fold(0.0, f64::max);
         let _ = writeln!(
             notes,
             "\nForced extrapolation along A to ±{}: largest |surface − truth| {worst_out:.3} outside the box vs {worst_in:.3} inside.\n\n\
@@ -253,110 +207,52 @@ impl Stage for Stability {
 
 fn timestep_figure(s: &timestep::SweepResult) -> anyhow::Result<Figure> {
     let floor = 1e-12;
-    let ok: Vec<(f64, f64)> = s
-        .points
-        .iter()
-        .filter(|q| q.blow_up.is_none())
-        .map(|q| (q.fraction, q.max_drift.max(floor)))
-        .collect();
-    let blown: Vec<(f64, f64)> = s
-        .points
-        .iter()
-        .filter(|q| q.blow_up.is_some())
-        .map(|q| (q.fraction, q.max_drift.clamp(floor, 1e6)))
-        .collect();
-    let steps: Vec<(f64, f64)> = s
-        .points
-        .iter()
-        .map(|q| (q.fraction, q.steps.max(1) as f64))
-        .collect();
+    let ok: Vec<(f64, f64)> =
+        s.points.iter().filter(|q| q.blow_up.is_none()).map(|q| (q.fraction, q.max_drift.max(floor))).collect();
+    let blown: Vec<(f64, f64)> =
+        s.points.iter().filter(|q| q.blow_up.is_some()).map(|q| (q.fraction, q.max_drift.clamp(floor, 1e6))).collect();
+    let steps: Vec<(f64, f64)> = s.points.iter().map(|q| (q.fraction, q.steps.max(1) as f64)).collect();
     let drift = XyChart::new(
         "DEM energy drift vs time step (undamped gas)",
         Axis::log("dt / T_R"),
         Axis::log("max |E - E0| / E0"),
     )
     .with_series(Series::new("completed run", ok, SeriesStyle::LineMarkers))
-    .with_series(Series::new(
-        "stopped by the blow-up detector",
-        blown,
-        SeriesStyle::Scatter,
+    .with_series(Series::new("stopped by the blow-up detector", blown, SeriesStyle::Scatter));
+    let cost = XyChart::new("steps run", Axis::log("dt / T_R"), Axis::log("steps")).with_series(Series::new(
+        "steps until end or blow-up",
+        steps,
+        SeriesStyle::LineMarkers,
     ));
-    let cost = XyChart::new("steps run", Axis::log("dt / T_R"), Axis::log("steps")).with_series(
-        Series::new(
-            "steps until end or blow-up",
-            steps,
-            SeriesStyle::LineMarkers,
-        ),
-    );
     Ok(Figure::new(vec![Panel::Xy(drift), Panel::Xy(cost)], 2))
 }
 
 fn jitter_figure(runs: &[rolling_jitter::ModelRun]) -> anyhow::Result<Figure> {
     let floor = 1e-30;
-    let mut sp = XyChart::new(
-        "resting pile: fastest particle",
-        Axis::linear("time (s)"),
-        Axis::log("max |v| (m/s)"),
-    );
-    let mut rot = XyChart::new(
-        "resting pile: fastest rolling spin",
-        Axis::linear("time (s)"),
-        Axis::log("max |w_xy| (rad/s)"),
-    );
-    let mut tr = XyChart::new(
-        "resting pile: translational KE",
-        Axis::linear("time (s)"),
-        Axis::log("KE_trans (J)"),
-    );
+    let mut sp = XyChart::new("resting pile: fastest particle", Axis::linear("time (s)"), Axis::log("max |v| (m/s)"));
+    let mut rot =
+        XyChart::new("resting pile: fastest rolling spin", Axis::linear("time (s)"), Axis::log("max |w_xy| (rad/s)"));
+    let mut tr = XyChart::new("resting pile: translational KE", Axis::linear("time (s)"), Axis::log("KE_trans (J)"));
     for (i, r) in runs.iter().enumerate() {
-        let a: Vec<(f64, f64)> = r
-            .samples
-            .iter()
-            .map(|s| (s.time, s.max_horizontal_spin.max(1e-12)))
-            .collect();
-        let b: Vec<(f64, f64)> = r
-            .samples
-            .iter()
-            .map(|s| (s.time, s.kinetic_translational.max(floor)))
-            .collect();
+        let a: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.time, s.max_horizontal_spin.max(1e-12))).collect();
+        let b: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.time, s.kinetic_translational.max(floor))).collect();
         rot = rot.with_series(Series::new(r.model.clone(), a, SeriesStyle::Line).with_colour(i));
-        let c: Vec<(f64, f64)> = r
-            .samples
-            .iter()
-            .map(|s| (s.time, s.max_speed.max(1e-15)))
-            .collect();
+        let c: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.time, s.max_speed.max(1e-15))).collect();
         tr = tr.with_series(Series::new(r.model.clone(), b, SeriesStyle::Line).with_colour(i));
         sp = sp.with_series(Series::new(r.model.clone(), c, SeriesStyle::Line).with_colour(i));
     }
-    Ok(Figure::new(
-        vec![Panel::Xy(tr), Panel::Xy(sp), Panel::Xy(rot)],
-        2,
-    ))
+    Ok(Figure::new(vec![Panel::Xy(tr), Panel::Xy(sp), Panel::Xy(rot)], 2))
 }
 
 fn extrapolation_figure(l: &limits::LimitsResult) -> anyhow::Result<Figure> {
     let truth: Vec<(f64, f64)> = l.profile.iter().map(|q| (q.coded_a, q.truth)).collect();
     let forced: Vec<(f64, f64)> = l.profile.iter().map(|q| (q.coded_a, q.forced)).collect();
-    let inside: Vec<(f64, f64)> = l
-        .profile
-        .iter()
-        .filter_map(|q| q.answer.as_ref().ok().map(|v| (q.coded_a, *v)))
-        .collect();
-    let c = XyChart::new(
-        "response surface outside its box (B = C = 0)",
-        Axis::linear("coded A"),
-        Axis::linear("response"),
-    )
-    .with_series(Series::new("truth", truth, SeriesStyle::Line))
-    .with_series(Series::new(
-        "surface, forced to extrapolate",
-        forced,
-        SeriesStyle::Dashed,
-    ))
-    .with_series(Series::new(
-        "surface's own answers (refused outside [-1, 1])",
-        inside,
-        SeriesStyle::Scatter,
-    ));
+    let inside: Vec<(f64, f64)> =
+        l.profile.iter().filter_map(|q| q.answer.as_ref().ok().map(|v| (q.coded_a, *v))).collect();
+    let c =
+        XyChart::new("response surface outside its box (B = C = 0)", Axis::linear("coded A"), Axis::linear("response"))
+            .with_series(Series::new("truth", truth, SeriesStyle::Line))
+            .with_series(Series::new("surface, forced to extrapolate", forced, SeriesStyle::Dashed))
+            .with_series(Series::new("surface's own answers (refused outside [-1, 1])", inside, SeriesStyle::Scatter));
     Ok(Figure::new(vec![Panel::Xy(c)], 1))
 }

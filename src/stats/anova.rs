@@ -70,10 +70,7 @@ impl Anova {
 
     /// Coefficient of the term named `name`, if present.
     pub fn coefficient(&self, name: &str) -> Option<f64> {
-        self.term_names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| self.fit.coefficients[i])
+        self.term_names.iter().position(|n| n == name).map(|i| self.fit.coefficients[i])
     }
 }
 
@@ -83,21 +80,12 @@ fn ms(ss: f64, df: usize) -> Option<f64> {
 
 /// Fit `terms` to (`points`, `y`) and build the ANOVA table. `terms[0]` must be the intercept.
 /// `factor_names` name the factors for the term rows (`A`, `B`… or `X0`, `X1`…).
-pub fn anova(
-    points: &[Vec<f64>],
-    y: &[f64],
-    terms: &[Term],
-    factor_names: &[&str],
-) -> Result<Anova, StatsError> {
+pub fn anova(points: &[Vec<f64>], y: &[f64], terms: &[Term], factor_names: &[&str]) -> Result<Anova, StatsError> {
     if terms.first().map(|t| !t.is_intercept()).unwrap_or(true) {
-        return Err(StatsError::Dimension(
-            "the first model term must be the intercept".into(),
-        ));
+        return Err(StatsError::Dimension("the first model term must be the intercept".into()));
     }
     if points.iter().any(|p| p.len() != terms[0].powers.len()) {
-        return Err(StatsError::Dimension(
-            "points and terms have different numbers of factors".into(),
-        ));
+        return Err(StatsError::Dimension("points and terms have different numbers of factors".into()));
     }
     let x = design_matrix(points, terms);
     let full = fit(&x, y)?;
@@ -107,11 +95,7 @@ pub fn anova(
     let sst: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
     let sse = full.sse;
     let df_res = n - p;
-    let ms_res = if df_res > 0 {
-        sse / df_res as f64
-    } else {
-        f64::NAN
-    };
+    let ms_res = if df_res > 0 { sse / df_res as f64 } else { f64::NAN };
     let test = |ss: f64, df: usize| -> (Option<f64>, Option<f64>, Option<f64>) {
         let m = ms(ss, df);
         if df_res == 0 || m.is_none() || ms_res <= 0.0 {
@@ -125,28 +109,14 @@ pub fn anova(
     let mut rows = Vec::new();
     let ss_model = (sst - sse).max(0.0);
     let (m, f, pv) = test(ss_model, p - 1);
-    rows.push(AnovaRow {
-        source: "Model".into(),
-        sum_sq: ss_model,
-        df: p - 1,
-        mean_sq: m,
-        f_value: f,
-        p_value: pv,
-    });
+    rows.push(AnovaRow { source: "Model".into(), sum_sq: ss_model, df: p - 1, mean_sq: m, f_value: f, p_value: pv });
     for (drop, name) in names.iter().enumerate().skip(1) {
         let keep: Vec<usize> = (0..p).filter(|&c| c != drop).collect();
         let xr = x.select_columns(keep.iter());
         let reduced = fit(&xr, y)?;
         let ss = (reduced.sse - sse).max(0.0);
         let (m, f, pv) = test(ss, 1);
-        rows.push(AnovaRow {
-            source: name.clone(),
-            sum_sq: ss,
-            df: 1,
-            mean_sq: m,
-            f_value: f,
-            p_value: pv,
-        });
+        rows.push(AnovaRow { source: name.clone(), sum_sq: ss, df: 1, mean_sq: m, f_value: f, p_value: pv });
     }
     rows.push(AnovaRow {
         source: "Residual".into(),
@@ -160,10 +130,7 @@ pub fn anova(
     // Pure error from replicated design points (exact coordinate equality).
     let mut groups: BTreeMap<Vec<u64>, Vec<f64>> = BTreeMap::new();
     for (pt, &v) in points.iter().zip(y) {
-        groups
-            .entry(pt.iter().map(|c| c.to_bits()).collect())
-            .or_default()
-            .push(v);
+        groups.entry(pt.iter().map(|c| c.to_bits()).collect()).or_default().push(v);
     }
     let df_pe = n - groups.len();
     let ss_pe: f64 = groups
@@ -211,29 +178,15 @@ pub fn anova(
     });
 
     let r2 = if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN };
-    let adj_r2 = if df_res > 0 && sst > 0.0 {
-        1.0 - (sse / df_res as f64) / (sst / (n - 1) as f64)
-    } else {
-        f64::NAN
-    };
+    let adj_r2 = if df_res > 0 && sst > 0.0 { 1.0 - (sse / df_res as f64) / (sst / (n - 1) as f64) } else { f64::NAN };
     let press = if full.leverage.iter().all(|&h| h < 1.0 - 1e-10) {
-        Some(
-            full.residuals
-                .iter()
-                .zip(&full.leverage)
-                .map(|(e, h)| (e / (1.0 - h)).powi(2))
-                .sum::<f64>(),
-        )
+        Some(full.residuals.iter().zip(&full.leverage).map(|(e, h)| (e / (1.0 - h)).powi(2)).sum::<f64>())
     } else {
         None
     };
     let pred_r2 = press.filter(|_| sst > 0.0).map(|pr| 1.0 - pr / sst);
     let adeq_precision = if df_res > 0 && ms_res > 0.0 {
-        let hi = full
-            .fitted
-            .iter()
-            .cloned()
-            .fold(f64::NEG_INFINITY, f64::max);
+        let hi = full.fitted.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let lo = full.fitted.iter().cloned().fold(f64::INFINITY, f64::min);
         Some((hi - lo) / (p as f64 * ms_res / n as f64).sqrt())
     } else {

@@ -45,10 +45,7 @@ pub fn backward_eliminate(
             if hierarchy && current.iter().any(|o| o != t && t.divides(o)) {
                 continue;
             }
-            let p = a
-                .row(&a.term_names[i])
-                .and_then(|r| r.p_value)
-                .unwrap_or(f64::NAN);
+            let p = a.row(&a.term_names[i]).and_then(|r| r.p_value).unwrap_or(f64::NAN);
             if p.is_nan() {
                 continue;
             }
@@ -58,10 +55,7 @@ pub fn backward_eliminate(
         }
         match worst {
             Some((i, p)) if p > alpha && current.len() > 2 => {
-                removed.push(EliminationStep {
-                    term: a.term_names[i].clone(),
-                    p_value: p,
-                });
+                removed.push(EliminationStep { term: a.term_names[i].clone(), p_value: p });
                 current.remove(i);
             }
             _ => return Ok(Elimination { anova: a, removed }),

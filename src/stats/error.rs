@@ -6,9 +6,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum StatsError {
     /// Fewer runs than model parameters: the model cannot be estimated.
-    #[error(
-        "too few runs for the model: {runs} runs but {params} parameters (need at least {params})"
-    )]
+    #[error("too few runs for the model: {runs} runs but {params} parameters (need at least {params})")]
     TooFewRuns {
         /// Number of observations.
         runs: usize,

@@ -37,10 +37,7 @@ pub struct LeastSquares {
 pub fn fit(x: &DMatrix<f64>, y: &[f64]) -> Result<LeastSquares, StatsError> {
     let (n, p) = x.shape();
     if y.len() != n {
-        return Err(StatsError::Dimension(format!(
-            "design has {n} rows but {} responses",
-            y.len()
-        )));
+        return Err(StatsError::Dimension(format!("design has {n} rows but {} responses", y.len())));
     }
     if x.iter().any(|v| !v.is_finite()) {
         return Err(StatsError::NonFinite("design matrix".into()));
@@ -60,25 +57,18 @@ pub fn fit(x: &DMatrix<f64>, y: &[f64]) -> Result<LeastSquares, StatsError> {
     let rmax = rdiag.iter().cloned().fold(0.0, f64::max);
     let rank = rdiag.iter().filter(|&&v| v > RANK_TOL * rmax).count();
     if rmax == 0.0 || rank < p {
-        return Err(StatsError::Singular {
-            rank: if rmax == 0.0 { 0 } else { rank },
-            params: p,
-        });
+        return Err(StatsError::Singular { rank: if rmax == 0.0 { 0 } else { rank }, params: p });
     }
     let qr = x.clone().qr();
     let q = qr.q();
     let r = qr.r();
     let yv = DVector::from_column_slice(y);
     let qty = q.transpose() * &yv;
-    let b = r
-        .solve_upper_triangular(&qty)
-        .ok_or(StatsError::Singular { rank, params: p })?;
+    let b = r.solve_upper_triangular(&qty).ok_or(StatsError::Singular { rank, params: p })?;
     let fitted = x * &b;
     let residuals: Vec<f64> = (0..n).map(|i| y[i] - fitted[i]).collect();
     let sse = residuals.iter().map(|r| r * r).sum();
-    let leverage = (0..n)
-        .map(|i| (0..p).map(|j| q[(i, j)] * q[(i, j)]).sum())
-        .collect();
+    let leverage = (0..n).map(|i| (0..p).map(|j| q[(i, j)] * q[(i, j)]).sum()).collect();
     Ok(LeastSquares {
         coefficients: b.iter().cloned().collect(),
         fitted: fitted.iter().cloned().collect(),

@@ -51,17 +51,12 @@ impl Term {
     /// Whether `self` divides `other` (every power ≤), i.e. `self` is contained in `other`.
     /// Used by the hierarchy rule: a term may not leave a model that still holds a term containing it.
     pub fn divides(&self, other: &Term) -> bool {
-        self.powers.len() == other.powers.len()
-            && self.powers.iter().zip(&other.powers).all(|(a, b)| a <= b)
+        self.powers.len() == other.powers.len() && self.powers.iter().zip(&other.powers).all(|(a, b)| a <= b)
     }
 
     /// Value of the monomial at point `x`.
     pub fn eval(&self, x: &[f64]) -> f64 {
-        self.powers
-            .iter()
-            .zip(x)
-            .map(|(&p, &v)| v.powi(p as i32))
-            .product()
+        self.powers.iter().zip(x).map(|(&p, &v)| v.powi(p as i32)).product()
     }
 
     /// Name from factor names: `1`, `A`, `AB`, `A^2`, `X0X1`.

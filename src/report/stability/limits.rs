@@ -47,11 +47,7 @@ pub fn run(centre_points: usize, reach: f64, n: usize) -> anyhow::Result<LimitsR
     let coded = box_behnken(3, centre_points).map_err(anyhow::Error::msg)?;
     let actual: Vec<Vec<f64>> = coded.iter().map(|c| factors.to_actual(c)).collect();
     // A deterministic, small "measurement" wobble so the residual is not exactly zero.
-    let y: Vec<f64> = coded
-        .iter()
-        .enumerate()
-        .map(|(i, c)| truth(c) + 0.05 * ((i as f64) * 2.399).sin())
-        .collect();
+    let y: Vec<f64> = coded.iter().enumerate().map(|(i, c)| truth(c) + 0.05 * ((i as f64) * 2.399).sin()).collect();
     let rs = ResponseSurface::full_quadratic(&factors, &names, &actual, &y)?;
     let profile = (0..n)
         .map(|k| {
@@ -76,10 +72,7 @@ pub fn run(centre_points: usize, reach: f64, n: usize) -> anyhow::Result<LimitsR
     ));
     let x_out = factors.to_actual(&[0.0, -1.25, 0.0]);
     messages.push((
-        format!(
-            "response surface at actual ({:.3}, {:.3}, {:.3})",
-            x_out[0], x_out[1], x_out[2]
-        ),
+        format!("response surface at actual ({:.3}, {:.3}, {:.3})", x_out[0], x_out[1], x_out[2]),
         match rs.predict_actual(&x_out, false) {
             Ok(v) => format!("NOT refused: predicted {v}"),
             Err(e) => e.to_string(),
@@ -99,11 +92,7 @@ pub fn run(centre_points: usize, reach: f64, n: usize) -> anyhow::Result<LimitsR
     let k4 = full_quadratic(4).len();
     let coded4 = box_behnken(4, 0).map_err(anyhow::Error::msg)?;
     let sub4: Vec<Vec<f64>> = coded4[..12].to_vec();
-    let f4 = Factors(
-        (0..4)
-            .map(|i| FactorRange::new(format!("x{i}"), -1.0, 1.0))
-            .collect(),
-    );
+    let f4 = Factors((0..4).map(|i| FactorRange::new(format!("x{i}"), -1.0, 1.0)).collect());
     let y4: Vec<f64> = sub4.iter().map(|c| c.iter().sum()).collect();
     messages.push((
         format!("4-factor full quadratic ({k4} terms) on 12 runs"),
@@ -148,9 +137,7 @@ pub fn run(centre_points: usize, reach: f64, n: usize) -> anyhow::Result<LimitsR
 
 fn describe_saturated(a: &crate::stats::anova::Anova) -> String {
     match a.row("Residual").or_else(|| a.row("Error")) {
-        Some(r) if r.df == 0 => {
-            "accepted, but the residual has 0 degrees of freedom: no F-test is possible".into()
-        }
+        Some(r) if r.df == 0 => "accepted, but the residual has 0 degrees of freedom: no F-test is possible".into(),
         Some(r) => format!("accepted with {} residual degrees of freedom", r.df),
         None => "accepted; no residual row (0 degrees of freedom: no F-test possible)".into(),
     }

@@ -7,9 +7,7 @@
 
 use crate::dem::material::PairCoefficients;
 use crate::dem::timestep::rayleigh_time;
-use crate::dem::{
-    InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3,
-};
+use crate::dem::{InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
@@ -120,58 +118,32 @@ pub fn models(p: &RollingJitter) -> Vec<(&'static str, RollingModel)> {
     vec![
         ("none", RollingModel::None),
         ("cdt", RollingModel::Cdt),
-        (
-            "epsd",
-            RollingModel::Epsd {
-                damping_ratio: p.epsd_damping_ratio,
-            },
-        ),
+        ("epsd", RollingModel::Epsd { damping_ratio: p.epsd_damping_ratio }),
     ]
 }
 
 /// Run the pile with one rolling model.
 pub fn run_model(p: &RollingJitter, name: &str, model: RollingModel) -> ModelRun {
-    let mat = Material {
-        name: "pile".into(),
-        density: p.density,
-        youngs_modulus: p.youngs_modulus,
-        poisson: p.poisson,
-    };
+    let mat =
+        Material { name: "pile".into(), density: p.density, youngs_modulus: p.youngs_modulus, poisson: p.poisson };
     let t_r = rayleigh_time(p.radius, p.density, p.youngs_modulus, p.poisson);
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     let mut parts = Particles::default();
     // A loose column on a square lattice inside the cylinder, jittered sideways.
     let a = 2.2 * p.radius;
-    let side = (((p.cylinder_radii - 1.2) * p.radius * std::f64::consts::SQRT_2 / a).floor()
-        as usize)
-        .max(1);
+    let side = (((p.cylinder_radii - 1.2) * p.radius * std::f64::consts::SQRT_2 / a).floor() as usize).max(1);
     for k in 0..p.n_particles {
         let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
         let off = (side as f64 - 1.0) / 2.0;
         let jx = rng.random_range(-0.05..0.05) * p.radius;
         let jy = rng.random_range(-0.05..0.05) * p.radius;
-        let x = V3::new(
-            (i as f64 - off) * a + jx,
-            (j as f64 - off) * a + jy,
-            p.radius * 1.1 + l as f64 * a,
-        );
+        let x = V3::new((i as f64 - off) * a + jx, (j as f64 - off) * a + jy, p.radius * 1.1 + l as f64 * a);
         parts.push(0, p.radius, p.density, x, V3::zeros(), V3::zeros());
     }
     let walls = vec![
+        Wall { shape: WallShape::Plane { point: V3::zeros(), normal: V3::z() }, material: 0, until_step: None },
         Wall {
-            shape: WallShape::Plane {
-                point: V3::zeros(),
-                normal: V3::z(),
-            },
-            material: 0,
-            until_step: None,
-        },
-        Wall {
-            shape: WallShape::Cylinder {
-                point: V3::zeros(),
-                axis: V3::z(),
-                radius: p.cylinder_radii * p.radius,
-            },
+            shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::z(), radius: p.cylinder_radii * p.radius },
             material: 0,
             until_step: None,
         },
@@ -182,16 +154,8 @@ pub fn run_model(p: &RollingJitter, name: &str, model: RollingModel) -> ModelRun
         rolling_friction: p.rolling_friction,
         surface_energy: 0.0,
     };
-    let params = SimParams {
-        dt: p.dt_fraction * t_r,
-        rolling: model,
-        ..SimParams::default()
-    };
-    let mut out = ModelRun {
-        model: name.to_string(),
-        samples: Vec::new(),
-        error: None,
-    };
+    let params = SimParams { dt: p.dt_fraction * t_r, rolling: model, ..SimParams::default() };
+    let mut out = ModelRun { model: name.to_string(), samples: Vec::new(), error: None };
     let mut w = match World::new(parts, walls, InteractionTable::single(mat, c), params) {
         Ok(w) => w,
         Err(e) => {

@@ -43,9 +43,7 @@ pub struct TimestepSweep {
 impl Default for TimestepSweep {
     fn default() -> Self {
         Self {
-            fractions: vec![
-                0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0,
-            ],
+            fractions: vec![0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0],
             per_edge: 4,
             radius: 1e-3,
             spacing: 1.05,
@@ -96,12 +94,7 @@ pub struct SweepResult {
 }
 
 fn material(p: &TimestepSweep) -> Material {
-    Material {
-        name: "sweep".into(),
-        density: p.density,
-        youngs_modulus: p.youngs_modulus,
-        poisson: p.poisson,
-    }
+    Material { name: "sweep".into(), density: p.density, youngs_modulus: p.youngs_modulus, poisson: p.poisson }
 }
 
 fn build(p: &TimestepSweep, dt: f64, limit_fraction: f64) -> Result<World, BlowUp> {
@@ -110,11 +103,7 @@ fn build(p: &TimestepSweep, dt: f64, limit_fraction: f64) -> Result<World, BlowU
     let mut parts = Particles::default();
     let a = 2.0 * p.radius * p.spacing;
     for k in 0..p.per_edge.pow(3) {
-        let (i, j, l) = (
-            k % p.per_edge,
-            (k / p.per_edge) % p.per_edge,
-            k / (p.per_edge * p.per_edge),
-        );
+        let (i, j, l) = (k % p.per_edge, (k / p.per_edge) % p.per_edge, k / (p.per_edge * p.per_edge));
         let x = V3::new(i as f64 + 0.5, j as f64 + 0.5, l as f64 + 0.5) * a;
         let v = V3::new(
             rng.random_range(-p.v_max..p.v_max),
@@ -128,29 +117,10 @@ fn build(p: &TimestepSweep, dt: f64, limit_fraction: f64) -> Result<World, BlowU
     for d in 0..3 {
         let mut n = V3::zeros();
         n[d] = 1.0;
-        walls.push(Wall {
-            shape: WallShape::Plane {
-                point: V3::zeros(),
-                normal: n,
-            },
-            material: 0,
-            until_step: None,
-        });
-        walls.push(Wall {
-            shape: WallShape::Plane {
-                point: n * l,
-                normal: -n,
-            },
-            material: 0,
-            until_step: None,
-        });
+        walls.push(Wall { shape: WallShape::Plane { point: V3::zeros(), normal: n }, material: 0, until_step: None });
+        walls.push(Wall { shape: WallShape::Plane { point: n * l, normal: -n }, material: 0, until_step: None });
     }
-    let c = PairCoefficients {
-        restitution: 1.0,
-        sliding_friction: 0.0,
-        rolling_friction: 0.0,
-        surface_energy: 0.0,
-    };
+    let c = PairCoefficients { restitution: 1.0, sliding_friction: 0.0, rolling_friction: 0.0, surface_energy: 0.0 };
     let params = SimParams {
         dt,
         gravity: V3::zeros(),
@@ -173,9 +143,7 @@ pub fn run(p: &TimestepSweep, progress: &mut dyn FnMut(u64, u64)) -> SweepResult
     let mut points = Vec::new();
     for (n, &f) in p.fractions.iter().enumerate() {
         let dt = f * t_r;
-        let refused_by_default = build(p, dt, p.default_limit_fraction)
-            .err()
-            .map(|e| e.to_string());
+        let refused_by_default = build(p, dt, p.default_limit_fraction).err().map(|e| e.to_string());
         let mut w = build(p, dt, f64::INFINITY).expect("no limit: the world must build");
         let e0 = w.energy().total();
         let steps = (duration / dt).ceil() as u64;
@@ -217,11 +185,7 @@ pub fn run(p: &TimestepSweep, progress: &mut dyn FnMut(u64, u64)) -> SweepResult
         });
         progress(n as u64 + 1, p.fractions.len() as u64);
     }
-    SweepResult {
-        t_rayleigh: t_r,
-        t_contact: t_c,
-        points,
-    }
+    SweepResult { t_rayleigh: t_r, t_contact: t_c, points }
 }
 
 /// The sweep as CSV: `dt_over_tr,dt_s,steps,max_rel_energy_drift,final_rel_energy_drift,contacts_seen,blow_up_step,refused_by_default_limit,blow_up_message`.

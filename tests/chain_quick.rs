@@ -1,6 +1,6 @@
-//! SLOW (about 4-5 minutes on 2 cores): `repro all --profile quick` in a temporary copy of
-//! the project completes and writes verify records for Tables 5-12. Ignored by default;
-//! run it with `cargo test --release --test chain_quick -- --ignored`.
+//! The slowest test (1.5 min alone on an idle 2-core machine, more beside the other tests):
+//! `repro all --profile quick` in a temporary copy of the project completes and writes
+//! verify records for Tables 5-12. Run it alone with `cargo test --release --test chain_quick`.
 
 use std::path::Path;
 use std::process::Command;
@@ -19,7 +19,6 @@ fn copy_dir(from: &Path, to: &Path) {
 }
 
 #[test]
-#[ignore = "slow: the whole quick pipeline, about 4-5 minutes"]
 fn quick_profile_runs_the_whole_pipeline_with_verify_records_for_tables_5_to_12() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();

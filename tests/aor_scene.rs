@@ -115,11 +115,13 @@ fn aor_case_forms_a_heap_and_rolling_friction_steepens_it() {
 #[test]
 fn cf_mixture_places_the_mass_fraction_and_reads_a_heap() {
     let r = run_aor(&scene(), &red(), &mix(), &solids(), &powder(0.3), &contacts(0.1), &reading(), 3).unwrap();
-    eprintln!("CF30: {:?}, angle {:.2}", r.placed, r.reading.as_ref().unwrap().overall.angle_deg);
+    eprintln!("CF30: {:?}, angle {:.2} ({})", r.placed, r.angle_deg, r.method);
     assert!(r.placed.cf_fibres > 0);
     // The last grain of each phase may overshoot: a few per cent.
     assert!((r.placed.cf_mass_fraction - 0.3).abs() < 0.05, "{:?}", r.placed);
-    assert!(r.reading.as_ref().unwrap().overall.angle_deg.is_finite());
+    // The angle comes from the profile fit, or from the ISO 4324 reading when no flank can
+    // be fitted (`reading` is then None); either way it is a finite, non-negative angle.
+    assert!(r.angle_deg.is_finite() && r.angle_deg >= 0.0, "angle {} ({})", r.angle_deg, r.method);
 }
 
 #[test]

@@ -20,6 +20,7 @@ use crate::pipeline::{Params, Stage, StageContext};
 use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel, Series, SeriesStyle, XyChart};
 use crate::scenes::deposition::layer::{self, LayerGeometry, LayerParams};
 use crate::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids};
+use crate::stages::materials::Elastic;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -93,18 +94,6 @@ pub struct VerifyTolerances {
     pub improvement: f64,
     /// Relative tolerance of the standard deviations (Table 13 simulation column).
     pub std: f64,
-}
-
-/// Element of `[materials]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Elastic {
-    /// Pa.
-    pub youngs_modulus: f64,
-    /// Poisson ratio.
-    pub poisson: f64,
-    /// kg/m³.
-    pub density: f64,
 }
 
 /// `stages/deposition.toml` plus `materials`.
@@ -258,6 +247,7 @@ impl Stage for Deposition {
     fn code_deps(&self) -> &'static [&'static str] {
         &[
             "stages/deposition.rs",
+            "stages/materials.rs",
             "stages/psd.rs",
             "scenes/deposition.rs",
             "scenes/deposition_walls.rs",

@@ -10,6 +10,7 @@ pub mod calibration;
 pub mod deposition;
 pub mod ga;
 pub mod incline;
+pub mod materials;
 pub mod pb;
 pub mod psd;
 pub mod report;

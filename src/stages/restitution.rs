@@ -11,6 +11,7 @@ use crate::error::{check_positive, FieldError, InputError, Validate};
 use crate::fem::{self, figures, theory, ImpactSpec, Material, PlateSpec, SolverParams};
 use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{Params, Stage, StageContext};
+use crate::stages::materials::Elastic;
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -60,18 +61,6 @@ pub struct Plasticity {
     /// Pa.
     #[serde(default)]
     pub hardening_modulus: f64,
-}
-
-/// Elastic constants from `pipeline.toml` `[materials]`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Elastic {
-    /// Pa.
-    pub youngs_modulus: f64,
-    /// Poisson ratio.
-    pub poisson: f64,
-    /// kg/m³.
-    pub density: f64,
 }
 
 /// `stages/restitution.toml` plus the injected `materials` (see that file for meanings).
@@ -236,7 +225,7 @@ impl Stage for Restitution {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/restitution.rs", "fem"]
+        &["stages/restitution.rs", "stages/materials.rs", "fem"]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {

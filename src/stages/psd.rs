@@ -118,6 +118,8 @@ struct MaterialResult {
     sample_q: Vec<f64>,
     truncation: crate::psd::Truncation,
     cutoff_report: Vec<(String, crate::psd::Truncation)>,
+    /// Families that cannot represent the quantiles, with the reason.
+    unfit: Vec<(Family, String)>,
 }
 
 fn settings(m: &MaterialPsd, min: f64, max: f64) -> SamplerSettings {
@@ -130,11 +132,26 @@ fn process(
     stratified: bool,
     rng: &mut ChaCha8Rng,
 ) -> anyhow::Result<MaterialResult> {
+    // Every family is fitted for comparison; one that cannot represent the quantiles
+    // (e.g. the shifted log-normal on a distribution less skewed than a log-normal)
+    // is reported, and is an error only when it is the one selected for sampling.
     let mut fits = Vec::new();
+    let mut unfit = Vec::new();
     for f in Family::ALL {
-        fits.push(VolumeDistribution::fit(f, paper).map_err(|e| anyhow::anyhow!("table03_psd.csv: {e}"))?);
+        match VolumeDistribution::fit(f, paper) {
+            Ok(d) => fits.push(d),
+            Err(e) if f == m.family => {
+                return Err(InputError::new(
+                    "stages/psd.toml",
+                    "family",
+                    format!("{} cannot fit Table 3's quantiles: {e}", f.name()),
+                )
+                .into())
+            }
+            Err(e) => unfit.push((f, e.to_string())),
+        }
     }
-    let selected = *fits.iter().find(|d| d.family() == m.family).expect("every family fitted");
+    let selected = *fits.iter().find(|d| d.family() == m.family).expect("the selected family fitted");
     let max = m.max_size_um.unwrap_or(f64::INFINITY);
     let sampler =
         NumberSampler::new(&selected, &settings(m, m.min_size_um, max)).map_err(|e| anyhow::anyhow!("psd: {e}"))?;
@@ -152,7 +169,7 @@ fn process(
             .map_err(|e| anyhow::anyhow!("psd: cut-off {c} µm: {e}"))?;
         cutoff_report.push((format!("above_{c}um"), s.truncation()));
     }
-    Ok(MaterialResult { fits, selected, sample, sample_q, truncation: sampler.truncation(), cutoff_report })
+    Ok(MaterialResult { fits, unfit, selected, sample, sample_q, truncation: sampler.truncation(), cutoff_report })
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -169,6 +186,9 @@ fn num(v: f64) -> String {
 }
 
 fn fit_rows(out: &mut String, material: &str, paper: &[(f64, f64)], labels: &[String], r: &MaterialResult) {
+    for (f, why) in &r.unfit {
+        let _ = writeln!(out, "{material},{},false,fit_failed,{},,,", f.name(), why.replace(',', ";"));
+    }
     for d in &r.fits {
         let fam = d.family().name();
         let sel = d.family() == r.selected.family();
@@ -309,10 +329,10 @@ fn figure(
         );
     }
     cum = cum.with_series(
-        Series::new(format!("sample, n = {}", r.sample.len()), sample_cum, SeriesStyle::Scatter).with_colour(4),
+        Series::new(format!("sample, n = {}", r.sample.len()), sample_cum, SeriesStyle::Scatter).with_colour(6),
     );
     dens = dens.with_series(
-        Series::new(format!("sample, n = {}", r.sample.len()), sample_hist, SeriesStyle::Scatter).with_colour(4),
+        Series::new(format!("sample, n = {}", r.sample.len()), sample_hist, SeriesStyle::Scatter).with_colour(6),
     );
     cum = cum.with_series(Series::new(
         "paper (Table 3)",

@@ -27,7 +27,10 @@ fn run(p: Params) -> tempfile::TempDir {
 #[test]
 fn fem_source_writes_table4_pairs_figures_and_verify() {
     let t0 = std::time::Instant::now();
-    let dir = run(params(&[("contact_elements", toml::Value::Float(5.0))]));
+    let dir = run(params(&[
+        ("contact_elements", toml::Value::Float(5.0)),
+        ("downstream", toml::Value::String("fem".into())),
+    ]));
     println!("stage wall {:.2?}", t0.elapsed());
     let csv = std::fs::read_to_string(dir.path().join("restitution.csv")).unwrap();
     println!("{csv}");
@@ -55,6 +58,26 @@ fn fem_source_writes_table4_pairs_figures_and_verify() {
 }
 
 #[test]
+fn paper_downstream_still_runs_and_verifies_the_fem() {
+    let dir = run(params(&[
+        ("contact_elements", toml::Value::Float(5.0)),
+        ("downstream", toml::Value::String("paper".into())),
+    ]));
+    let csv = std::fs::read_to_string(dir.path().join("restitution.csv")).unwrap();
+    // The DEM stages get Table 4's e ...
+    assert!(csv.contains("PEEK-glass,0.273,1.98,0.5405,,,paper"), "{csv}");
+    assert!(csv.contains("CF-CF,0.0841,"), "{csv}");
+    // ... while our FEM's e is reported beside the paper's and verified against it.
+    let table = std::fs::read_to_string(dir.path().join("table04_e.csv")).unwrap();
+    let cf = table.lines().find(|l| l.starts_with("CF-CF,")).unwrap();
+    let e_fem: f64 = cf.split(',').nth(4).unwrap().parse().unwrap();
+    assert!(e_fem > 0.95, "{cf}");
+    let v: Vec<repro::pipeline::records::VerifyRecord> =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("verify.json")).unwrap()).unwrap();
+    assert_eq!(v.len(), 10);
+}
+
+#[test]
 fn paper_source_passes_table4_through_and_bad_params_are_input_errors() {
     let dir = run(params(&[("source", toml::Value::String("paper".into()))]));
     let csv = std::fs::read_to_string(dir.path().join("restitution.csv")).unwrap();
@@ -76,6 +99,7 @@ fn symmetry_model_reports_relative_speeds_for_like_pairs() {
     let dir = run(params(&[
         ("contact_elements", toml::Value::Float(5.0)),
         ("like_pair_model", toml::Value::String("symmetry".into())),
+        ("downstream", toml::Value::String("fem".into())),
         ("pair", pair),
     ]));
     let csv = std::fs::read_to_string(dir.path().join("restitution.csv")).unwrap();

@@ -29,6 +29,10 @@ pub enum Source {
     Paper,
 }
 
+fn default_downstream() -> Source {
+    Source::Fem
+}
+
 /// How a pair of like particles (same material) is represented.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -69,6 +73,10 @@ pub struct Plasticity {
 pub struct RestitutionParams {
     /// `fem` or `paper`.
     pub source: Source,
+    /// Which e the DEM stages receive in `restitution.csv` when the FEM runs:
+    /// `fem` (ours) or `paper` (Table 4, with our FEM still run, reported and verified).
+    #[serde(default = "default_downstream")]
+    pub downstream: Source,
     /// m/s.
     pub impact_speed: f64,
     /// m.
@@ -279,10 +287,14 @@ impl Stage for Restitution {
             // relative speeds: for the symmetry model each sphere moves at half of them
             let scale = prm.impact_speed / spec.velocity;
             let (v_app, v_off) = (r.v_app * scale, r.v_off * scale);
-            csv.push_str(&format!(
-                "{},{},{},{},{},{},fem\n",
-                p.name, r.e, v_app, v_off, r.contact_duration, r.max_contact_force
-            ));
+            if prm.downstream == Source::Paper {
+                csv.push_str(&format!("{},{},{},{},,,paper\n", p.name, pr.e, pr.v_app_m_s, pr.v_off_m_s));
+            } else {
+                csv.push_str(&format!(
+                    "{},{},{},{},{},{},fem\n",
+                    p.name, r.e, v_app, v_off, r.contact_duration, r.max_contact_force
+                ));
+            }
             verify.push(VerifyRecord::new(format!("Table 4 / {} / e", p.name), pr.e, r.e, prm.tolerance));
             verify.push(VerifyRecord::new(
                 format!("Table 4 / {} / v_off", p.name),

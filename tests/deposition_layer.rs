@@ -5,14 +5,21 @@
 use repro::error::Validate;
 use repro::pipeline::Params;
 use repro::pipeline::Stage;
-use repro::scenes::deposition::layer::{improvement, mean_std, read_layer, LayerGeometry, LayerParams};
+use repro::scenes::deposition::layer::{improvement, mean_std, read_layer, LayerGeometry, LayerParams, StrayRule};
 
 fn params() -> LayerParams {
     // two sections, at y = 30 and 170 µm: centre lines of lattice columns (r = 10 µm)
-    LayerParams { sections: 2, section_margin_mm: 0.05, wall_margin_um: 30.0, spacing_um: 0.1, packing_bins: 4 }
+    LayerParams {
+        sections: 2,
+        section_margin_mm: 0.05,
+        wall_margin_um: 30.0,
+        spacing_um: 0.1,
+        packing_bins: 4,
+        strays: StrayRule::Keep,
+    }
 }
 
-const G: LayerGeometry = LayerGeometry { x0: 0.0, x1: 1.0e-3, depth: 0.2e-3, width: 0.2e-3 };
+const G: LayerGeometry = LayerGeometry { x0: 0.0, x1: 1.0e-3, depth: 0.2e-3, width: 0.2e-3, blade_gap: 0.0 };
 
 /// A square lattice of spheres of radius r filling the groove up to the top z = 0, the
 /// top row's centres raised by `bump(i)` µm.

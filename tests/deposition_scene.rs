@@ -4,7 +4,7 @@
 //! fraction.
 
 use repro::dem::Material;
-use repro::scenes::deposition::layer::{read_layer, LayerGeometry, LayerParams};
+use repro::scenes::deposition::layer::{read_layer, LayerParams, StrayRule};
 use repro::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids, CF};
 
 fn scene() -> DepositionParams {
@@ -48,10 +48,16 @@ fn tiny_run_fills_the_groove_to_its_top() {
     let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect(); // 30–50 µm
     let powder = Powder { name: "PEEK".into(), cf_mass_fraction: 0.0 };
     let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[40.0], 7).unwrap();
-    let geom = LayerGeometry { x0: sc.plate.x0, x1: sc.plate.x1, depth: sc.plate.depth, width: sc.width };
+    let geom = sc.layer_geometry();
     let res = sc.run(&mut |_, _| {}).unwrap();
-    let lp =
-        LayerParams { sections: 3, section_margin_mm: 0.03, wall_margin_um: 20.0, spacing_um: 1.0, packing_bins: 3 };
+    let lp = LayerParams {
+        sections: 3,
+        section_margin_mm: 0.03,
+        wall_margin_um: 20.0,
+        spacing_um: 1.0,
+        packing_bins: 3,
+        strays: StrayRule::Exclude,
+    };
     let r = read_layer(&res.positions, &res.radii, &geom, &lp).unwrap();
     let d = 40e-6;
     for s in &r.sections {
@@ -99,6 +105,7 @@ fn tiny_cf_run_is_bit_identical_with_one_and_two_threads() {
     p.fibre_min_length_um = 20.0;
     p.groove_length_mm = 0.2;
     p.heap_length_mm = 0.2;
+    p.dt_rayleigh_fraction = 0.3; // 0.45 blows up with fibres (docs/deposition.md)
     let powder = Powder { name: "PEEK/CF_30wt%".into(), cf_mass_fraction: 0.3 };
     let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect();
     let run = |threads: usize| {
@@ -111,4 +118,66 @@ fn tiny_cf_run_is_bit_identical_with_one_and_two_threads() {
     let (a, b) = (run(1), run(2));
     assert!(a.counts.1 > 0, "the charge holds fibres");
     assert_eq!(a.positions, b.positions);
+}
+
+#[test]
+fn the_blade_scrapes_and_every_sphere_is_accounted_for() {
+    // During the sweep no sphere centre lies over the groove within one diameter behind the
+    // blade's edge and higher than the edge + one diameter (the blade scrapes; a sphere
+    // leaking through or under the blade would be seen there). At the end every sphere is
+    // in the groove, carried past it (downstream, ahead of where the blade stopped), left
+    // upstream on the plate, or counted as a stray; and the run ends at rest.
+    let p = scene();
+    let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect();
+    let powder = Powder { name: "PEEK".into(), cf_mass_fraction: 0.0 };
+    let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[40.0], 11).unwrap();
+    let geom = sc.layer_geometry();
+    let d_max = 50e-6;
+    let mut worst: f64 = f64::NEG_INFINITY;
+    let mut slots = Vec::new();
+    let res = sc
+        .run_observed(&mut |_, _| {}, 10, &mut |v| {
+            if v.phase != dep::Phase::Sweep {
+                return;
+            }
+            let xe = v.walls.blade.x_edge;
+            v.world.slots_by_id(&mut slots);
+            let pp = &v.world.particles;
+            for &s in &slots {
+                let x = pp.pos[s];
+                if x.x > geom.x0 && x.x < geom.x1 && x.x < xe && x.x > xe - d_max {
+                    worst = worst.max(x.z - (geom.blade_gap + 2.0 * pp.radius[s]));
+                }
+            }
+        })
+        .unwrap();
+    assert!(worst < 0.0, "a sphere {worst} m above edge + one diameter just behind the blade");
+    assert!(res.at_rest, "not at rest: {} m/s", res.final_max_speed);
+    let lp = LayerParams {
+        sections: 3,
+        section_margin_mm: 0.03,
+        wall_margin_um: 20.0,
+        spacing_um: 1.0,
+        packing_bins: 3,
+        strays: StrayRule::Exclude,
+    };
+    let r = read_layer(&res.positions, &res.radii, &geom, &lp).unwrap();
+    let (mut groove, mut ahead, mut behind, mut stray) = (0, 0, 0, 0);
+    for (x, &rad) in res.positions.iter().zip(&res.radii) {
+        let over = x[0] + rad > geom.x0 && x[0] - rad < geom.x1;
+        if over && x[2] - rad > geom.blade_gap {
+            stray += 1;
+        } else if over {
+            groove += 1;
+        } else if x[0] >= geom.x1 {
+            ahead += 1;
+        } else {
+            behind += 1;
+        }
+    }
+    assert_eq!(groove + ahead + behind + stray, res.positions.len());
+    assert_eq!(stray, r.strays);
+    assert!(groove > 0 && ahead > 0, "groove {groove}, carried {ahead}");
+    // nothing is left on the upstream plate: the gap-0 blade swept it all along
+    assert_eq!(behind, 0, "{behind} spheres left behind the groove");
 }

@@ -32,6 +32,7 @@ fn blade_moves_as_prescribed_and_a_struck_sphere_leaves_at_v_times_one_plus_e() 
         gap: 0.0,
         angle: std::f64::consts::FRAC_PI_2,
         length: 1e-3,
+        thickness: 1e-4,
         velocity: V3::new(v, 0.0, 0.0),
     };
     let mut walls = SceneWalls::new(plate, blade0, 0, 1);
@@ -64,7 +65,7 @@ fn sphere_in_the_inner_corner_touches_side_and_bottom() {
     let pos = V3::new(0.99 * r, 0.0, -depth + 0.99 * r);
     let mut w = world(pos, r, 0.0, V3::zeros());
     let plate = GroovePlate { x0: 0.0, x1: 1e-3, depth };
-    let blade = Blade { x_edge: -1.0, gap: 0.0, angle: 1.0, length: 1e-4, velocity: V3::zeros() };
+    let blade = Blade { x_edge: -1.0, gap: 0.0, angle: 1.0, length: 1e-4, thickness: 1e-5, velocity: V3::zeros() };
     let mut walls = SceneWalls::new(plate, blade, 0, 1);
     walls.apply(&mut w);
     // features: 2 = upstream side, 3 = bottom; no edge, no plate top, no blade
@@ -83,7 +84,7 @@ fn groove_bottom_holds_a_sphere_at_the_hertz_overlap() {
     let g = 9.81;
     let mut w = world(V3::new(0.5e-3, 0.0, -depth + r), r, 0.3, V3::new(0.0, 0.0, -g));
     let plate = GroovePlate { x0: 0.0, x1: 1e-3, depth };
-    let blade = Blade { x_edge: -1.0, gap: 0.0, angle: 1.0, length: 1e-4, velocity: V3::zeros() };
+    let blade = Blade { x_edge: -1.0, gap: 0.0, angle: 1.0, length: 1e-4, thickness: 1e-5, velocity: V3::zeros() };
     let mut walls = SceneWalls::new(plate, blade, 0, 1);
     for _ in 0..50000 {
         w.step().unwrap();
@@ -94,4 +95,54 @@ fn groove_bottom_holds_a_sphere_at_the_hertz_overlap() {
     let delta = (m * g / (4.0 / 3.0 * e_star * r.sqrt())).powf(2.0 / 3.0);
     let got = -depth + r - w.particles.pos[0].z;
     assert!(((got - delta) / delta).abs() < 0.01, "overlap {got} vs Hertz {delta}");
+}
+
+#[test]
+fn a_sphere_pressed_into_the_blade_slab_is_pushed_back_out_of_its_front_face() {
+    // 45° blade, top leading; a sphere whose centre has gone 0.3 r into the glass through
+    // the front face (overlap 1.3 r) must be pushed back towards the powder side, along
+    // the front normal (sin α, −cos α); a zero-thickness blade would push it out behind
+    let r = 20e-6;
+    let a = std::f64::consts::FRAC_PI_4;
+    let (ux, uz) = (a.cos(), a.sin());
+    let (nx, nz) = (uz, -ux); // powder side
+    let t = 200e-6; // along the blade from its edge
+    let pos = V3::new(t * ux - 0.3 * r * nx, 0.0, t * uz - 0.3 * r * nz);
+    let mut w = world(pos, r, 0.0, V3::zeros());
+    let plate = GroovePlate { x0: 1.0, x1: 2.0, depth: 1e-3 };
+    let blade = Blade { x_edge: 0.0, gap: 0.0, angle: a, length: 1e-3, thickness: 1e-4, velocity: V3::zeros() };
+    let mut walls = SceneWalls::new(plate, blade, 0, 1);
+    walls.apply(&mut w);
+    assert_eq!(walls.active[7], 1);
+    let f = w.particles.force[0];
+    let along = f.x * nx + f.z * nz;
+    assert!(along > 0.0 && (f.x * ux + f.z * uz).abs() < 1e-9 * along, "force {f:?}");
+    // the same overlap seen from outside (0.7 r short of the face... on the powder side a
+    // centre 0.3 r inside has overlap 1.3 r): larger than a sphere at overlap 0.9 r outside
+    let mut w2 = world(V3::new(t * ux + 0.1 * r * nx, 0.0, t * uz + 0.1 * r * nz), r, 0.0, V3::zeros());
+    let mut walls2 = SceneWalls::new(plate, blade, 0, 1);
+    walls2.apply(&mut w2);
+    let f2 = w2.particles.force[0];
+    assert!(along > f2.x * nx + f2.z * nz, "deeper overlap, larger push");
+    // and the blade's distance function: inside → negative, with the face's normal
+    let (d, n) = repro::scenes::deposition::walls::blade_feature(&blade, pos.x, pos.z).unwrap();
+    assert!((d + 0.3 * r).abs() < 1e-12 && (n.0 - nx).abs() < 1e-12 && (n.1 - nz).abs() < 1e-12);
+}
+
+#[test]
+fn a_sphere_pushed_through_a_groove_side_is_pushed_back_into_the_groove() {
+    // centre 0.3 r inside the downstream block, halfway down the groove: the nearest face
+    // is the groove side x = x1, so the force is −x (before: the plate top from below, +z,
+    // at an overlap of r + depth/2)
+    let r = 20e-6;
+    let depth = 200e-6;
+    let plate = GroovePlate { x0: 0.0, x1: 1e-3, depth };
+    let pos = V3::new(1e-3 + 0.3 * r, 0.0, -0.5 * depth);
+    let mut w = world(pos, r, 0.0, V3::zeros());
+    let blade = Blade { x_edge: -1.0, gap: 0.0, angle: 1.0, length: 1e-4, thickness: 1e-5, velocity: V3::zeros() };
+    let mut walls = SceneWalls::new(plate, blade, 0, 1);
+    walls.apply(&mut w);
+    assert_eq!(walls.active, [0, 0, 0, 0, 1, 0, 0, 0]);
+    let f = w.particles.force[0];
+    assert!(f.x < 0.0 && f.z.abs() < 1e-12 * f.x.abs(), "force {f:?}");
 }

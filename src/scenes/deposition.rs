@@ -89,6 +89,13 @@ pub struct DepositionParams {
     pub blade_speed_m_s: f64,
     /// Blade length from the edge up, mm.
     pub blade_length_mm: f64,
+    /// Blade thickness, mm (a glass slide: ~1 mm); the blade is a slab, see [`walls::Blade`].
+    pub blade_thickness_mm: f64,
+    /// After `relax_time_s`, the relaxation goes on until no sphere over the groove moves
+    /// faster than this, m/s (the layer is read at rest, as under the microscope) ...
+    pub rest_speed_m_s: f64,
+    /// ... or until this much relaxation time has passed, s (≥ `relax_time_s`).
+    pub relax_max_time_s: f64,
     /// Clearance between the blade's rear-most point (its top, for a blade leaning back)
     /// and the downstream groove edge when the sweep ends, mm.
     pub run_out_mm: f64,
@@ -146,6 +153,7 @@ impl Validate for DepositionParams {
             ("run_out_mm", self.run_out_mm),
             ("settle_time_s", self.settle_time_s),
             ("relax_time_s", self.relax_time_s),
+            ("blade_thickness_mm", self.blade_thickness_mm),
         ] {
             crate::error::check_non_negative(k, v)?;
         }
@@ -161,6 +169,21 @@ impl Validate for DepositionParams {
             return Err(FieldError::new(
                 "fibre_min_length_um",
                 format!("must be >= fibre_diameter_um ({}), got {}", self.fibre_diameter_um, self.fibre_min_length_um),
+            ));
+        }
+        check_positive("rest_speed_m_s", self.rest_speed_m_s)?;
+        if self.relax_max_time_s.is_nan() || self.relax_max_time_s < self.relax_time_s {
+            return Err(FieldError::new(
+                "relax_max_time_s",
+                format!("must be >= relax_time_s ({}), got {}", self.relax_time_s, self.relax_max_time_s),
+            ));
+        }
+        // the slab's back lower corner must not cut into the plate (blades leaning back)
+        let back_corner = self.blade_gap_um * 1e-3 + self.blade_thickness_mm * self.blade_angle_deg.to_radians().cos();
+        if back_corner < 0.0 {
+            return Err(FieldError::new(
+                "blade_thickness_mm",
+                format!("the blade's back lower corner would lie {:.3} mm below the plate top", -back_corner),
             ));
         }
         if self.insert_attempts == 0 {
@@ -250,6 +273,10 @@ pub struct DepositionScene {
     pub settle_gravity_factor: f64,
     /// Blade speed during the sweep, m/s.
     pub blade_speed: f64,
+    /// Most relaxation steps (the run stops earlier once at rest).
+    pub relax_max_steps: u64,
+    /// Rest criterion: largest speed over the groove, m/s.
+    pub rest_speed: f64,
 }
 
 /// The final state of a deposition run.
@@ -271,6 +298,42 @@ pub struct DepositionResult {
     pub steps: u64,
     /// Largest blade force magnitude seen during the sweep, N.
     pub max_blade_force: f64,
+    /// Largest speed of a sphere over the groove when the run ended, m/s.
+    pub final_max_speed: f64,
+    /// Whether that speed was below the rest speed (false: stopped by `relax_max_time_s`).
+    pub at_rest: bool,
+}
+
+/// Steps between two checks of the rest criterion during the relaxation.
+const REST_CHECK_EVERY: u64 = 200;
+
+/// Largest speed of a sphere whose centre lies over x ∈ [x0, x1].
+fn max_speed_over(w: &World, x0: f64, x1: f64) -> f64 {
+    let p = &w.particles;
+    (0..p.len()).filter(|&i| p.pos[i].x >= x0 && p.pos[i].x <= x1).map(|i| p.vel[i].norm()).fold(0.0, f64::max)
+}
+
+/// Phase of a deposition run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Heap settling, blade at rest.
+    Settle,
+    /// Blade moving.
+    Sweep,
+    /// Blade stopped, layer relaxing.
+    Relax,
+}
+
+/// What an observer of [`DepositionScene::run_observed`] sees after a step.
+pub struct StepView<'a> {
+    /// Steps done.
+    pub step: u64,
+    /// Phase the step belonged to.
+    pub phase: Phase,
+    /// The engine world.
+    pub world: &'a World,
+    /// The plate and blade (blade at its current position, per-particle wall forces of the step).
+    pub walls: &'a SceneWalls,
 }
 
 /// One object to place: a sphere (PEEK) or a fibre of `n` spheres.
@@ -436,11 +499,14 @@ pub fn build(
         gap: p.blade_gap_um * um,
         angle: p.blade_angle_deg.to_radians(),
         length: p.blade_length_mm * mm,
+        thickness: p.blade_thickness_mm * mm,
         velocity: V3::zeros(),
     };
     let walls = SceneWalls::new(plate, blade, GLASS, n);
     // The sweep ends when the blade's rear-most point is `run_out` past the groove, so the
     // blade and the powder riding on it are clear of the layer.
+    // (the rear-most point of the front face, which the powder rides on; the slab's back
+    // lower corner of a forward-leaning blade is T·sin α above the plate, clear of the layer)
     let rear = (blade.angle.cos() * blade.length).min(0.0);
     let travel = lg + p.run_out_mm * mm - rear - blade_x_start;
     let phase_steps = [
@@ -458,6 +524,8 @@ pub fn build(
         width,
         settle_gravity_factor: p.settle_gravity_factor,
         blade_speed: p.blade_speed_m_s,
+        relax_max_steps: (p.relax_max_time_s / dt).ceil() as u64,
+        rest_speed: p.rest_speed_m_s,
     })
 }
 
@@ -556,21 +624,59 @@ fn place_pieces(
 }
 
 impl DepositionScene {
-    /// Total steps of the run.
+    /// The groove, domain and blade-gap geometry the layer is read in.
+    pub fn layer_geometry(&self) -> layer::LayerGeometry {
+        layer::LayerGeometry {
+            x0: self.plate.x0,
+            x1: self.plate.x1,
+            depth: self.plate.depth,
+            width: self.width,
+            blade_gap: self.walls.blade.gap,
+        }
+    }
+
+    /// Steps of the run up to the shortest relaxation (`relax_time_s`).
     pub fn total_steps(&self) -> u64 {
         self.phase_steps.iter().sum()
     }
 
+    /// Most steps the run can take (relaxation up to `relax_max_time_s`).
+    pub fn max_steps(&self) -> u64 {
+        self.phase_steps[0] + self.phase_steps[1] + self.relax_max_steps
+    }
+
     /// Run settle → sweep → relax, calling `progress(done, total)` every 1000 steps.
-    pub fn run(mut self, progress: &mut dyn FnMut(u64, u64)) -> anyhow::Result<DepositionResult> {
+    pub fn run(self, progress: &mut dyn FnMut(u64, u64)) -> anyhow::Result<DepositionResult> {
+        self.run_observed(progress, 0, &mut |_| {})
+    }
+
+    /// [`Self::run`], also calling `observe` after every `every`-th step (0: never) with the
+    /// world, the walls and the blade's edge position (trajectory studies, tests).
+    pub fn run_observed(
+        mut self,
+        progress: &mut dyn FnMut(u64, u64),
+        every: u64,
+        observe: &mut dyn FnMut(&StepView),
+    ) -> anyhow::Result<DepositionResult> {
         let speed = self.blade_speed;
         let total = self.total_steps();
+        let cap = self.max_steps();
         let dt = self.world.params.dt;
         let [settle, sweep, _] = self.phase_steps;
         let mut max_f: f64 = 0.0;
         let mut x_edge = self.blade_x_start;
         let g = self.world.params.gravity;
-        for s in 0..total {
+        let (gx0, gx1) = (self.plate.x0, self.plate.x1);
+        let mut steps_run = 0;
+        let mut final_speed = f64::NAN;
+        for s in 0..cap {
+            if s >= total && (s - total).is_multiple_of(REST_CHECK_EVERY) {
+                final_speed = max_speed_over(&self.world, gx0, gx1);
+                if final_speed < self.rest_speed {
+                    break;
+                }
+            }
+            steps_run = s + 1;
             let moving = s >= settle && s < settle + sweep;
             self.world.params.gravity = if s < settle { g * self.settle_gravity_factor } else { g };
             self.walls.blade.velocity = if moving { V3::new(speed, 0.0, 0.0) } else { V3::zeros() };
@@ -581,9 +687,22 @@ impl DepositionScene {
             self.walls.blade.x_edge = x_edge;
             self.walls.apply(&mut self.world);
             max_f = max_f.max(self.walls.blade_force.norm());
-            if (s + 1) % 1000 == 0 {
-                progress(s + 1, total);
+            if every > 0 && (s + 1) % every == 0 {
+                let phase = if s < settle {
+                    Phase::Settle
+                } else if s < settle + sweep {
+                    Phase::Sweep
+                } else {
+                    Phase::Relax
+                };
+                observe(&StepView { step: s + 1, phase, world: &self.world, walls: &self.walls });
             }
+            if (s + 1) % 1000 == 0 {
+                progress(s + 1, cap);
+            }
+        }
+        if steps_run == cap {
+            final_speed = max_speed_over(&self.world, gx0, gx1);
         }
         self.world.check().map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
         let p = &self.world.particles;
@@ -599,8 +718,10 @@ impl DepositionScene {
             counts: self.counts,
             spheres: p.len(),
             dt,
-            steps: total,
+            steps: steps_run,
             max_blade_force: max_f,
+            final_max_speed: final_speed,
+            at_rest: final_speed < self.rest_speed,
         })
     }
 }

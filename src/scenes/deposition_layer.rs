@@ -30,6 +30,24 @@ pub struct LayerParams {
     pub spacing_um: f64,
     /// Slabs of the packing profile over the groove depth.
     pub packing_bins: usize,
+    /// What to do with *strays*, spheres over the groove lying wholly above the blade's
+    /// lower edge at the end (z − r > gap): they cannot be part of the scraped layer and
+    /// were put there after the blade passed (docs/deposition.md: launched by the release
+    /// of the elastic energy the blade edge stores in the jammed groove content).
+    #[serde(default)]
+    pub strays: StrayRule,
+}
+
+/// Treatment of strays in the contour and packing (see [`LayerParams::strays`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StrayRule {
+    /// Leave them out of the contour and packing (counted and reported; the contour with
+    /// them is reported too).
+    #[default]
+    Exclude,
+    /// Keep them (the contour is the highest surface of everything present).
+    Keep,
 }
 
 impl Validate for LayerParams {
@@ -58,6 +76,8 @@ pub struct LayerGeometry {
     pub depth: f64,
     /// Domain width (side walls at y = 0 and y = width).
     pub width: f64,
+    /// Height of the blade's lower edge above the plate top during the sweep.
+    pub blade_gap: f64,
 }
 
 /// One cross-section's reading.
@@ -75,6 +95,9 @@ pub struct SectionReading {
     pub std: f64,
     /// Standard deviation about the least-squares line, m.
     pub std_detrended: f64,
+    /// Population standard deviation of the contour of everything present (strays
+    /// included), m; equal to `std` under [`StrayRule::Keep`].
+    pub std_with_strays: f64,
     /// Fraction of grid points covered by a particle (1: no hole down to the groove bottom).
     pub covered: f64,
 }
@@ -90,9 +113,10 @@ pub struct LayerReading {
     pub packing: Vec<f64>,
     /// Solid fraction of the whole groove window (mean of the slabs).
     pub packing_mean: f64,
-    /// Spheres over the groove lying wholly above the plate top (z − r > 0): not held by
-    /// the groove; after a gap-0 sweep they can only have come over or around the blade.
+    /// Spheres over the groove lying wholly above the plate top (z − r > 0).
     pub above_plate: usize,
+    /// Strays: spheres over the groove lying wholly above the blade's lower edge (z − r > gap).
+    pub strays: usize,
 }
 
 /// Read the layer left in the groove.
@@ -112,14 +136,21 @@ pub fn read_layer(
         return Err(FieldError::new("wall_margin_um", "leaves no room between the side walls").into());
     }
     // Only particles over the groove (the heap pushed beyond it is not part of the layer).
+    let (mut all_pos, mut all_rad) = (Vec::new(), Vec::new());
     let (mut pos, mut rad) = (Vec::new(), Vec::new());
-    let mut above_plate = 0;
+    let (mut above_plate, mut strays) = (0, 0);
     for (x, &r) in positions.iter().zip(radii) {
         if x[0] + r > g.x0 && x[0] - r < g.x1 {
-            pos.push(*x);
-            rad.push(r);
+            all_pos.push(*x);
+            all_rad.push(r);
             if x[2] - r > 0.0 {
                 above_plate += 1;
+            }
+            let stray = x[2] - r > g.blade_gap;
+            strays += stray as usize;
+            if !stray || p.strays == StrayRule::Keep {
+                pos.push(*x);
+                rad.push(r);
             }
         }
     }
@@ -134,6 +165,12 @@ pub fn read_layer(
         let cs = CrossSection { start: [xa, y], end: [xb, y] };
         let prof = surface_profile(&pos, &rad, &cs, &sp)?;
         let r = profile_roughness(&prof.s, &prof.height)?;
+        let std_with_strays = if p.strays == StrayRule::Keep {
+            r.std
+        } else {
+            let all = surface_profile(&all_pos, &all_rad, &cs, &sp)?;
+            profile_roughness(&all.s, &all.height)?.std
+        };
         let covered = prof.covered.iter().filter(|c| **c).count() as f64 / prof.covered.len() as f64;
         sections.push(SectionReading {
             y,
@@ -142,13 +179,14 @@ pub fn read_layer(
             mean: r.mean,
             std: r.std,
             std_detrended: r.std_detrended,
+            std_with_strays,
             covered,
         });
     }
     let win = XyWindow { x: [xa, xb], y: [0.0, g.width] };
     let pp = packing_profile_z(&pos, &rad, &win, -g.depth, 0.0, p.packing_bins)?;
     let packing_mean = pp.fraction.iter().sum::<f64>() / pp.fraction.len() as f64;
-    Ok(LayerReading { sections, packing_z: pp.z, packing: pp.fraction, packing_mean, above_plate })
+    Ok(LayerReading { sections, packing_z: pp.z, packing: pp.fraction, packing_mean, above_plate, strays })
 }
 
 /// Mean and sample standard deviation (n − 1) of `v`; the deviation is 0 for one value.

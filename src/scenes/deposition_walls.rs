@@ -49,6 +49,12 @@ pub struct Blade {
     pub angle: f64,
     /// Length of the blade from the edge up, m.
     pub length: f64,
+    /// Thickness of the blade (a slab; its lower end face is perpendicular to its length,
+    /// so for angles ≤ 90° the front edge is its lowest point), m. A slab, not a line: a
+    /// sphere pressed through the front face meets the slab's interior and is pushed back
+    /// out of the face it entered by (a zero-thickness blade flips the normal once the
+    /// overlap exceeds the radius and shoots the sphere out behind the blade).
+    pub thickness: f64,
     /// Velocity of the blade (rigid translation), m/s.
     pub velocity: V3,
 }
@@ -69,27 +75,32 @@ impl Blade {
 /// upstream side, bottom, downstream side, downstream edge, plate top (downstream), blade.
 pub const FEATURES: usize = 8;
 
-/// Closest feature point (x, z) of a sphere centre (x, z) for each feature, and
-/// whether the feature can touch (the centre is in the feature's region).
-/// Returns (dx, dz) from the feature point to the centre, the unit normal (towards
-/// the centre) and the signed distance, or `None`.
+/// Signed distance and unit normal (towards the centre) from feature `k` of the plate to
+/// a sphere centre (x, z), or `None` when the centre is outside the feature's region.
+/// A centre inside the plate's solid (pushed through a face) belongs to the nearest face
+/// only, with a negative distance, so it is pushed back out the way it came (before this
+/// rule a centre pushed through a groove side met the plate top from below, at an overlap
+/// above its radius, and was shot upwards: docs/deposition.md, strays).
 fn plate_feature(g: &GroovePlate, k: usize, x: f64, z: f64) -> Option<(f64, (f64, f64))> {
     let (x0, x1, zb) = (g.x0, g.x1, -g.depth);
+    // inside the upstream / downstream block, closer to the groove side than to the top
+    let side_up = z < 0.0 && z > zb && x < x0 && x0 - x < -z;
+    let side_down = z < 0.0 && z > zb && x > x1 && x - x1 < -z;
     match k {
         // plate top, upstream: x < x0, normal +z
-        0 => (x < x0).then_some((z, (0.0, 1.0))),
+        0 => (x < x0 && !side_up).then_some((z, (0.0, 1.0))),
         // upstream convex edge (x0, 0): region x > x0, z > 0
         1 => edge(x - x0, z, x > x0 && z > 0.0),
         // upstream groove side x = x0, z in (zb, 0): normal +x
-        2 => (z < 0.0 && z > zb && x >= x0).then_some((x - x0, (1.0, 0.0))),
-        // groove bottom z = zb, x in (x0, x1): normal +z
-        3 => (x > x0 && x < x1 && z >= zb).then_some((z - zb, (0.0, 1.0))),
+        2 => (z < 0.0 && z > zb && (x >= x0 || side_up)).then_some((x - x0, (1.0, 0.0))),
+        // groove bottom z = zb, x in (x0, x1): normal +z (also from below the bottom)
+        3 => (x > x0 && x < x1).then_some((z - zb, (0.0, 1.0))),
         // downstream side x = x1: normal −x
-        4 => (z < 0.0 && z > zb && x <= x1).then_some((x1 - x, (-1.0, 0.0))),
+        4 => (z < 0.0 && z > zb && (x <= x1 || side_down)).then_some((x1 - x, (-1.0, 0.0))),
         // downstream convex edge (x1, 0): region x < x1, z > 0
         5 => edge(x - x1, z, x < x1 && z > 0.0),
         // plate top, downstream: x > x1
-        6 => (x > x1).then_some((z, (0.0, 1.0))),
+        6 => (x > x1 && !side_down).then_some((z, (0.0, 1.0))),
         _ => None,
     }
 }
@@ -103,14 +114,29 @@ fn edge(dx: f64, dz: f64, region: bool) -> Option<(f64, (f64, f64))> {
     (d > 0.0).then(|| (d, (dx / d, dz / d)))
 }
 
-/// Distance and normal from the blade segment to the centre (x, z).
-fn blade_feature(b: &Blade, x: f64, z: f64) -> Option<(f64, (f64, f64))> {
+/// Signed distance and unit normal (towards the centre) from the blade slab to the centre
+/// (x, z). In the blade's frame, t runs along the blade from the front edge and w across
+/// it from the front (powder-side) face into the glass; the slab is t ∈ [0, L], w ∈ [0, T].
+/// Outside: distance to the closest slab point. Inside: minus the depth below the nearest
+/// face, with that face's outward normal. A zero thickness is a line (the old model).
+pub fn blade_feature(b: &Blade, x: f64, z: f64) -> Option<(f64, (f64, f64))> {
     let (ux, uz) = b.direction();
+    // back normal (into the glass from the front face): the front face's powder side is +(uz, −ux)
+    let (bx, bz) = (-uz, ux);
     let (px, pz) = (x - b.x_edge, z - b.gap);
-    let t = (px * ux + pz * uz).clamp(0.0, b.length);
-    let (dx, dz) = (px - t * ux, pz - t * uz);
-    let d = dx.hypot(dz);
-    (d > 0.0).then(|| (d, (dx / d, dz / d)))
+    let t = px * ux + pz * uz;
+    let w = px * bx + pz * bz;
+    let (th, l) = (b.thickness.max(0.0), b.length);
+    let (tc, wc) = (t.clamp(0.0, l), w.clamp(0.0, th));
+    let (dt, dw) = (t - tc, w - wc);
+    if dt != 0.0 || dw != 0.0 {
+        let d = dt.hypot(dw);
+        return Some((d, ((dt * ux + dw * bx) / d, (dt * uz + dw * bz) / d)));
+    }
+    // inside the slab (or on its mid-surface when T = 0): the nearest face
+    let faces = [(w, (-bx, -bz)), (th - w, (bx, bz)), (t, (-ux, -uz)), (l - t, (ux, uz))];
+    let (depth, n) = faces.iter().copied().fold((f64::INFINITY, (0.0, 0.0)), |a, f| if f.0 < a.0 { f } else { a });
+    (th > 0.0).then_some((-depth, n))
 }
 
 /// The scene's analytic walls and their per-(particle, feature) contact history.
@@ -132,6 +158,10 @@ pub struct SceneWalls {
     pub active: [usize; FEATURES],
     /// Force exerted on the blade in the last evaluation (x, y, z), N.
     pub blade_force: V3,
+    /// Force of the blade on each particle in the last evaluation, by permanent id, N.
+    pub blade_force_on: Vec<V3>,
+    /// Force of the plate (all seven features) on each particle in the last evaluation, by permanent id, N.
+    pub plate_force_on: Vec<V3>,
 }
 
 impl SceneWalls {
@@ -147,6 +177,8 @@ impl SceneWalls {
             slots_u32: Vec::with_capacity(n),
             active: [0; FEATURES],
             blade_force: V3::zeros(),
+            blade_force_on: vec![V3::zeros(); n],
+            plate_force_on: vec![V3::zeros(); n],
         }
     }
 
@@ -180,18 +212,12 @@ impl SceneWalls {
                 let mut t = V3::zeros();
                 let mut cnt = [0u8; FEATURES];
                 let near_plate = x.z < r;
-                let (ux, uz) = blade.direction();
-                let near_blade = {
-                    let (px, pz) = (x.x - blade.x_edge, x.z - blade.gap);
-                    // distance to the infinite line, a cheap bound
-                    (px * uz - pz * ux).abs() < r
-                };
                 let mut fb = V3::zeros();
                 for (k, hk) in h.iter_mut().enumerate() {
                     let (geo, v_wall) = if k < 7 {
                         (if near_plate { plate_feature(&plate, k, x.x, x.z) } else { None }, V3::zeros())
                     } else {
-                        (if near_blade { blade_feature(&blade, x.x, x.z) } else { None }, blade.velocity)
+                        (blade_feature(&blade, x.x, x.z), blade.velocity)
                     };
                     let contact = geo.and_then(|(d, (nx, nz))| {
                         let delta = r - d;
@@ -206,6 +232,8 @@ impl SceneWalls {
                         continue;
                     };
                     let m = p.mass[s];
+                    // signed lever arm: the contact point is at −arm·n from the centre (on
+                    // the face, also for a centre inside the solid, arm < 0)
                     let arm = r - delta;
                     let (v, om) = (p.vel[s], p.omega[s]);
                     let v_rel = v - (om * arm).cross(&nrm) - v_wall;
@@ -227,11 +255,13 @@ impl SceneWalls {
             .collect();
         self.active = [0; FEATURES];
         let mut blade_force = V3::zeros();
-        for (c, fb) in &counts {
+        for (id, (c, fb)) in counts.iter().enumerate() {
             for (a, &ck) in self.active.iter_mut().zip(c) {
                 *a += ck as usize;
             }
             blade_force -= *fb;
+            self.blade_force_on[id] = *fb;
+            self.plate_force_on[id] = self.out[id].0 - *fb;
         }
         let p = &mut w.particles;
         for id in 0..self.out.len() {

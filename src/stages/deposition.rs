@@ -18,7 +18,7 @@ use crate::error::{check_closed, check_positive, FieldError, InputError, Validat
 use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{Params, Stage, StageContext};
 use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel, Series, SeriesStyle, XyChart};
-use crate::scenes::deposition::layer::{self, LayerGeometry, LayerParams};
+use crate::scenes::deposition::layer::{self, LayerParams};
 use crate::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids};
 use crate::stages::materials::Elastic;
 use serde::Deserialize;
@@ -86,6 +86,46 @@ pub enum RestitutionSource {
     Paper,
 }
 
+/// Where the rolling friction and surface energy (factors X0–X7) come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactsSource {
+    /// The `[contacts]` table of `stages/deposition.toml` (the paper's Table 10 values and
+    /// its fixed X2–X4, X6, X7): the stage must not have `ga` among its inputs.
+    Table10,
+    /// The `ga` stage's `ga_choice.json` (factors it lacks stay at `[contacts]`): the stage
+    /// must have `ga` among its inputs in pipeline.toml.
+    Ga,
+}
+
+impl ContactsSource {
+    /// The label written into deposition.csv and contacts.json.
+    pub fn label(self) -> &'static str {
+        match self {
+            ContactsSource::Table10 => "table10",
+            ContactsSource::Ga => "ga",
+        }
+    }
+}
+
+/// The one-line input error when `contacts_source` and the declared inputs disagree
+/// (`ga_declared`: whether `ga` is among the stage's inputs in pipeline.toml).
+pub fn check_contacts_source(source: ContactsSource, ga_declared: bool) -> Result<(), InputError> {
+    match (source, ga_declared) {
+        (ContactsSource::Ga, false) => Err(InputError::new(
+            "stages/deposition.toml",
+            "contacts_source",
+            "is \"ga\" but `ga` is not among [stage.deposition] inputs in pipeline.toml (add it, or set \"table10\")",
+        )),
+        (ContactsSource::Table10, true) => Err(InputError::new(
+            "stages/deposition.toml",
+            "contacts_source",
+            "is \"table10\" but `ga` is among [stage.deposition] inputs in pipeline.toml (set \"ga\", or remove the input)",
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Verify tolerances (relative, stated before the runs).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -106,7 +146,11 @@ pub struct DepositionStageParams {
     pub powders: Vec<PowderSpec>,
     /// Restitution source.
     pub restitution_source: RestitutionSource,
-    /// Rolling friction / surface energy when no `ga` stage is in the DAG.
+    /// Source of the rolling friction / surface energy factors; must agree with whether
+    /// `ga` is among the stage's inputs (checked at the start of the run, exit 2 if not).
+    pub contacts_source: ContactsSource,
+    /// Rolling friction / surface energy of `contacts_source = "table10"` (and the
+    /// fallback of factors a `ga_choice.json` lacks).
     pub contacts: ContactTable,
     /// The scene.
     pub scene: DepositionParams,
@@ -266,6 +310,9 @@ impl Stage for Deposition {
 
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         let prm: DepositionStageParams = ctx.params().parse()?;
+        // `ga` declared ⇔ its store directory is visible (every build holds manifest.json).
+        let ga_declared = ctx.input("ga", crate::pipeline::manifest::MANIFEST).is_ok();
+        check_contacts_source(prm.contacts_source, ga_declared)?;
         let peek_d = crate::stages::psd::read_samples(&ctx.input("psd", "peek_samples.csv")?)?;
         let cf_l = crate::stages::psd::read_samples(&ctx.input("psd", "cf_samples.csv")?)?;
         // μ per pair from the incline stage.
@@ -287,7 +334,8 @@ impl Stage for Deposition {
         for k in 0..8 {
             source.insert(format!("X{k}"), "stages/deposition.toml [contacts]".to_string());
         }
-        if let Ok(path) = ctx.input("ga", "ga_choice.json") {
+        if prm.contacts_source == ContactsSource::Ga {
+            let path = ctx.input("ga", "ga_choice.json")?;
             let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path)?)?;
             let f = ga_factors(&v);
             anyhow::ensure!(!f.is_empty(), "ga_choice.json holds none of the factors X0..X7");
@@ -319,6 +367,7 @@ impl Stage for Deposition {
                     "surface_energy": c.gamma, "surface_energy_simulated": c.gamma * fac})
             };
             let j = serde_json::json!({
+                "contacts_source": prm.contacts_source,
                 "factors": table,
                 "factor_source": source,
                 "mu_source": "incline stage (incline.csv)",
@@ -334,7 +383,7 @@ impl Stage for Deposition {
             });
             std::fs::write(ctx.out("contacts.json")?, serde_json::to_string_pretty(&j)? + "\n")?;
         }
-        let source_label = if source.values().any(|s| s.starts_with("ga")) { "ga" } else { "contacts_table" };
+        let source_label = prm.contacts_source.label();
 
         // Build every scene first (cheap) to size the progress bar.
         let mut scenes = Vec::new();
@@ -345,13 +394,13 @@ impl Stage for Deposition {
                 scenes.push((ip, seed, sc));
             }
         }
-        let total: u64 = scenes.iter().map(|s| s.2.total_steps()).sum();
+        let total: u64 = scenes.iter().map(|s| s.2.max_steps()).sum();
         let pb = ctx.progress(total, "deposition runs");
         let mut done = 0u64;
         let mut runs = Vec::new();
         for (ip, seed, sc) in scenes {
-            let steps = sc.total_steps();
-            let geom = LayerGeometry { x0: sc.plate.x0, x1: sc.plate.x1, depth: sc.plate.depth, width: sc.width };
+            let steps = sc.max_steps();
+            let geom = sc.layer_geometry();
             let result = sc.run(&mut |d, _| pb.set_position(done + d))?;
             done += steps;
             pb.set_position(done);
@@ -374,6 +423,10 @@ struct PowderStats {
     improvement_u: f64,
     height: f64,
     packing: f64,
+    /// Mean σ of the contour with the strays (µm).
+    with_strays: f64,
+    /// Mean number of strays per run.
+    strays: f64,
 }
 
 fn stats(prm: &DepositionStageParams, runs: &[RunOut]) -> Vec<PowderStats> {
@@ -398,9 +451,25 @@ fn stats(prm: &DepositionStageParams, runs: &[RunOut]) -> Vec<PowderStats> {
         )
         .0;
         let packing = layer::mean_std(&rs.iter().map(|r| r.reading.packing_mean).collect::<Vec<_>>()).0;
+        let with_strays = layer::mean_std(
+            &rs.iter().flat_map(|r| r.reading.sections.iter().map(|s| s.std_with_strays * 1e6)).collect::<Vec<_>>(),
+        )
+        .0;
+        let strays = layer::mean_std(&rs.iter().map(|r| r.reading.strays as f64).collect::<Vec<_>>()).0;
         let (improvement, improvement_u) =
             if ip == 0 { (0.0, 0.0) } else { layer::improvement(out[0].mean, out[0].se, mean, se) };
-        out.push(PowderStats { mean, spread, se, n: all.len(), improvement, improvement_u, height, packing });
+        out.push(PowderStats {
+            mean,
+            spread,
+            se,
+            n: all.len(),
+            improvement,
+            improvement_u,
+            height,
+            packing,
+            with_strays,
+            strays,
+        });
     }
     out
 }
@@ -408,12 +477,12 @@ fn stats(prm: &DepositionStageParams, runs: &[RunOut]) -> Vec<PowderStats> {
 fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut], source: &str) -> anyhow::Result<()> {
     let st = stats(prm, runs);
     let mut csv = String::from(
-        "powder,cf_mass_fraction,sigma_um_mean,sigma_um_spread,sigma_um_se,n_readings,improvement_pct,improvement_u_pct,mean_height_um,packing_fraction,contacts_source\n",
+        "powder,cf_mass_fraction,sigma_um_mean,sigma_um_spread,sigma_um_se,n_readings,improvement_pct,improvement_u_pct,mean_height_um,packing_fraction,contacts_source,sigma_with_strays_um_mean,strays_per_run\n",
     );
     for (p, s) in prm.powders.iter().zip(&st) {
         writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             p.name,
             p.cf_mass_fraction,
             s.mean,
@@ -424,12 +493,14 @@ fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut
             s.improvement_u * 100.0,
             s.height,
             s.packing,
-            source
+            source,
+            s.with_strays,
+            s.strays
         )?;
     }
     std::fs::write(ctx.out("deposition.csv")?, csv)?;
     let mut rcsv = String::from(
-        "powder,seed,section,y_um,sigma_um,sigma_detrended_um,mean_height_um,covered_fraction,packing_fraction,above_plate,peek_spheres,fibres,spheres,steps,dt_s,max_blade_force_n\n",
+        "powder,seed,section,y_um,sigma_um,sigma_detrended_um,mean_height_um,covered_fraction,packing_fraction,above_plate,peek_spheres,fibres,spheres,steps,dt_s,max_blade_force_n,sigma_with_strays_um,strays,at_rest,final_max_speed_m_s\n",
     );
     let mut prof = String::from("powder,seed,section,x_um,height_um\n");
     let mut pack = String::from("powder,seed,z_um,fraction\n");
@@ -438,7 +509,7 @@ fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut
         for (k, s) in r.reading.sections.iter().enumerate() {
             writeln!(
                 rcsv,
-                "{name},{},{k},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{name},{},{k},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.seed,
                 s.y * 1e6,
                 s.std * 1e6,
@@ -452,7 +523,11 @@ fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut
                 r.result.spheres,
                 r.result.steps,
                 r.result.dt,
-                r.result.max_blade_force
+                r.result.max_blade_force,
+                s.std_with_strays * 1e6,
+                r.reading.strays,
+                r.result.at_rest,
+                r.result.final_max_speed
             )?;
             for (x, h) in s.x.iter().zip(&s.height) {
                 writeln!(prof, "{name},{},{k},{},{}", r.seed, x * 1e6, h * 1e6)?;

@@ -89,6 +89,18 @@ fn main() -> anyhow::Result<()> {
     let n = sc.world.particles.len();
     let counts = sc.counts;
     let tb = t0.elapsed().as_secs_f64();
+    if std::env::var("DEPO_ESTIMATE_ONLY").is_ok() {
+        println!(
+            "cf={cf} seed={seed} peek={} fibres={} spheres={n} steps_min={steps} steps_max={} dt={:.3e} sphere_steps={:.3e}..{:.3e}",
+            counts.0,
+            counts.1,
+            sc.max_steps(),
+            sc.world.params.dt,
+            n as f64 * steps as f64,
+            n as f64 * sc.max_steps() as f64
+        );
+        return Ok(());
+    }
     let trace = std::env::var("DEPO_TRACE").is_ok();
     let n_ids = sc.world.particles.len();
     let mut tr = Trace::new(n_ids);
@@ -135,12 +147,16 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Step, phase, position, velocity, blade edge x, blade and plate force magnitudes at a
+/// sphere's largest speed.
+type MaxSpeedEvent = (u64, char, [f64; 3], [f64; 3], f64, f64, f64);
+
 /// Per-particle record of the largest speed reached and what acted on it then, plus
 /// snapshots every 500 steps (stray-particle diagnosis, `DEPO_TRACE=1`).
 struct Trace {
     slots: Vec<usize>,
     vmax: Vec<f64>,
-    at: Vec<(u64, char, [f64; 3], [f64; 3], f64, f64, f64)>,
+    at: Vec<MaxSpeedEvent>,
     snaps: Vec<(u64, f64, Vec<[f32; 4]>)>,
     side: Vec<f64>,
     tunnels: Vec<(u64, usize, f64, f64, f64)>,
@@ -207,7 +223,7 @@ impl Trace {
                 );
             }
         }
-        if v.step % 500 == 0 {
+        if v.step.is_multiple_of(500) {
             let snap = self
                 .slots
                 .iter()

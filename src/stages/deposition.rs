@@ -28,6 +28,10 @@ use std::fmt::Write as _;
 /// Blade deposition over a groove.
 pub struct Deposition;
 
+/// Throughput used for the printed cost estimate: sphere-steps per second of this scene
+/// (clumps, analytic walls) measured on the 2-core machine under load (docs/deposition.md).
+pub const SPHERE_STEPS_PER_S: f64 = 1.0e6;
+
 /// One powder of the study.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -395,6 +399,20 @@ impl Stage for Deposition {
             }
         }
         let total: u64 = scenes.iter().map(|s| s.2.max_steps()).sum();
+        // Cost estimate before anything runs (docs/deposition.md: costs).
+        let work: f64 = scenes.iter().map(|s| s.2.max_steps() as f64 * s.2.world.particles.len() as f64).sum();
+        let low: f64 = scenes.iter().map(|s| s.2.total_steps() as f64 * s.2.world.particles.len() as f64).sum();
+        if !ctx.quiet() {
+            eprintln!(
+                "  deposition: {} runs, {:.2e}–{:.2e} sphere-steps: estimated {:.1}–{:.1} min at {:.1e} sphere-steps/s",
+                scenes.len(),
+                low,
+                work,
+                low / SPHERE_STEPS_PER_S / 60.0,
+                work / SPHERE_STEPS_PER_S / 60.0,
+                SPHERE_STEPS_PER_S
+            );
+        }
         let pb = ctx.progress(total, "deposition runs");
         let mut done = 0u64;
         let mut runs = Vec::new();

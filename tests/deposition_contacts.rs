@@ -1,0 +1,37 @@
+//! The deposition stage's `contacts_source` must agree with its declared inputs: "ga"
+//! needs `ga` among the inputs and "table10" its absence; a mismatch is one input-error
+//! line (exit status 2 through the binary) naming the file and the key. The shipped
+//! parameters (stages/deposition.toml + pipeline.toml) are consistent.
+
+use repro::error::InputError;
+use repro::stages::deposition::{check_contacts_source, ContactsSource, DepositionStageParams};
+
+#[test]
+fn contacts_source_and_ga_input_must_agree() {
+    assert!(check_contacts_source(ContactsSource::Table10, false).is_ok());
+    assert!(check_contacts_source(ContactsSource::Ga, true).is_ok());
+    for (src, declared) in [(ContactsSource::Ga, false), (ContactsSource::Table10, true)] {
+        let e: InputError = check_contacts_source(src, declared).unwrap_err();
+        assert_eq!(e.file, "stages/deposition.toml");
+        assert_eq!(e.key, "contacts_source");
+        let line = e.to_string();
+        assert!(!line.contains('\n') && line.contains("pipeline.toml"), "{line}");
+    }
+}
+
+#[test]
+fn shipped_parameters_are_consistent_with_the_shipped_dag() {
+    let text = std::fs::read_to_string("stages/deposition.toml").unwrap();
+    let t: toml::Table = toml::from_str(&text).unwrap();
+    let src: ContactsSource = t["contacts_source"].clone().try_into().unwrap();
+    let pipe: toml::Table = toml::from_str(&std::fs::read_to_string("pipeline.toml").unwrap()).unwrap();
+    let inputs = pipe["stage"]["deposition"]["inputs"].as_array().unwrap();
+    let ga = inputs.iter().any(|v| v.as_str() == Some("ga"));
+    assert!(check_contacts_source(src, ga).is_ok(), "contacts_source {src:?} with ga input {ga}");
+    // and an unknown source is refused by the parameter parser
+    let mut bad = t.clone();
+    bad.insert("contacts_source".into(), toml::Value::String("bbd".into()));
+    bad.insert("materials".into(), pipe["materials"].clone());
+    let p = repro::pipeline::Params::new(bad, "stages/deposition.toml");
+    assert!(p.parse::<DepositionStageParams>().is_err());
+}

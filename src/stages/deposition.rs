@@ -3,10 +3,11 @@
 //!
 //! Inputs: `psd` (peek_samples.csv, cf_samples.csv), `incline` (incline.csv: μ per
 //! pair), `restitution` (restitution.csv: e per pair), `paper_tables` (Table 13; Table 4
-//! when `restitution_source = "paper"`), `materials`, and — when the DAG declares it —
-//! `ga` (`ga_choice.json`: the calibrated rolling friction / surface energy factors).
-//! Without `ga` the `[contacts]` table of `stages/deposition.toml` is used; the source is
-//! written into every output.
+//! when `restitution_source = "paper"`), `materials`, and — with `contacts_source = "ga"`
+//! only, which then requires it among the inputs — `ga` (`ga_choice.json`: the calibrated
+//! rolling friction / surface energy factors). With `contacts_source = "table10"` (the
+//! default) the `[contacts]` table of `stages/deposition.toml` is used and `ga` must not be
+//! an input; a mismatch is an input error (exit 2). The source is written into every output.
 //!
 //! Outputs: `deposition.csv` (per powder: σ mean, spread, standard error, improvement
 //! over PEEK and its uncertainty), `runs.csv` (one row per section and seed),

@@ -117,8 +117,8 @@ fn a_sphere_pressed_into_the_blade_slab_is_pushed_back_out_of_its_front_face() {
     let f = w.particles.force[0];
     let along = f.x * nx + f.z * nz;
     assert!(along > 0.0 && (f.x * ux + f.z * uz).abs() < 1e-9 * along, "force {f:?}");
-    // the same overlap seen from outside (0.7 r short of the face... on the powder side a
-    // centre 0.3 r inside has overlap 1.3 r): larger than a sphere at overlap 0.9 r outside
+    // the centre 0.3 r inside the glass is at overlap 1.3 r: pushed harder than a sphere
+    // whose centre is 0.1 r in front of the face (overlap 0.9 r)
     let mut w2 = world(V3::new(t * ux + 0.1 * r * nx, 0.0, t * uz + 0.1 * r * nz), r, 0.0, V3::zeros());
     let mut walls2 = SceneWalls::new(plate, blade, 0, 1);
     walls2.apply(&mut w2);

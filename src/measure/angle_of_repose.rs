@@ -138,7 +138,7 @@ impl Direction {
 }
 
 /// The sector-averaged surface height h(r) of a heap (or of one wedge of it).
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RadialProfile {
     /// Bin centres r [m] from the heap axis.
     pub r: Vec<f64>,
@@ -149,7 +149,7 @@ pub struct RadialProfile {
 }
 
 /// A straight-line fit h = intercept + slope·r over the fit window of a profile.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LineFit {
     /// Angle of repose atan(−slope) [deg].
     pub angle_deg: f64,
@@ -178,7 +178,7 @@ pub struct LineFit {
 }
 
 /// The reading in one of the four directions.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DirectionReading {
     /// Which direction.
     pub direction: Direction,
@@ -189,7 +189,7 @@ pub struct DirectionReading {
 }
 
 /// Everything the angle-of-repose reading produces.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AorReading {
     /// Reference diameter used [m].
     pub diameter: f64,

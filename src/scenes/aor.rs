@@ -168,7 +168,7 @@ impl Validate for AorScene {
 }
 
 /// The result of one AOR run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct AorRun {
     /// The heap reading (four directions, average, overall fit); `None` when the profile
     /// fit failed and the ISO reading was used.
@@ -197,7 +197,7 @@ pub struct AorRun {
 }
 
 /// What was placed (counts and masses).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlacedSummary {
     /// PEEK spheres.
     pub peek_spheres: usize,

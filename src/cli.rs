@@ -45,8 +45,31 @@ struct Cli {
     /// If another repro holds results/.lock, exit with status 3 instead of waiting.
     #[arg(long, global = true)]
     no_wait: bool,
+    #[command(flatten)]
+    exec: ExecutorArgs,
     #[command(subcommand)]
     command: Command,
+}
+
+/// The case-executor options (global).
+#[derive(Debug, clap::Args)]
+struct ExecutorArgs {
+    /// Where the DOE cases run: local (rayon, default) or slurm (sbatch job arrays; docs/slurm.md).
+    /// Default: pipeline.toml [executor] default. Never changes results or keys.
+    #[arg(long, global = true, value_name = "local|slurm")]
+    executor: Option<String>,
+    /// Slurm partition (overrides pipeline.toml [executor.slurm] partition).
+    #[arg(long, global = true, value_name = "NAME")]
+    slurm_partition: Option<String>,
+    /// Slurm time limit per case, e.g. 02:00:00 (overrides [executor.slurm] time).
+    #[arg(long, global = true, value_name = "TIME")]
+    slurm_time: Option<String>,
+    /// Slurm memory per case, e.g. 4G (overrides [executor.slurm] mem).
+    #[arg(long, global = true, value_name = "MEM")]
+    slurm_mem: Option<String>,
+    /// Slurm CPUs per case, also the case's thread count (overrides [executor.slurm] cpus_per_task).
+    #[arg(long, global = true, value_name = "N")]
+    slurm_cpus_per_task: Option<u32>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -121,6 +144,29 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
+    /// Cases of the case store results/.cases/ (what Slurm tasks run; docs/slurm.md).
+    #[command(hide = true)]
+    Case {
+        #[command(subcommand)]
+        action: CaseAction,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum CaseAction {
+    /// Run one case of the store (a case directory, or its hash under results/.cases/)
+    /// in this process and store its result; a finished case is run again.
+    Run {
+        /// results/.cases/<hash> or <hash>.
+        case: String,
+    },
+    /// List the cases of the store: hash, kind, done / failed / pending.
+    List,
+}
+
+/// The case kinds this binary can run (`repro case run` finds a case's kind here).
+pub fn case_kinds() -> Vec<crate::pipeline::cases::KindEntry> {
+    vec![crate::pipeline::cases::KindEntry::of::<crate::stages::calibration::AorCase>()]
 }
 
 /// Entry point of the `repro` binary; returns the process exit status.
@@ -186,7 +232,9 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
     }
     let options = RunOptions { quiet: cli.quiet, wait_for_lock: !cli.no_wait };
     let load = || -> anyhow::Result<Pipeline> {
-        Ok(Pipeline::load(&cli.root, cli.profile.as_deref(), registry())?.with_options(options))
+        let p = Pipeline::load(&cli.root, cli.profile.as_deref(), registry())?.with_options(options);
+        let exec = case_executor(&cli.exec, &p.config().executor)?;
+        Ok(p.with_case_executor(exec))
     };
     match cli.command {
         Command::All => {
@@ -278,6 +326,107 @@ fn execute(cli: Cli, registry: fn() -> Vec<Box<dyn Stage>>) -> anyhow::Result<i3
         }
         Command::Impact { file, out } => {
             crate::fem::run_impact_file(&file, &out, cli.quiet)?;
+            Ok(0)
+        }
+        Command::Case { action } => run_case_action(&cli.root, action, cli.quiet),
+    }
+}
+
+/// The case executor from `--executor` / `--slurm-*` over pipeline.toml's `[executor]`;
+/// every option is checked here, before anything runs (exit 2, results/ untouched).
+fn case_executor(
+    cli: &ExecutorArgs,
+    cfg: &crate::pipeline::config::ExecutorConfig,
+) -> anyhow::Result<crate::pipeline::CaseExecutor> {
+    use crate::pipeline::config::ExecutorKind;
+    let kind = match &cli.executor {
+        Some(e) => ExecutorKind::parse(e, "command line", "--executor")?,
+        None => cfg.default,
+    };
+    let any_slurm = cli.slurm_partition.is_some()
+        || cli.slurm_time.is_some()
+        || cli.slurm_mem.is_some()
+        || cli.slurm_cpus_per_task.is_some();
+    if kind == ExecutorKind::Local {
+        if any_slurm {
+            return Err(InputError::new(
+                "command line",
+                "--executor",
+                "--slurm-* options need --executor slurm (or [executor] default = \"slurm\" in pipeline.toml)",
+            )
+            .into());
+        }
+        return Ok(crate::pipeline::CaseExecutor::Local);
+    }
+    let mut o = cfg.slurm.clone();
+    if let Some(v) = &cli.slurm_partition {
+        o.partition = Some(v.clone());
+    }
+    if let Some(v) = &cli.slurm_time {
+        o.time = Some(v.clone());
+    }
+    if let Some(v) = &cli.slurm_mem {
+        o.mem = Some(v.clone());
+    }
+    if let Some(v) = cli.slurm_cpus_per_task {
+        o.cpus_per_task = v;
+    }
+    o.validate("command line", "--slurm-")?;
+    o.check_environment()?;
+    Ok(crate::pipeline::CaseExecutor::Slurm(o))
+}
+
+/// `repro case run|list`.
+fn run_case_action(root: &std::path::Path, action: CaseAction, quiet: bool) -> anyhow::Result<i32> {
+    use crate::pipeline::cases::{kind_of, CaseStore};
+    match action {
+        CaseAction::Run { case } => {
+            let path = PathBuf::from(&case);
+            let (store, hash) = if path.join(crate::pipeline::cases::INPUT_FILE).is_file() {
+                let path = std::path::absolute(&path)?;
+                let hash = path.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
+                (CaseStore::at(path.parent().unwrap_or(std::path::Path::new("."))), hash)
+            } else {
+                let store = CaseStore::in_results(&root.join("results"));
+                if !store.case_dir(&case).join(crate::pipeline::cases::INPUT_FILE).is_file() {
+                    return Err(InputError::new(
+                        "command line",
+                        "case",
+                        format!("no case `{case}`: give results/.cases/<hash> or a hash under {}", store.dir().display()),
+                    )
+                    .into());
+                }
+                (store, case)
+            };
+            let t0 = std::time::Instant::now();
+            store.run_one(&hash, &case_kinds())?;
+            if !quiet {
+                eprintln!("case {hash} done in {:.1} s", t0.elapsed().as_secs_f64());
+            }
+            Ok(0)
+        }
+        CaseAction::List => {
+            let store = CaseStore::in_results(&root.join("results"));
+            let mut hashes: Vec<String> = std::fs::read_dir(store.dir())
+                .map(|d| {
+                    d.flatten()
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .filter(|n| !n.starts_with('.'))
+                        .collect()
+                })
+                .unwrap_or_default();
+            hashes.sort();
+            for h in &hashes {
+                let kind = store.input(h).and_then(|t| kind_of(&t)).unwrap_or_else(|e| format!("(bad input: {e})"));
+                let state = if store.has_result(h) {
+                    "done".to_string()
+                } else if let Some(e) = store.error(h) {
+                    format!("failed: {}", e.lines().next().unwrap_or(""))
+                } else {
+                    "pending".to_string()
+                };
+                println!("{h}  {kind}  {state}");
+            }
             Ok(0)
         }
     }

@@ -4,6 +4,7 @@
 //! so that the binary can exit with status 2 before touching `results/`.
 
 use crate::error::InputError;
+use crate::pipeline::slurm::SlurmOptions;
 use crate::pipeline::Params;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -50,6 +51,50 @@ pub struct PipelineConfig {
     pub profiles: BTreeMap<String, ProfileDecl>,
     /// The `[materials]` table (empty when absent).
     pub materials: toml::Table,
+    /// The `[executor]` section: where DOE cases run (never part of a key).
+    pub executor: ExecutorConfig,
+}
+
+/// The `[executor]` section of `pipeline.toml`:
+///
+/// ```toml
+/// [executor]
+/// default = "local"          # or "slurm"; `--executor` overrides it
+/// [executor.slurm]           # each key overridable by --slurm-<key>
+/// partition = "compute"      # absent: the cluster's default partition
+/// time = "02:00:00"          # per task; absent: the partition's limit
+/// mem = "4G"                 # per task; absent: the cluster's default
+/// cpus_per_task = 1
+/// poll_seconds = 2.0
+/// extra_args = ["--account=me"]
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ExecutorConfig {
+    /// `local` or `slurm` when nothing is given on the command line.
+    pub default: ExecutorKind,
+    /// Slurm options.
+    pub slurm: SlurmOptions,
+}
+
+/// Which case executor (see [`crate::pipeline::cases::CaseExecutor`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ExecutorKind {
+    /// In this process (rayon).
+    #[default]
+    Local,
+    /// `sbatch --array` on a Slurm cluster.
+    Slurm,
+}
+
+impl ExecutorKind {
+    /// Parse `local` / `slurm`.
+    pub fn parse(s: &str, file: &str, key: &str) -> Result<Self, InputError> {
+        match s {
+            "local" => Ok(ExecutorKind::Local),
+            "slurm" => Ok(ExecutorKind::Slurm),
+            other => Err(InputError::new(file, key, format!("unknown executor `{other}`; allowed: local, slurm"))),
+        }
+    }
 }
 
 const FILE: &str = "pipeline.toml";
@@ -120,6 +165,7 @@ impl PipelineConfig {
             stages: BTreeMap::new(),
             profiles: BTreeMap::new(),
             materials: toml::Table::new(),
+            executor: ExecutorConfig::default(),
         };
         for (k, v) in &top {
             match k.as_str() {
@@ -135,11 +181,12 @@ impl PipelineConfig {
                     }
                 }
                 "materials" => cfg.materials = as_table(v, k)?.clone(),
+                "executor" => cfg.executor = parse_executor(as_table(v, k)?)?,
                 _ => {
                     return Err(InputError::new(
                         FILE,
                         k,
-                        "unknown top-level key; allowed: default_profile, stage, profile, materials",
+                        "unknown top-level key; allowed: default_profile, stage, profile, materials, executor",
                     ))
                 }
             }
@@ -289,6 +336,61 @@ fn parse_stage(name: &str, decl: &toml::Value) -> Result<StageDecl, InputError> 
         }
     }
     Ok(s)
+}
+
+fn parse_executor(t: &toml::Table) -> Result<ExecutorConfig, InputError> {
+    let mut cfg = ExecutorConfig::default();
+    for (k, v) in t {
+        let kk = format!("executor.{k}");
+        match k.as_str() {
+            "default" => cfg.default = ExecutorKind::parse(as_str(v, &kk)?, FILE, &kk)?,
+            "slurm" => {
+                for (sk, sv) in as_table(v, &kk)? {
+                    let skk = format!("executor.slurm.{sk}");
+                    let o = &mut cfg.slurm;
+                    match sk.as_str() {
+                        "partition" => o.partition = Some(as_str(sv, &skk)?.to_string()),
+                        "time" => o.time = Some(as_str(sv, &skk)?.to_string()),
+                        "mem" => o.mem = Some(as_str(sv, &skk)?.to_string()),
+                        "cpus_per_task" => {
+                            let n = sv.as_integer().ok_or_else(|| {
+                                InputError::new(FILE, &skk, format!("must be an integer, got {}", type_name(sv)))
+                            })?;
+                            o.cpus_per_task = u32::try_from(n).unwrap_or(0);
+                            if o.cpus_per_task == 0 {
+                                return Err(InputError::new(FILE, &skk, format!("must be in 1..=4096, got {n}")));
+                            }
+                        }
+                        "poll_seconds" => {
+                            o.poll_seconds = sv
+                                .as_float()
+                                .or_else(|| sv.as_integer().map(|i| i as f64))
+                                .ok_or_else(|| {
+                                    InputError::new(FILE, &skk, format!("must be a number, got {}", type_name(sv)))
+                                })?
+                        }
+                        "extra_args" => {
+                            let arr = sv.as_array().ok_or_else(|| {
+                                InputError::new(FILE, &skk, format!("must be an array of strings, got {}", type_name(sv)))
+                            })?;
+                            o.extra_args =
+                                arr.iter().map(|a| as_str(a, &skk).map(str::to_string)).collect::<Result<_, _>>()?;
+                        }
+                        _ => {
+                            return Err(InputError::new(
+                                FILE,
+                                &skk,
+                                "unknown key; allowed: partition, time, mem, cpus_per_task, poll_seconds, extra_args",
+                            ))
+                        }
+                    }
+                }
+                cfg.slurm.validate(FILE, "executor.slurm.")?;
+            }
+            _ => return Err(InputError::new(FILE, &kk, "unknown key; allowed: default, slurm")),
+        }
+    }
+    Ok(cfg)
 }
 
 fn parse_profile(name: &str, decl: &toml::Value) -> Result<ProfileDecl, InputError> {

@@ -2,6 +2,7 @@
 //! dependency order, reusing every valid store entry.
 
 use crate::error::InputError;
+use crate::pipeline::cases::{self, CaseExecutor, CaseRunner, CaseStore};
 use crate::pipeline::canonical::{canonical_json, sha256_hex, table_to_json};
 use crate::pipeline::code_version::try_code_version;
 use crate::pipeline::config::{PipelineConfig, StageDecl, PAPER_TABLES};
@@ -51,6 +52,7 @@ pub struct Pipeline {
     pub(crate) paper_tables_hash: Option<String>,
     pub(crate) store: Store,
     pub(crate) options: RunOptions,
+    pub(crate) case_executor: CaseExecutor,
 }
 
 /// What happened to one stage in a run.
@@ -190,13 +192,40 @@ impl Pipeline {
             None
         };
         let store = Store::new(root.join("results"));
-        Ok(Self { root, profile, config, order, nodes, paper_tables_hash, store, options: RunOptions::default() })
+        Ok(Self {
+            root,
+            profile,
+            config,
+            order,
+            nodes,
+            paper_tables_hash,
+            store,
+            options: RunOptions::default(),
+            case_executor: CaseExecutor::Local,
+        })
     }
 
     /// Set the run-time options (builder style).
     pub fn with_options(mut self, options: RunOptions) -> Self {
         self.options = options;
         self
+    }
+
+    /// Set where the stages' cases run (builder style; default [`CaseExecutor::Local`]).
+    /// Never enters a key: both executors give the same bits.
+    pub fn with_case_executor(mut self, executor: CaseExecutor) -> Self {
+        self.case_executor = executor;
+        self
+    }
+
+    /// Where the stages' cases run.
+    pub fn case_executor(&self) -> &CaseExecutor {
+        &self.case_executor
+    }
+
+    /// The case store `results/.cases/`.
+    pub fn case_store(&self) -> CaseStore {
+        CaseStore::in_results(self.store.results_dir())
     }
 
     /// The project root (absolute).
@@ -375,9 +404,17 @@ impl Pipeline {
             inputs,
             self.root.join(PAPER_TABLES),
             self.options.quiet,
-        );
+        )
+        .with_cases(CaseRunner::new(
+            self.case_executor.clone(),
+            self.case_store(),
+            node.code_version.clone(),
+            self.options.quiet,
+        ));
         let t0 = Instant::now();
-        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| node.stage.run(&ctx)));
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            cases::scope(ctx.cases(), || node.stage.run(&ctx))
+        }));
         let seconds = t0.elapsed().as_secs_f64();
         let result = match result {
             Ok(r) => r,

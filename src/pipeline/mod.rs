@@ -11,10 +11,13 @@
 //! - [`manifest`], [`store`]: the content-addressed store under `results/`;
 //! - [`lock`]: the writer lock `results/.lock`;
 //! - [`executor`]: [`Pipeline`], which builds what is stale;
+//! - [`cases`], [`slurm`]: a stage's independent cases (DOE runs), run locally or on
+//!   a Slurm cluster through the content-addressed case store `results/.cases/`;
 //! - [`status`]: `repro status`;
 //! - [`collect`]: the `verify.json` / `audit.json` records of `repro verify` / `repro audit`.
 
 pub mod canonical;
+pub mod cases;
 pub mod code_version;
 pub mod collect;
 pub mod config;
@@ -24,10 +27,12 @@ pub mod key;
 pub mod lock;
 pub mod manifest;
 pub mod records;
+pub mod slurm;
 pub mod stage;
 pub mod status;
 pub mod store;
 
+pub use cases::{CaseExecutor, CaseKind, CaseRunner, CaseStore};
 pub use executor::{Outcome, Pipeline, RunOptions, RunReport};
 pub use lock::LockBusy;
 pub use records::{AuditRecord, AuditStatus, VerifyRecord};

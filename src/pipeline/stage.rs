@@ -15,6 +15,7 @@
 //!   no timestamps, thread counts or absolute paths inside output files.
 
 use crate::error::{InputError, Validate};
+use crate::pipeline::cases::CaseRunner;
 use crate::pipeline::records::VerifyRecord;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::de::DeserializeOwned;
@@ -86,6 +87,7 @@ pub struct StageContext {
     inputs: BTreeMap<String, PathBuf>,
     paper_tables: PathBuf,
     quiet: bool,
+    cases: CaseRunner,
 }
 
 impl StageContext {
@@ -98,7 +100,21 @@ impl StageContext {
         paper_tables: PathBuf,
         quiet: bool,
     ) -> Self {
-        Self { params, out_dir, inputs, paper_tables, quiet }
+        Self { params, out_dir, inputs, paper_tables, quiet, cases: CaseRunner::direct() }
+    }
+
+    /// Set the runner of the stage's cases (builder style; the executor does it).
+    /// Without it, [`StageContext::cases`] runs cases in-process with no case store.
+    pub fn with_cases(mut self, cases: CaseRunner) -> Self {
+        self.cases = cases;
+        self
+    }
+
+    /// Where and how the stage's independent cases (DOE runs) run: the case
+    /// executor chosen on the command line or in `pipeline.toml` (`local` or
+    /// `slurm`) and the case store. Never part of the stage's key.
+    pub fn cases(&self) -> &CaseRunner {
+        &self.cases
     }
 
     /// The stage's merged parameters.

@@ -17,7 +17,6 @@ use crate::scenes::aor::{run_aor, AorRun, AorScene, DemReduction, Solids};
 use crate::scenes::contact_table::{pair_label, parse_pair, ContactTable, Phase, PAIRS};
 use crate::scenes::powder_mix::{MixScaling, Powder};
 use indicatif::ProgressBar;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -253,27 +252,62 @@ pub struct Case {
 }
 
 /// Run `cases` in parallel; `bar` advances by one per finished case.
+///
+/// The cases go through the running stage's case runner
+/// ([`crate::pipeline::StageContext::cases`], installed for this thread by the pipeline):
+/// locally (rayon, one case per task) or on Slurm, each result cached in
+/// `results/.cases/<hash>/`. Outside a pipeline run they run in-process, uncached.
 pub fn run_cases(m: &ModelFile, factors: &[Factor], cases: &[Case], bar: &ProgressBar) -> anyhow::Result<Vec<AorRun>> {
-    let out: Vec<anyhow::Result<AorRun>> = cases
-        .par_iter()
-        .with_max_len(1)
-        .map(|c| {
-            let table = contact_table(&m.inputs, factors, &c.values)?;
-            let r = run_aor(
-                &m.model.scene,
-                &m.model.reduction,
-                &m.model.mix,
-                &m.inputs.solids,
-                &m.powder(c.cf_mass_fraction),
-                &table,
-                &m.model.reading,
-                c.seed,
-            );
-            bar.inc(1);
-            r
+    let inputs: Vec<AorCaseInput> = cases
+        .iter()
+        .map(|c| AorCaseInput {
+            model: m.clone(),
+            factors: factors.to_vec(),
+            cf_mass_fraction: c.cf_mass_fraction,
+            values: c.values.clone(),
+            seed: c.seed,
         })
         .collect();
-    out.into_iter().collect()
+    crate::pipeline::cases::current().run::<AorCase>(&inputs, &|n| bar.inc(n))
+}
+
+/// One AOR case as the case store holds it: the model, the factors and one [`Case`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AorCaseInput {
+    /// The model and its measured inputs.
+    pub model: ModelFile,
+    /// Table 2's factors.
+    pub factors: Vec<Factor>,
+    /// [`Case::cf_mass_fraction`].
+    pub cf_mass_fraction: f64,
+    /// [`Case::values`].
+    pub values: Vec<f64>,
+    /// [`Case::seed`].
+    pub seed: u64,
+}
+
+/// The case kind of [`run_cases`]: one DEM AOR run (`repro case run` finds it by name).
+pub struct AorCase;
+
+impl crate::pipeline::CaseKind for AorCase {
+    const NAME: &'static str = "calibration.aor";
+    type Input = AorCaseInput;
+    type Output = AorRun;
+
+    fn run(c: &AorCaseInput) -> anyhow::Result<AorRun> {
+        let m = &c.model;
+        let table = contact_table(&m.inputs, &c.factors, &c.values)?;
+        run_aor(
+            &m.model.scene,
+            &m.model.reduction,
+            &m.model.mix,
+            &m.inputs.solids,
+            &m.powder(c.cf_mass_fraction),
+            &table,
+            &m.model.reading,
+            c.seed,
+        )
+    }
 }
 
 /// Estimated wall time (s) of `n` AOR cases at CF fraction `w` on `threads` cores.

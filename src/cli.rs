@@ -392,7 +392,10 @@ fn run_case_action(root: &std::path::Path, action: CaseAction, quiet: bool) -> a
                     return Err(InputError::new(
                         "command line",
                         "case",
-                        format!("no case `{case}`: give results/.cases/<hash> or a hash under {}", store.dir().display()),
+                        format!(
+                            "no case `{case}`: give results/.cases/<hash> or a hash under {}",
+                            store.dir().display()
+                        ),
                     )
                     .into());
                 }

@@ -24,7 +24,8 @@
 //! `input.toml` and return the decoded `result.toml`.
 //!
 //! Files are TOML because it represents every `f64` exactly (shortest round-trip
-//! text, NaN and ±∞ included, which JSON cannot hold); `tests/cases_store.rs`
+//! text, correctly rounded parse) and also NaN and ±∞, which JSON cannot hold (a
+//! NaN reads back as NaN, without its sign bit or payload); `tests/cases_store.rs`
 //! checks the round trip bit for bit.
 //!
 //! The physics knows nothing of this: a stage's glue implements [`CaseKind`]
@@ -426,7 +427,8 @@ impl CaseRunner {
         }
         failures.sort();
         if let Some((k, why)) = failures.first() {
-            let more = if failures.len() > 1 { format!(" ({} cases failed in all)", failures.len()) } else { String::new() };
+            let more =
+                if failures.len() > 1 { format!(" ({} cases failed in all)", failures.len()) } else { String::new() };
             anyhow::bail!(
                 "case {} of {} failed{more}: {why}; case {}; retry it alone with `repro case run {}`",
                 k + 1,
@@ -440,7 +442,11 @@ impl CaseRunner {
             let r = match results[k].take() {
                 Some(r) => r,
                 None => store.result::<K::Output>(h).ok_or_else(|| {
-                    anyhow::anyhow!("case {}: finished but {} does not read", k + 1, store.case_dir(h).join(RESULT_FILE).display())
+                    anyhow::anyhow!(
+                        "case {}: finished but {} does not read",
+                        k + 1,
+                        store.case_dir(h).join(RESULT_FILE).display()
+                    )
                 })?,
             };
             out.push(r);

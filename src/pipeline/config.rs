@@ -362,16 +362,18 @@ fn parse_executor(t: &toml::Table) -> Result<ExecutorConfig, InputError> {
                             }
                         }
                         "poll_seconds" => {
-                            o.poll_seconds = sv
-                                .as_float()
-                                .or_else(|| sv.as_integer().map(|i| i as f64))
-                                .ok_or_else(|| {
+                            o.poll_seconds =
+                                sv.as_float().or_else(|| sv.as_integer().map(|i| i as f64)).ok_or_else(|| {
                                     InputError::new(FILE, &skk, format!("must be a number, got {}", type_name(sv)))
                                 })?
                         }
                         "extra_args" => {
                             let arr = sv.as_array().ok_or_else(|| {
-                                InputError::new(FILE, &skk, format!("must be an array of strings, got {}", type_name(sv)))
+                                InputError::new(
+                                    FILE,
+                                    &skk,
+                                    format!("must be an array of strings, got {}", type_name(sv)),
+                                )
                             })?;
                             o.extra_args =
                                 arr.iter().map(|a| as_str(a, &skk).map(str::to_string)).collect::<Result<_, _>>()?;

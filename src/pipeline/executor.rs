@@ -2,8 +2,8 @@
 //! dependency order, reusing every valid store entry.
 
 use crate::error::InputError;
-use crate::pipeline::cases::{self, CaseExecutor, CaseRunner, CaseStore};
 use crate::pipeline::canonical::{canonical_json, sha256_hex, table_to_json};
+use crate::pipeline::cases::{self, CaseExecutor, CaseRunner, CaseStore};
 use crate::pipeline::code_version::try_code_version;
 use crate::pipeline::config::{PipelineConfig, StageDecl, PAPER_TABLES};
 use crate::pipeline::dag;

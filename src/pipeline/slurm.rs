@@ -269,7 +269,11 @@ pub fn run_batch(
     std::fs::write(batch.join("job_id"), format!("{job}\n"))?;
     if !quiet {
         let p = opts.partition.as_deref().unwrap_or("default");
-        eprintln!("  slurm: job {job}: {} {kind} cases on partition {p} (scripts in {})", hashes.len(), batch.display());
+        eprintln!(
+            "  slurm: job {job}: {} {kind} cases on partition {p} (scripts in {})",
+            hashes.len(),
+            batch.display()
+        );
     }
     let finished = |h: &String| {
         let d = store.case_dir(h);
@@ -299,7 +303,9 @@ pub fn run_batch(
             continue;
         }
         let log = latest_log(store, h).unwrap_or_else(|| batch.join(format!("task-{i}.out")));
-        let why = store.error(h).unwrap_or_else(|| "the Slurm task ended without a result (time limit, memory, node failure?)".into());
+        let why = store
+            .error(h)
+            .unwrap_or_else(|| "the Slurm task ended without a result (time limit, memory, node failure?)".into());
         let first = why.lines().next().unwrap_or("").to_string();
         failed.push((h.clone(), format!("{first} (Slurm job {job}_{i}, log {})", log.display())));
     }

@@ -429,12 +429,14 @@ impl CaseRunner {
         if let Some((k, why)) = failures.first() {
             let more =
                 if failures.len() > 1 { format!(" ({} cases failed in all)", failures.len()) } else { String::new() };
+            let dir = store.case_dir(&hashes[*k]);
             anyhow::bail!(
-                "case {} of {} failed{more}: {why}; case {}; retry it alone with `repro case run {}`",
+                "case {} of {} failed{more}: {why}; case directory {}; retry it alone with `repro case run {}`, \
+                 or run the stage again to rerun only the cases without a result",
                 k + 1,
                 inputs.len(),
-                store.case_dir(&hashes[*k]).display(),
-                store.case_dir(&hashes[*k]).display()
+                dir.display(),
+                dir.display()
             );
         }
         let mut out = Vec::with_capacity(inputs.len());

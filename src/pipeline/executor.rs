@@ -460,14 +460,20 @@ impl Pipeline {
         self.store.view_key(stage).map(|k| self.store.entry_dir(&k))
     }
 
-    /// Remove store entries no view points at (all of `results/` but the lock
-    /// with `all`). Returns the removed store keys.
+    /// Remove store entries no view points at, and the case store
+    /// `results/.cases/` (finished stages keep their outputs; only a resumable,
+    /// interrupted batch loses its finished cases). With `all`, everything of
+    /// `results/` but the lock. Returns the removed store keys.
     pub fn clean(&self, all: bool) -> anyhow::Result<Vec<String>> {
         if !self.store.results_dir().exists() {
             return Ok(Vec::new());
         }
         let _lock = ResultsLock::acquire(self.store.results_dir(), self.options.wait_for_lock)?;
         self.store.clean_tmp()?;
+        let cases = self.case_store();
+        if cases.dir().exists() {
+            std::fs::remove_dir_all(cases.dir())?;
+        }
         let referenced: BTreeSet<String> = if all {
             BTreeSet::new()
         } else {

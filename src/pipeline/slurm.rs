@@ -55,11 +55,19 @@ impl SlurmOptions {
     /// Check every option; `file` and `prefix` name where it came from in the error
     /// (`pipeline.toml`, `executor.slurm.`; or `command line`, `--slurm-`).
     pub fn validate(&self, file: &str, prefix: &str) -> Result<(), InputError> {
+        // `executor.slurm.cpus_per_task` in pipeline.toml, `--slurm-cpus-per-task` on the command line.
+        let key = |name: &str| {
+            if prefix.starts_with("--") {
+                format!("{prefix}{}", name.replace('_', "-"))
+            } else {
+                format!("{prefix}{name}")
+            }
+        };
         if let Some(p) = &self.partition {
             if p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || "_-.,".contains(c)) {
                 return Err(InputError::new(
                     file,
-                    format!("{prefix}partition"),
+                    key("partition"),
                     format!("must be a partition name (letters, digits, _ - . ,), got `{p}`"),
                 ));
             }
@@ -68,7 +76,7 @@ impl SlurmOptions {
             if !valid_time(t) {
                 return Err(InputError::new(
                     file,
-                    format!("{prefix}time"),
+                    key("time"),
                     format!("must be a Slurm time limit: MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS; got `{t}`"),
                 ));
             }
@@ -77,7 +85,7 @@ impl SlurmOptions {
             if !valid_mem(m) {
                 return Err(InputError::new(
                     file,
-                    format!("{prefix}mem"),
+                    key("mem"),
                     format!("must be a memory size: digits with an optional K, M, G or T (e.g. 4G); got `{m}`"),
                 ));
             }
@@ -85,14 +93,14 @@ impl SlurmOptions {
         if !(1..=4096).contains(&self.cpus_per_task) {
             return Err(InputError::new(
                 file,
-                format!("{prefix}cpus_per_task").replace("--slurm-cpus_per_task", "--slurm-cpus-per-task"),
+                key("cpus_per_task"),
                 format!("must be in 1..=4096, got {}", self.cpus_per_task),
             ));
         }
         if !(self.poll_seconds.is_finite() && (0.1..=600.0).contains(&self.poll_seconds)) {
             return Err(InputError::new(
                 file,
-                format!("{prefix}poll_seconds").replace("--slurm-poll_seconds", "--slurm-poll-seconds"),
+                key("poll_seconds"),
                 format!("must be in [0.1, 600] s, got {}", self.poll_seconds),
             ));
         }
@@ -146,16 +154,13 @@ pub fn valid_time(t: &str) -> bool {
     if !parts.iter().all(|p| all_digits(p)) {
         return false;
     }
-    match (days.is_some(), parts.len()) {
-        (false, 1..=3) | (true, 1..=3) => true,
-        _ => false,
-    }
+    (1..=3).contains(&parts.len())
 }
 
 /// Whether `m` is a Slurm `--mem` value.
 pub fn valid_mem(m: &str) -> bool {
     let digits = m.trim_end_matches(['K', 'M', 'G', 'T', 'k', 'm', 'g', 't']);
-    m.len() - digits.len() <= 1 && all_digits(digits) && digits != "0"
+    m.len() - digits.len() <= 1 && all_digits(digits)
 }
 
 /// Quote `s` for a POSIX shell.

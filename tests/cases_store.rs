@@ -39,7 +39,7 @@ impl CaseKind for Toy {
         RUNS.lock().unwrap().push(i.x);
         anyhow::ensure!(!i.fail, "toy case x = {} asked to fail", i.x);
         let series: Vec<f64> = (0..i.n).map(|k| (i.x * k as f64).sin() / 3.0).collect();
-        Ok(ToyOut { y: i.x.sqrt(), series, maybe: if i.n % 2 == 0 { Some(f64::NAN) } else { None } })
+        Ok(ToyOut { y: i.x.sqrt(), series, maybe: if i.n.is_multiple_of(2) { Some(f64::NAN) } else { None } })
     }
 }
 

@@ -12,7 +12,7 @@
 //! `repro` binary must be on a filesystem every node sees (docs/slurm.md).
 
 use crate::error::InputError;
-use crate::pipeline::cases::{CaseStore, ERROR_FILE, RESULT_FILE};
+use crate::pipeline::cases::{write_atomic, CaseStore, ERROR_FILE, RESULT_FILE};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -232,9 +232,16 @@ fn job_active(job: &str) -> anyhow::Result<bool> {
     Ok(!String::from_utf8_lossy(&out.stdout).trim().is_empty())
 }
 
+/// The file in a case directory naming the Slurm task that runs it (`<job>_<index>`).
+pub const JOB_FILE: &str = "slurm.job";
+
 /// Run the cases `hashes` (their `input.toml` already in `store`) as one job array;
 /// `done(n)` as results appear. Returns the failed cases with the reason (and log path).
 /// `Err` only when the job cannot be submitted or watched.
+///
+/// A case whose task from an earlier, interrupted `repro` is still queued or running
+/// (its `slurm.job` names a job `squeue` still shows) is not submitted again: this
+/// run waits for that job instead.
 pub fn run_batch(
     opts: &SlurmOptions,
     store: &CaseStore,
@@ -243,9 +250,100 @@ pub fn run_batch(
     quiet: bool,
     done: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<Vec<(String, String)>> {
+    let mut jobs: std::collections::BTreeSet<String> = std::collections::BTreeSet::new();
+    let mut submit: Vec<&String> = Vec::new();
     for h in hashes {
-        let _ = std::fs::remove_file(store.case_dir(h).join(ERROR_FILE));
+        let earlier = std::fs::read_to_string(store.case_dir(h).join(JOB_FILE)).ok();
+        let earlier = earlier.as_deref().and_then(|t| t.trim().split('_').next()).map(str::to_string);
+        match earlier {
+            Some(job) if !job.is_empty() && job_active(&job).unwrap_or(false) => {
+                jobs.insert(job);
+            }
+            _ => {
+                let _ = std::fs::remove_file(store.case_dir(h).join(ERROR_FILE));
+                submit.push(h);
+            }
+        }
     }
+    if !quiet && !jobs.is_empty() {
+        let list: Vec<&str> = jobs.iter().map(String::as_str).collect();
+        eprintln!(
+            "  slurm: {} cases already queued or running in job(s) {}: waiting for them",
+            hashes.len() - submit.len(),
+            list.join(", ")
+        );
+    }
+    if !submit.is_empty() {
+        jobs.insert(submit_array(opts, store, kind, &submit, quiet)?);
+    }
+    let finished = |h: &String| {
+        let d = store.case_dir(h);
+        d.join(RESULT_FILE).is_file() || d.join(ERROR_FILE).is_file()
+    };
+    let mut reported = 0usize;
+    let poll = Duration::from_secs_f64(opts.poll_seconds);
+    let t0 = Instant::now();
+    let mut squeue_errors = 0;
+    loop {
+        let mut active = false;
+        for job in &jobs {
+            match job_active(job) {
+                Ok(a) => {
+                    active |= a;
+                    squeue_errors = 0;
+                }
+                // slurmctld busy or restarting: try again, give up after ~10 failures in a row.
+                Err(e) => {
+                    squeue_errors += 1;
+                    anyhow::ensure!(squeue_errors < 10, "cannot watch Slurm job {job}: {e:#}");
+                    active = true;
+                }
+            }
+        }
+        let n = hashes.iter().filter(|h| finished(h)).count();
+        if n > reported {
+            done((n - reported) as u64);
+            reported = n;
+        }
+        if !active {
+            break;
+        }
+        std::thread::sleep(poll);
+    }
+    if !quiet {
+        let list: Vec<&str> = jobs.iter().map(String::as_str).collect();
+        eprintln!("  slurm: job {} ended after {:.1} s", list.join(", "), t0.elapsed().as_secs_f64());
+    }
+    let mut failed = Vec::new();
+    for h in hashes {
+        if store.has_result(h) {
+            continue;
+        }
+        let task = std::fs::read_to_string(store.case_dir(h).join(JOB_FILE)).unwrap_or_default();
+        let log = latest_log(store, h)
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| format!("none: see the task-*.out files under {}", store.batches_dir().display()));
+        let why = store
+            .error(h)
+            .unwrap_or_else(|| "the Slurm task ended without a result (time limit, memory, node failure?)".into());
+        let first = why.lines().next().unwrap_or("").to_string();
+        failed.push((h.clone(), format!("{first} (Slurm job {}, log {log})", task.trim())));
+    }
+    if reported < hashes.len() {
+        done((hashes.len() - reported) as u64);
+    }
+    Ok(failed)
+}
+
+/// Write the batch's script and case list, `sbatch` it, and record each case's task in
+/// its `slurm.job`; the job id.
+fn submit_array(
+    opts: &SlurmOptions,
+    store: &CaseStore,
+    kind: &str,
+    hashes: &[&String],
+    quiet: bool,
+) -> anyhow::Result<String> {
     let stamp = format!(
         "{}-{}",
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0),
@@ -254,9 +352,9 @@ pub fn run_batch(
     let batch = store.batches_dir().join(stamp);
     std::fs::create_dir_all(&batch)?;
     let list: String = hashes.iter().map(|h| format!("{h}\n")).collect();
-    crate::pipeline::cases::write_atomic(&batch.join("cases.txt"), &list)?;
+    write_atomic(&batch.join("cases.txt"), &list)?;
     let script = batch.join("job.sh");
-    crate::pipeline::cases::write_atomic(&script, &job_script(opts, store, &batch, kind, hashes.len()))?;
+    write_atomic(&script, &job_script(opts, store, &batch, kind, hashes.len()))?;
     let out = Command::new("sbatch")
         .arg("--parsable")
         .args(&opts.extra_args)
@@ -271,7 +369,10 @@ pub fn run_batch(
     );
     let job = String::from_utf8_lossy(&out.stdout).trim().split(';').next().unwrap_or("").to_string();
     anyhow::ensure!(!job.is_empty() && job.chars().all(|c| c.is_ascii_digit()), "sbatch printed no job id");
-    std::fs::write(batch.join("job_id"), format!("{job}\n"))?;
+    write_atomic(&batch.join("job_id"), &format!("{job}\n"))?;
+    for (i, h) in hashes.iter().enumerate() {
+        write_atomic(&store.case_dir(h).join(JOB_FILE), &format!("{job}_{i}\n"))?;
+    }
     if !quiet {
         let p = opts.partition.as_deref().unwrap_or("default");
         eprintln!(
@@ -280,42 +381,5 @@ pub fn run_batch(
             batch.display()
         );
     }
-    let finished = |h: &String| {
-        let d = store.case_dir(h);
-        d.join(RESULT_FILE).is_file() || d.join(ERROR_FILE).is_file()
-    };
-    let mut reported = 0usize;
-    let poll = Duration::from_secs_f64(opts.poll_seconds);
-    let t0 = Instant::now();
-    loop {
-        let active = job_active(&job)?;
-        let n = hashes.iter().filter(|h| finished(h)).count();
-        if n > reported {
-            done((n - reported) as u64);
-            reported = n;
-        }
-        if !active {
-            break;
-        }
-        std::thread::sleep(poll);
-    }
-    if !quiet {
-        eprintln!("  slurm: job {job} ended after {:.1} s", t0.elapsed().as_secs_f64());
-    }
-    let mut failed = Vec::new();
-    for (i, h) in hashes.iter().enumerate() {
-        if store.has_result(h) {
-            continue;
-        }
-        let log = latest_log(store, h).unwrap_or_else(|| batch.join(format!("task-{i}.out")));
-        let why = store
-            .error(h)
-            .unwrap_or_else(|| "the Slurm task ended without a result (time limit, memory, node failure?)".into());
-        let first = why.lines().next().unwrap_or("").to_string();
-        failed.push((h.clone(), format!("{first} (Slurm job {job}_{i}, log {})", log.display())));
-    }
-    if reported < hashes.len() {
-        done((hashes.len() - reported) as u64);
-    }
-    Ok(failed)
+    Ok(job)
 }

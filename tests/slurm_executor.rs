@@ -197,3 +197,33 @@ fn a_failed_slurm_task_is_reported_with_its_log() {
     assert!(text.contains("unknown case kind"), "log: {text}");
     assert!(store.error(&h).unwrap().contains("unknown case kind"));
 }
+
+#[test]
+fn a_case_still_running_in_an_earlier_job_is_waited_for_not_resubmitted() {
+    if !enabled("a_case_still_running_in_an_earlier_job_is_waited_for_not_resubmitted") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let store = CaseStore::in_results(dir.path());
+    let input = Unknown { x: 3.0 };
+    let hash = store.put_input(&input_text::<NotInTheBinary>("v1", &input).unwrap()).unwrap();
+    // An "earlier repro" left a job running for this case (here: a task that only sleeps).
+    let out = Command::new("sbatch")
+        .args(["--parsable", "--output=/dev/null", "--wrap", "sleep 4"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let job = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    std::fs::write(store.case_dir(&hash).join(repro::pipeline::slurm::JOB_FILE), format!("{job}_0\n")).unwrap();
+    let mut opts = SlurmOptions::new();
+    opts.worker = PathBuf::from(env!("CARGO_BIN_EXE_repro"));
+    opts.poll_seconds = 0.5;
+    let runner = CaseRunner::new(CaseExecutor::Slurm(opts), store.clone(), "v1", true);
+    let t = std::time::Instant::now();
+    let err = format!("{:#}", runner.run::<NotInTheBinary>(&[input], &|_| {}).unwrap_err());
+    // It waited for the earlier job (which wrote no result) and submitted nothing new.
+    assert!(t.elapsed().as_secs_f64() > 1.0, "did not wait for job {job}");
+    assert!(err.contains("ended without a result"), "{err}");
+    assert!(err.contains(&format!("Slurm job {job}_0")), "{err}");
+    assert!(!store.batches_dir().exists(), "a new job array was submitted");
+}

@@ -208,10 +208,7 @@ fn a_case_still_running_in_an_earlier_job_is_waited_for_not_resubmitted() {
     let input = Unknown { x: 3.0 };
     let hash = store.put_input(&input_text::<NotInTheBinary>("v1", &input).unwrap()).unwrap();
     // An "earlier repro" left a job running for this case (here: a task that only sleeps).
-    let out = Command::new("sbatch")
-        .args(["--parsable", "--output=/dev/null", "--wrap", "sleep 4"])
-        .output()
-        .unwrap();
+    let out = Command::new("sbatch").args(["--parsable", "--output=/dev/null", "--wrap", "sleep 4"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let job = String::from_utf8_lossy(&out.stdout).trim().to_string();
     std::fs::write(store.case_dir(&hash).join(repro::pipeline::slurm::JOB_FILE), format!("{job}_0\n")).unwrap();

@@ -3,6 +3,7 @@
 
 use crate::error::InputError;
 use crate::pipeline::canonical::{canonical_json, sha256_hex, table_to_json};
+use crate::pipeline::cases::{self, CaseExecutor, CaseRunner, CaseStore};
 use crate::pipeline::code_version::try_code_version;
 use crate::pipeline::config::{PipelineConfig, StageDecl, PAPER_TABLES};
 use crate::pipeline::dag;
@@ -51,6 +52,7 @@ pub struct Pipeline {
     pub(crate) paper_tables_hash: Option<String>,
     pub(crate) store: Store,
     pub(crate) options: RunOptions,
+    pub(crate) case_executor: CaseExecutor,
 }
 
 /// What happened to one stage in a run.
@@ -190,13 +192,40 @@ impl Pipeline {
             None
         };
         let store = Store::new(root.join("results"));
-        Ok(Self { root, profile, config, order, nodes, paper_tables_hash, store, options: RunOptions::default() })
+        Ok(Self {
+            root,
+            profile,
+            config,
+            order,
+            nodes,
+            paper_tables_hash,
+            store,
+            options: RunOptions::default(),
+            case_executor: CaseExecutor::Local,
+        })
     }
 
     /// Set the run-time options (builder style).
     pub fn with_options(mut self, options: RunOptions) -> Self {
         self.options = options;
         self
+    }
+
+    /// Set where the stages' cases run (builder style; default [`CaseExecutor::Local`]).
+    /// Never enters a key: both executors give the same bits.
+    pub fn with_case_executor(mut self, executor: CaseExecutor) -> Self {
+        self.case_executor = executor;
+        self
+    }
+
+    /// Where the stages' cases run.
+    pub fn case_executor(&self) -> &CaseExecutor {
+        &self.case_executor
+    }
+
+    /// The case store `results/.cases/`.
+    pub fn case_store(&self) -> CaseStore {
+        CaseStore::in_results(self.store.results_dir())
     }
 
     /// The project root (absolute).
@@ -375,9 +404,17 @@ impl Pipeline {
             inputs,
             self.root.join(PAPER_TABLES),
             self.options.quiet,
-        );
+        )
+        .with_cases(CaseRunner::new(
+            self.case_executor.clone(),
+            self.case_store(),
+            node.code_version.clone(),
+            self.options.quiet,
+        ));
         let t0 = Instant::now();
-        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| node.stage.run(&ctx)));
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            cases::scope(ctx.cases(), || node.stage.run(&ctx))
+        }));
         let seconds = t0.elapsed().as_secs_f64();
         let result = match result {
             Ok(r) => r,
@@ -423,14 +460,20 @@ impl Pipeline {
         self.store.view_key(stage).map(|k| self.store.entry_dir(&k))
     }
 
-    /// Remove store entries no view points at (all of `results/` but the lock
-    /// with `all`). Returns the removed store keys.
+    /// Remove store entries no view points at, and the case store
+    /// `results/.cases/` (finished stages keep their outputs; only a resumable,
+    /// interrupted batch loses its finished cases). With `all`, everything of
+    /// `results/` but the lock. Returns the removed store keys.
     pub fn clean(&self, all: bool) -> anyhow::Result<Vec<String>> {
         if !self.store.results_dir().exists() {
             return Ok(Vec::new());
         }
         let _lock = ResultsLock::acquire(self.store.results_dir(), self.options.wait_for_lock)?;
         self.store.clean_tmp()?;
+        let cases = self.case_store();
+        if cases.dir().exists() {
+            std::fs::remove_dir_all(cases.dir())?;
+        }
         let referenced: BTreeSet<String> = if all {
             BTreeSet::new()
         } else {

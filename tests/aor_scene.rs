@@ -4,7 +4,7 @@
 
 use repro::dem::material::PairCoefficients;
 use repro::measure::AorParams;
-use repro::scenes::aor::{run_aor, AorScene, DemReduction, Solid, Solids};
+use repro::scenes::aor::{run_aor, AorMethod, AorScene, CylinderScene, DemReduction, Solid, Solids};
 use repro::scenes::contact_table::ContactTable;
 use repro::scenes::powder_bulk_density::{run_bulk_density, BulkScene};
 use repro::scenes::powder_mix::{MixScaling, Powder};
@@ -44,22 +44,24 @@ fn red() -> DemReduction {
     DemReduction {
         stiffness_scale: 1e-4,
         surface_energy_cg_exponent: 1.0,
+        surface_energy_stiffness_exponent: 0.4,
         dt_rayleigh_fraction: 0.25,
         rolling_model: "cdt".into(),
     }
 }
 
 fn scene() -> AorScene {
+    // The lifting-cylinder method (session 1's scene); the funnel has tests/aor_funnel.rs.
     AorScene {
+        method: AorMethod::Cylinder,
         particles: 1500.0,
-        column_aspect: 3.0,
         insert_fraction: 0.3,
-        tray_half_width: 6.0,
-        settle_time: 0.1,
-        max_collapse_time: 0.5,
-        min_collapse_time: 0.1,
+        max_time: 0.5,
+        min_time: 0.1,
         rest_speed: 0.01,
         measure_speed: 0.05,
+        funnel: None,
+        cylinder: Some(CylinderScene { column_aspect: 3.0, tray_half_width: 6.0, settle_time: 0.1 }),
     }
 }
 

@@ -1,31 +1,32 @@
-//! The angle-of-repose scene (GB/T 11986-89 ≡ ISO 4324, paper Fig. 4), scaled down.
+//! The angle-of-repose scenes (GB/T 11986-89 ≡ ISO 4324, paper Fig. 4), scaled down, and
+//! the reductions shared by every powder scene.
 //!
-//! **What is simulated.** The engine (src/dem) offers analytic planes and infinite
-//! cylinders, not yet cone (funnel) walls, so the funnel discharge is emulated by the
-//! *lifting-cylinder* variant of the fixed-funnel test — the same scene as the LIGGGHTS
-//! peer benchmark (`bench/liggghts/pour_pile.in`): the powder is inserted loose and at
-//! rest into a vertical cylinder of radius R_c standing on the glass plate (R_c plays the
-//! funnel outlet: R_c/d is a declared ratio), settles under gravity, the cylinder is
-//! removed and the column collapses into a cone on the plate. The heap is read by
-//! `crate::measure::angle_of_repose` (profile of the highest particle tops, straight line
-//! fitted between the base layer and the apex cap) in the four directions x+, x−, y+, y−
-//! of Table 12. Four far tray walls keep run-away rollers in the domain.
+//! **Methods** ([`AorScene::method`]):
+//! - `funnel` (default): the standard's fixed funnel over a finite dish
+//!   ([`super::funnel`]): the cone's foot is held by the dish rim, the excess falls off;
+//! - `cylinder`: session 1's lifting-cylinder collapse on the glass plate (the LIGGGHTS
+//!   peer's scene, `bench/liggghts/pour_pile.in`), kept so earlier results stay
+//!   reproducible: the powder settles loose in a vertical cylinder of radius R_c, the
+//!   cylinder is removed and the column collapses on the plate. Its base slides on glass
+//!   (μ = 0.14), which is why its heaps spread flat.
+//!
+//! Both are read by `crate::measure::angle_of_repose` (profile of the highest particle
+//! tops, straight line fitted between the base layer and the apex cap) in the four
+//! directions x+, x−, y+, y− of Table 12.
 //!
 //! **Reductions (each one a field of [`DemReduction`] / [`AorScene`] /
 //! [`super::powder_mix::MixScaling`]):**
 //! - stiffness: every Young's modulus × `stiffness_scale` (AOR is insensitive to E,
-//!   Zhou et al. 2001), with the surface energy rescaled as γ_sim = γ·s^{2/5}
-//!   (Kobayashi et al. 2013: keeps the JKR separation energy / sticking velocity);
-//! - coarse-graining by k: γ_cg = k^p·γ with p = `surface_energy_cg_exponent`
-//!   (p = 1: Thakur et al. 2016, scale-independent bulk response; p = 2: Bond-number
-//!   similarity);
+//!   Zhou et al. 2001), with the surface energy rescaled as γ_sim = γ·s^q·k^p
+//!   (q = 0.4: Kobayashi et al. 2013, keeps the JKR separation energy; q = 0 keeps the
+//!   pull-off force; p = 1: Thakur et al. 2016; p = 2: Bond-number similarity);
 //! - particle count: the solid volume is `particles` × π d³/6 (d the median scaled PEEK
-//!   diameter), the column's aspect ratio H/R_c is kept;
+//!   diameter), the geometry ratios are declared;
 //! - time step: `dt_rayleigh_fraction` × the smallest standard Rayleigh time;
-//! - the run ends when every particle is slower than `rest_speed` (or at
-//!   `max_collapse_time`).
+//! - the run ends when the heap is at rest (or at `max_time`).
 
 use super::contact_table::{ContactTable, Phase};
+use super::funnel::{beverloo_pour_time, run_funnel, FunnelCensus, FunnelScene, RunLimits};
 use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder};
 use crate::dem::clump::Bodies;
 use crate::dem::insertion::Region;
@@ -67,18 +68,27 @@ pub struct Solids {
 pub struct DemReduction {
     /// Young's moduli are multiplied by this factor s (dimensionless, (0, 1]).
     pub stiffness_scale: f64,
-    /// γ_sim = γ · s^{2/5} · k^p: this is p (1: Thakur et al. 2016; 2: Bond similarity).
+    /// γ_sim = γ · s^q · k^p: this is p (1: Thakur et al. 2016; 2: Bond similarity).
     pub surface_energy_cg_exponent: f64,
+    /// γ_sim = γ · s^q · k^p: this is q (0.4: Kobayashi et al. 2013, keeps the JKR
+    /// separation energy at reduced E; 0: keeps the pull-off force 3πγR*). Default 0.4.
+    #[serde(default = "default_stiffness_exponent")]
+    pub surface_energy_stiffness_exponent: f64,
     /// dt = this × the smallest standard Rayleigh time of the particles.
     pub dt_rayleigh_fraction: f64,
     /// Rolling resistance model: "cdt" (paper Eq. 17) or "epsd".
     pub rolling_model: String,
 }
 
+fn default_stiffness_exponent() -> f64 {
+    0.4
+}
+
 impl Validate for DemReduction {
     fn validate(&self) -> Result<(), FieldError> {
         check_closed("stiffness_scale", self.stiffness_scale, 1e-8, 1.0)?;
         check_closed("surface_energy_cg_exponent", self.surface_energy_cg_exponent, 0.0, 3.0)?;
+        check_closed("surface_energy_stiffness_exponent", self.surface_energy_stiffness_exponent, 0.0, 1.0)?;
         check_closed("dt_rayleigh_fraction", self.dt_rayleigh_fraction, 1e-3, 0.5)?;
         if !matches!(self.rolling_model.as_str(), "cdt" | "epsd") {
             return Err(FieldError::new(
@@ -91,9 +101,10 @@ impl Validate for DemReduction {
 }
 
 impl DemReduction {
-    /// Factor applied to every surface energy: s^{2/5} k^p.
+    /// Factor applied to every surface energy: s^q k^p.
     pub fn gamma_scale(&self, coarse_graining: f64) -> f64 {
-        self.stiffness_scale.powf(0.4) * coarse_graining.powf(self.surface_energy_cg_exponent)
+        self.stiffness_scale.powf(self.surface_energy_stiffness_exponent)
+            * coarse_graining.powf(self.surface_energy_cg_exponent)
     }
 
     /// The engine's materials [PEEK, CF, glass] with the reduced moduli.
@@ -127,43 +138,100 @@ impl DemReduction {
     }
 }
 
-/// Geometry and schedule of the AOR scene (lengths in units of d, the median scaled
-/// PEEK diameter).
+/// Which AOR test the scene simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AorMethod {
+    /// The fixed funnel of GB/T 11986-89 ≡ ISO 4324 (Fig. 4) over a finite dish
+    /// ([`super::funnel`]); the default.
+    #[default]
+    Funnel,
+    /// The lifting-cylinder collapse on the glass plate (session 1's scene, kept so that
+    /// its results stay reproducible).
+    Cylinder,
+}
+
+/// The lifting-cylinder scene's own geometry (lengths in R_c, the column radius).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AorScene {
-    /// Solid volume of the powder in units of π d³/6 (≈ the number of median PEEK spheres).
-    pub particles: f64,
+pub struct CylinderScene {
     /// Aspect ratio of the settled column, H/R_c (R_c follows from the solid volume with
     /// a settled solid fraction of 0.55).
     pub column_aspect: f64,
-    /// Solid fraction of the loose insertion region (the region's height follows).
-    pub insert_fraction: f64,
     /// Half width of the square tray, in units of R_c.
     pub tray_half_width: f64,
     /// Time the column settles in the cylinder before the release, s.
     pub settle_time: f64,
-    /// Longest simulated time after the release, s.
-    pub max_collapse_time: f64,
-    /// Shortest simulated time after the release, s.
-    pub min_collapse_time: f64,
-    /// The heap is at rest when every particle is slower than this, m/s.
+}
+
+impl Validate for CylinderScene {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_closed("column_aspect", self.column_aspect, 0.2, 20.0)?;
+        check_closed("tray_half_width", self.tray_half_width, 1.5, 100.0)?;
+        check_positive("settle_time", self.settle_time)
+    }
+}
+
+/// Geometry and schedule of the AOR scene (lengths in units of d, the median scaled
+/// PEEK diameter, unless a sub-table says otherwise).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AorScene {
+    /// `funnel` (default: ISO 4324 fixed funnel over a dish) or `cylinder` (lifting cylinder).
+    #[serde(default)]
+    pub method: AorMethod,
+    /// Solid volume of the powder in units of π d³/6 (≈ the number of median PEEK spheres).
+    pub particles: f64,
+    /// Solid fraction of the loose insertion region (the region's height follows).
+    pub insert_fraction: f64,
+    /// Longest simulated time, s (cylinder: after the release).
+    pub max_time: f64,
+    /// Shortest simulated time, s (cylinder: after the release).
+    pub min_time: f64,
+    /// The heap is at rest when every particle (funnel: every one not fallen off the
+    /// dish, and the funnel empty) is slower than this, m/s.
     pub rest_speed: f64,
     /// Only particles slower than this (m/s) at the end are read as the heap.
     pub measure_speed: f64,
+    /// Funnel geometry (required when `method = "funnel"`).
+    #[serde(default)]
+    pub funnel: Option<FunnelScene>,
+    /// Lifting-cylinder geometry (required when `method = "cylinder"`).
+    #[serde(default)]
+    pub cylinder: Option<CylinderScene>,
 }
 
 impl Validate for AorScene {
     fn validate(&self) -> Result<(), FieldError> {
         check_closed("particles", self.particles, 20.0, 1e7)?;
-        check_closed("column_aspect", self.column_aspect, 0.2, 20.0)?;
         check_closed("insert_fraction", self.insert_fraction, 0.01, 0.4)?;
-        check_closed("tray_half_width", self.tray_half_width, 1.5, 100.0)?;
-        check_positive("settle_time", self.settle_time)?;
-        check_positive("max_collapse_time", self.max_collapse_time)?;
-        check_closed("min_collapse_time", self.min_collapse_time, 0.0, self.max_collapse_time)?;
+        check_positive("max_time", self.max_time)?;
+        check_closed("min_time", self.min_time, 0.0, self.max_time)?;
         check_positive("rest_speed", self.rest_speed)?;
-        check_positive("measure_speed", self.measure_speed)
+        check_positive("measure_speed", self.measure_speed)?;
+        match self.method {
+            AorMethod::Funnel => match &self.funnel {
+                Some(f) => f.validate().map_err(|e| e.within("funnel")),
+                None => Err(FieldError::new("funnel", "method = \"funnel\" needs a [funnel] table")),
+            },
+            AorMethod::Cylinder => match &self.cylinder {
+                Some(c) => c.validate().map_err(|e| e.within("cylinder")),
+                None => Err(FieldError::new("cylinder", "method = \"cylinder\" needs a [cylinder] table")),
+            },
+        }
+    }
+}
+
+impl AorScene {
+    fn limits(&self) -> RunLimits {
+        RunLimits {
+            particles: self.particles,
+            insert_fraction: self.insert_fraction,
+            min_time: self.min_time,
+            max_time: self.max_time,
+            rest_speed: self.rest_speed,
+            measure_speed: self.measure_speed,
+        }
     }
 }
 
@@ -176,19 +244,24 @@ pub struct AorRun {
     /// The AOR: the mean of the four directions (Table 12 "Average"), the all-round fit
     /// when no direction fits, or the ISO 4324 reading atan(h/R_base) when no fit exists.
     pub angle_deg: f64,
-    /// Which reading gave `angle_deg`.
+    /// Which reading gave `angle_deg` (funnel: with the dish census and the ISO reading).
     pub method: String,
-    /// Final sphere centres (m) and radii (m) and material index, for figures.
+    /// The ISO 4324 reading tan α = 2h/D on the dish, degrees (NaN for the cylinder scene).
+    pub iso_angle_deg: f64,
+    /// Where the grains ended (funnel scene only).
+    pub census: Option<FunnelCensus>,
+    /// Final sphere centres (m) and radii (m) and material index, for figures (funnel: the
+    /// spheres on the dish only).
     pub spheres: Vec<([f64; 3], f64, u16)>,
     /// Median scaled PEEK diameter d, m.
     pub d: f64,
-    /// Column radius R_c, m.
+    /// Column radius R_c (funnel: the outlet radius), m.
     pub column_radius: f64,
     /// Time step, s.
     pub dt: f64,
     /// Steps taken.
     pub steps: u64,
-    /// Simulated time after the release, s.
+    /// Simulated time after the release (funnel: the whole run), s.
     pub collapse_time: f64,
     /// Whether the rest criterion was met before `max_collapse_time`.
     pub at_rest: bool,
@@ -277,8 +350,7 @@ pub fn max_speed(w: &World) -> f64 {
     v
 }
 
-/// Run one AOR case. `progress(done, total)` is called with simulated-time fractions
-/// in per-mille.
+/// Run one AOR case with the scene's method (funnel or lifting cylinder).
 #[allow(clippy::too_many_arguments)]
 pub fn run_aor(
     scene: &AorScene,
@@ -291,10 +363,32 @@ pub fn run_aor(
     seed: u64,
 ) -> anyhow::Result<AorRun> {
     scene.validate().map_err(|e| anyhow::anyhow!("aor scene: {e}"))?;
+    match scene.method {
+        AorMethod::Funnel => {
+            let f = scene.funnel.as_ref().expect("validated");
+            run_funnel(f, &scene.limits(), red, mix, solids, powder, contacts, reading, seed)
+        }
+        AorMethod::Cylinder => run_cylinder(scene, red, mix, solids, powder, contacts, reading, seed),
+    }
+}
+
+/// Run one lifting-cylinder AOR case (session 1's scene, unchanged).
+#[allow(clippy::too_many_arguments)]
+fn run_cylinder(
+    scene: &AorScene,
+    red: &DemReduction,
+    mix: &MixScaling,
+    solids: &Solids,
+    powder: &Powder,
+    contacts: &ContactTable,
+    reading: &AorParams,
+    seed: u64,
+) -> anyhow::Result<AorRun> {
+    let cyl = scene.cylinder.as_ref().expect("validated");
     let d = peek_median_diameter(powder, mix);
     anyhow::ensure!(d.is_finite() && d > 0.0, "no PEEK diameter within the cut-offs");
     let solid_volume = scene.particles * PI / 6.0 * d * d * d;
-    let rc = (solid_volume / (0.55 * PI * scene.column_aspect)).cbrt();
+    let rc = (solid_volume / (0.55 * PI * cyl.column_aspect)).cbrt();
     let grains = draw_grains(powder, mix, solid_volume, seed)?;
     let rmax = grains.iter().map(|g| g.bounding_radius()).fold(0.0, f64::max);
     // The insertion places bounding spheres: size the loose region on their volume.
@@ -307,8 +401,8 @@ pub fn run_aor(
         place_grains(&grains, &region, (powder.peek_density, powder.cf_density), seed, &mut particles, &mut bodies)?;
     let materials = red.materials(solids);
     let dt = red.time_step(&particles, &materials);
-    let settle_steps = (scene.settle_time / dt).ceil() as u64;
-    let mut walls = tray(scene.tray_half_width * rc);
+    let settle_steps = (cyl.settle_time / dt).ceil() as u64;
+    let mut walls = tray(cyl.tray_half_width * rc);
     walls.push(Wall {
         shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::z(), radius: rc },
         material: Phase::Glass.index(),
@@ -320,8 +414,8 @@ pub fn run_aor(
     for _ in 0..settle_steps {
         w.step()?;
     }
-    let max_steps = (scene.max_collapse_time / dt).ceil() as u64;
-    let min_steps = (scene.min_collapse_time / dt).ceil() as u64;
+    let max_steps = (scene.max_time / dt).ceil() as u64;
+    let min_steps = (scene.min_time / dt).ceil() as u64;
     let check = 200u64;
     let mut k = 0u64;
     let mut at_rest = false;
@@ -374,6 +468,8 @@ pub fn run_aor(
         reading,
         angle_deg,
         method,
+        iso_angle_deg: f64::NAN,
+        census: None,
         spheres: spheres.into_iter().map(|s| (s.1, s.2, s.3)).collect(),
         d,
         column_radius: rc,
@@ -412,9 +508,16 @@ pub fn estimated_particle_steps(
     }
     let t_r = rayleigh_time(r_min, 1.0, e_rho * red.stiffness_scale, 0.3);
     let dt = red.dt_rayleigh_fraction * t_r;
-    let steps = (scene.settle_time + scene.max_collapse_time) / dt;
+    let sim_time = match (scene.method, &scene.funnel, &scene.cylinder) {
+        // The pour time by Beverloo's law plus the settling, at most max_time.
+        (AorMethod::Funnel, Some(f), _) => {
+            (beverloo_pour_time(f, scene.particles, d) + scene.min_time).min(scene.max_time)
+        }
+        (AorMethod::Cylinder, _, Some(c)) => c.settle_time + scene.max_time,
+        _ => scene.max_time,
+    };
+    let steps = sim_time / dt;
     let mean_sphere_vol_ratio = 0.6; // number-mean volume / median volume, typical of the PEEK fit
     let n = scene.particles / mean_sphere_vol_ratio * (1.0 + 2.0 * powder.cf_mass_fraction);
-    let _ = d;
     n * steps
 }

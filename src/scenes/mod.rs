@@ -5,13 +5,15 @@
 //! - [`assemble`]: validation and construction of the [`crate::dem::World`];
 //! - [`output`]: CSV, VTK and ParaView series writers;
 //! - [`tilting_plane`]: the built-in tilting-plane friction experiment;
-//! - [`deposition`]: blade deposition of a powder layer over a groove (Section 3.2).
+//! - [`deposition`]: blade deposition of a powder layer over a groove (Section 3.2);
+//! - [`aor`], [`funnel`]: the angle-of-repose scenes (ISO 4324 funnel, lifting cylinder).
 
 pub mod aor;
 pub mod assemble;
 pub mod contact_table;
 pub mod deposition;
 pub mod format;
+pub mod funnel;
 pub mod output;
 pub mod powder_bulk_density;
 pub mod powder_mix;

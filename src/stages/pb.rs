@@ -103,6 +103,7 @@ impl Stage for Pb {
             "stages/pb.rs",
             "stages/calibration.rs",
             "scenes/aor.rs",
+            "scenes/funnel.rs",
             "scenes/powder_mix.rs",
             "scenes/contact_table.rs",
             "dem",
@@ -150,7 +151,7 @@ impl Stage for Pb {
         for f in &factors {
             write!(csv, ",{}", f.symbol)?;
         }
-        csv.push_str(",A,B,C,aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,at_rest,paper_aor_deg,reading\n");
+        csv.push_str(",A,B,C,aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,iso_dish_deg,fallen_off,at_rest,paper_aor_deg,reading\n");
         for (i, (case, run)) in cases.iter().zip(&runs).enumerate() {
             write!(csv, "{}", i + 1)?;
             for v in &case.values {
@@ -163,7 +164,7 @@ impl Stage for Pb {
             let pa = paper6.get(&(i + 1)).copied().unwrap_or(f64::NAN);
             writeln!(
                 csv,
-                ",{},{},{},{},{},{},{},{},{},\"{}\"",
+                ",{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
                 y[i],
                 dir[0],
                 dir[1],
@@ -171,6 +172,8 @@ impl Stage for Pb {
                 dir[3],
                 run.reading.as_ref().map(|x| x.overall.angle_deg).unwrap_or(f64::NAN),
                 run.reading.as_ref().map(|x| x.overall.h_max / run.d).unwrap_or(f64::NAN),
+                run.iso_angle_deg,
+                run.census.map(|c| c.fallen.to_string()).unwrap_or_default(),
                 run.at_rest,
                 pa,
                 run.method

@@ -1,0 +1,239 @@
+//! The ISO 4324 funnel scene (src/scenes/funnel.rs): geometry (the funnel and its plug
+//! keep the charge inside; removing the plug lets it out), mass conservation (every grain
+//! ends on the dish or fallen off), the ISO reading tan α = 2h/D and the flank fit on a
+//! synthetic cone of known angle, a frictionless powder giving no cone, and rolling
+//! friction steepening the cone.
+
+use repro::dem::material::PairCoefficients;
+use repro::measure::{angle_of_repose, AorParams};
+use repro::scenes::aor::{run_aor, AorMethod, AorScene, DemReduction, Solid, Solids};
+use repro::scenes::contact_table::ContactTable;
+use repro::scenes::funnel::{census, funnel_world, iso_dish_angle, FunnelScene, RunLimits};
+use repro::scenes::powder_mix::{MixScaling, Powder};
+
+fn solids() -> Solids {
+    Solids {
+        peek: Solid { youngs_modulus: 3.6e9, poisson: 0.38, density: 1300.0 },
+        cf: Solid { youngs_modulus: 15e9, poisson: 0.2, density: 1760.0 },
+        glass: Solid { youngs_modulus: 61e9, poisson: 0.2, density: 2230.0 },
+    }
+}
+
+/// A narrow deterministic PEEK size list (40–55 µm), no CF.
+fn powder() -> Powder {
+    Powder {
+        peek_diameters_um: (0..50).map(|i| 40.0 + 0.3 * i as f64).collect(),
+        cf_lengths_um: vec![20.0],
+        cf_mass_fraction: 0.0,
+        peek_density: 1300.0,
+        cf_density: 1760.0,
+    }
+}
+
+fn mix() -> MixScaling {
+    MixScaling {
+        coarse_graining: 40.0,
+        cf_extra_coarse_graining: 4.0,
+        cf_fibre_diameter_um: 7.0,
+        cf_min_length_um: 7.0,
+        cf_max_spheres: 3,
+        peek_min_diameter_um: 10.0,
+        peek_max_diameter_um: 300.0,
+    }
+}
+
+fn red() -> DemReduction {
+    DemReduction {
+        stiffness_scale: 1e-4,
+        surface_energy_cg_exponent: 1.0,
+        surface_energy_stiffness_exponent: 0.4,
+        dt_rayleigh_fraction: 0.25,
+        rolling_model: "cdt".into(),
+    }
+}
+
+fn funnel(plug_time: f64) -> FunnelScene {
+    FunnelScene {
+        outlet_diameter: 6.0,
+        stem_length: 1.0,
+        half_angle_deg: 30.0,
+        top_diameter: 3.0,
+        fall_height: 4.0,
+        dish_diameter: 3.0,
+        catch_depth: 0.3,
+        plug_time,
+    }
+}
+
+fn limits(particles: f64, max_time: f64) -> RunLimits {
+    RunLimits { particles, insert_fraction: 0.3, min_time: 0.2, max_time, rest_speed: 0.01, measure_speed: 0.05 }
+}
+
+fn contacts(mu: f64, mu_r: f64) -> ContactTable {
+    ContactTable::uniform(PairCoefficients {
+        restitution: 0.3,
+        sliding_friction: mu,
+        rolling_friction: mu_r,
+        surface_energy: 0.0,
+    })
+}
+
+fn reading() -> AorParams {
+    AorParams { base_cut: 1.0, cap_fraction: 0.85, ..AorParams::default() }
+}
+
+fn scene(particles: f64, max_time: f64) -> AorScene {
+    let l = limits(particles, max_time);
+    AorScene {
+        method: AorMethod::Funnel,
+        particles,
+        insert_fraction: l.insert_fraction,
+        max_time,
+        min_time: l.min_time,
+        rest_speed: l.rest_speed,
+        measure_speed: l.measure_speed,
+        funnel: Some(funnel(0.0)),
+        cylinder: None,
+    }
+}
+
+#[test]
+fn plugged_funnel_keeps_the_charge_inside_and_the_plug_removal_releases_it() {
+    let plug_time = 0.25;
+    let mut fw = funnel_world(
+        &funnel(plug_time),
+        &limits(250.0, 1.0),
+        &red(),
+        &mix(),
+        &solids(),
+        &powder(),
+        &contacts(0.47, 0.1),
+        1,
+    )
+    .unwrap();
+    let g = fw.geometry;
+    let w = &mut fw.world;
+    let dt = w.params.dt;
+    let plug_steps = (plug_time / dt).ceil() as u64;
+    let n = w.particles.len();
+    let mut worst_inside = f64::NEG_INFINITY;
+    let mut lowest = f64::INFINITY;
+    while w.step_count() < plug_steps {
+        w.step().unwrap();
+        if w.step_count().is_multiple_of(100) {
+            for i in 0..n {
+                let (x, r) = (w.particles.pos[i], w.particles.radius[i]);
+                // Surface penetration of the funnel wall: ρ + r beyond the wall radius at z
+                // (the cone's normal distance is ≥ its horizontal one, so this bounds it).
+                worst_inside = worst_inside.max((x.x.hypot(x.y) + r - g.funnel_radius_at(x.z)) / r);
+                lowest = lowest.min((x.z - r - g.z_outlet) / r);
+            }
+        }
+    }
+    eprintln!("plugged: worst wall penetration {worst_inside:.3} r, lowest bottom {lowest:.3} r above the plug");
+    // Soft contacts overlap a little: a few per cent of a radius, never a leak.
+    assert!(worst_inside < 0.1, "a sphere crossed the funnel wall by {worst_inside} r");
+    assert!(lowest > -0.1, "a sphere went through the plug ({lowest} r)");
+    // The plug is gone after plug_steps: grains come out within 0.15 s.
+    let until = plug_steps + (0.15 / dt) as u64;
+    while w.step_count() < until {
+        w.step().unwrap();
+    }
+    let out = w.particles.pos.iter().filter(|x| x.z < g.z_outlet).count();
+    eprintln!("0.15 s after the plug removal: {out} of {n} spheres below the outlet");
+    assert!(out > 10, "the plug removal released only {out} spheres");
+}
+
+#[test]
+fn every_grain_ends_on_the_dish_or_fallen_off_and_frictionless_grains_leave_no_cone() {
+    let r =
+        run_aor(&scene(300.0, 2.0), &red(), &mix(), &solids(), &powder(), &contacts(0.0, 0.0), &reading(), 2).unwrap();
+    let c = r.census.unwrap();
+    let total = r.placed.peek_spheres + r.placed.cf_spheres;
+    eprintln!(
+        "frictionless: {c:?}, total {total}, angle {:.2} ({}), ISO {:.2}",
+        r.angle_deg, r.method, r.iso_angle_deg
+    );
+    assert_eq!(c.in_funnel + c.on_dish + c.fallen + c.in_flight, total);
+    assert_eq!(c.in_funnel, 0, "the funnel did not empty");
+    // Without friction nothing holds a slope: the grains slide off the dish and at most a
+    // monolayer stays, so the ISO height is at most one diameter (tan α ≤ d/(D/2)).
+    let dish_r = 0.5 * 3.0 * 6.0 * r.d;
+    let one_layer = (1.05 * r.d / dish_r).atan().to_degrees();
+    assert!(r.iso_angle_deg <= one_layer, "frictionless ISO angle {} > one layer {one_layer}", r.iso_angle_deg);
+    assert!(c.fallen > total / 2, "frictionless grains should mostly fall off: {c:?}");
+}
+
+#[test]
+fn rolling_friction_steepens_the_funnel_cone_and_the_base_stays_on_the_dish() {
+    let s = scene(450.0, 2.5);
+    let lo = run_aor(&s, &red(), &mix(), &solids(), &powder(), &contacts(0.47, 0.02), &reading(), 3).unwrap();
+    let hi = run_aor(&s, &red(), &mix(), &solids(), &powder(), &contacts(0.47, 0.3), &reading(), 3).unwrap();
+    for r in [&lo, &hi] {
+        let c = r.census.unwrap();
+        eprintln!(
+            "{:.2} deg, ISO {:.2}, {c:?}, rest {}, {} steps: {}",
+            r.angle_deg, r.iso_angle_deg, r.at_rest, r.steps, r.method
+        );
+        assert_eq!(c.in_funnel, 0);
+        assert!(c.on_dish > 0);
+    }
+    assert!(hi.angle_deg > lo.angle_deg + 3.0, "mu_r 0.3: {} vs mu_r 0.02: {}", hi.angle_deg, lo.angle_deg);
+    assert!(hi.iso_angle_deg > lo.iso_angle_deg, "ISO: {} vs {}", hi.iso_angle_deg, lo.iso_angle_deg);
+}
+
+/// Columns of spheres on a square grid of pitch d over a dish of radius R, each as tall as
+/// fits under the cone surface (R − ρ) tan α: the highest top is ⌊R tan α / d⌋ d at ρ = 0.
+#[test]
+fn dish_readings_of_a_synthetic_cone() {
+    let d = 1.0e-3;
+    let a = 0.5 * d;
+    let big_r = 20.0 * d;
+    let alpha = 30f64.to_radians();
+    let (mut pos, mut rad) = (Vec::new(), Vec::new());
+    let m = (big_r / d) as i32;
+    for ix in -m..=m {
+        for iy in -m..=m {
+            let (x, y) = (ix as f64 * d, iy as f64 * d);
+            let rho = x.hypot(y);
+            if rho > big_r {
+                continue;
+            }
+            let n = (((big_r - rho) * alpha.tan() / d).floor() as usize).max(1);
+            for k in 0..n {
+                pos.push([x, y, a + k as f64 * d]);
+                rad.push(a);
+            }
+        }
+    }
+    // Beyond the rim: fallen grains below the dish and a tall tower outside it must not count.
+    for k in 0..30 {
+        pos.push([big_r + 3.0 * d, 0.0, a + k as f64 * d]);
+        rad.push(a);
+        pos.push([-big_r - 2.0 * d, 0.0, -5.0 * d]);
+        rad.push(a);
+    }
+    let (iso, h) = iso_dish_angle(&pos, &rad, big_r, 0.0);
+    let h_expected = (big_r * alpha.tan() / d).floor() * d;
+    assert!((h - h_expected).abs() < 1e-12, "h {h} vs {h_expected}");
+    assert!((iso - (h_expected / big_r).atan().to_degrees()).abs() < 1e-9);
+    assert!((iso - 30.0).abs() < 1.5, "ISO reading {iso} of a 30 deg cone");
+    // The flank fit on the grains over the dish: the staircase has the cone's mean slope.
+    let keep: Vec<usize> = (0..pos.len()).filter(|&i| pos[i][0].hypot(pos[i][1]) <= big_r && pos[i][2] > 0.0).collect();
+    let p: Vec<[f64; 3]> = keep.iter().map(|&i| pos[i]).collect();
+    let r: Vec<f64> = keep.iter().map(|&i| rad[i]).collect();
+    let rd = angle_of_repose(&p, &r, &AorParams { diameter: Some(d), axis: Some([0.0, 0.0]), ..reading() }).unwrap();
+    eprintln!(
+        "ISO {iso:.3}, flank fit {:.3} (directions {:.3} ± {:.3})",
+        rd.overall.angle_deg, rd.direction_mean_deg, rd.direction_std_deg
+    );
+    assert!((rd.direction_mean_deg - 30.0).abs() < 2.0, "flank fit {} of a 30 deg cone", rd.direction_mean_deg);
+    // The census of the same set: the tower is beyond the rim, the low ones fell.
+    let g = repro::scenes::funnel::FunnelGeometry::new(
+        &FunnelScene { dish_diameter: 2.0 * big_r / (6.0 * d), ..funnel(0.0) },
+        d,
+    );
+    let c = census(&pos, &rad, &g);
+    assert_eq!(c.fallen, 30);
+    assert_eq!(c.on_dish + c.in_flight + c.fallen + c.in_funnel, pos.len());
+}

@@ -26,7 +26,7 @@
 //! - the run ends when the heap is at rest (or at `max_time`).
 
 use super::contact_table::{ContactTable, Phase};
-use super::funnel::{beverloo_pour_time, run_funnel, FunnelCensus, FunnelScene, RunLimits};
+use super::funnel::{run_funnel, FunnelCensus, FunnelScene, RunLimits};
 use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder};
 use crate::dem::clump::Bodies;
 use crate::dem::insertion::Region;
@@ -482,7 +482,10 @@ fn run_cylinder(
 }
 
 /// Estimated particle-steps of one AOR case (for the run-time estimate printed before
-/// long profiles): sphere count × the maximum number of steps.
+/// long profiles): the sphere count of a drawn powder (seed 0; clump members counted) ×
+/// the maximum number of steps (funnel: `max_time`; a case ends earlier once the funnel is
+/// empty and the dish at rest, [`super::funnel::beverloo_pour_time`] + `min_time` being
+/// the typical length).
 pub fn estimated_particle_steps(
     scene: &AorScene,
     red: &DemReduction,
@@ -491,33 +494,23 @@ pub fn estimated_particle_steps(
     powder: &Powder,
 ) -> f64 {
     let d = peek_median_diameter(powder, mix);
-    let dmin = powder
-        .peek_diameters_um
-        .iter()
-        .cloned()
-        .filter(|&x| x >= mix.peek_min_diameter_um)
-        .fold(f64::INFINITY, f64::min)
-        * 1e-6
-        * mix.coarse_graining;
-    let r_cf = 0.5 * mix.cf_fibre_diameter_um * 1e-6 * mix.coarse_graining * mix.cf_extra_coarse_graining;
-    let mut r_min = 0.5 * dmin;
-    let mut e_rho = solids.peek.youngs_modulus / solids.peek.density;
-    if powder.cf_mass_fraction > 0.0 && r_cf < r_min {
-        r_min = r_cf;
-        e_rho = solids.cf.youngs_modulus / solids.cf.density;
+    let Ok(grains) = draw_grains(powder, mix, scene.particles * PI / 6.0 * d * d * d, 0) else {
+        return f64::NAN;
+    };
+    let mut n = 0usize;
+    let mut dt = f64::INFINITY;
+    let m = red.materials(solids);
+    for g in &grains {
+        let (r, k, mat) = match *g {
+            super::powder_mix::Grain::Sphere { r } => (r, 1, &m[0]),
+            super::powder_mix::Grain::Fibre { r, n, .. } => (r, n, &m[1]),
+        };
+        n += k;
+        dt = dt.min(red.dt_rayleigh_fraction * rayleigh_time(r, mat.density, mat.youngs_modulus, mat.poisson));
     }
-    let t_r = rayleigh_time(r_min, 1.0, e_rho * red.stiffness_scale, 0.3);
-    let dt = red.dt_rayleigh_fraction * t_r;
-    let sim_time = match (scene.method, &scene.funnel, &scene.cylinder) {
-        // The pour time by Beverloo's law plus the settling, at most max_time.
-        (AorMethod::Funnel, Some(f), _) => {
-            (beverloo_pour_time(f, scene.particles, d) + scene.min_time).min(scene.max_time)
-        }
-        (AorMethod::Cylinder, _, Some(c)) => c.settle_time + scene.max_time,
+    let sim_time = match (scene.method, &scene.cylinder) {
+        (AorMethod::Cylinder, Some(c)) => c.settle_time + scene.max_time,
         _ => scene.max_time,
     };
-    let steps = sim_time / dt;
-    let mean_sphere_vol_ratio = 0.6; // number-mean volume / median volume, typical of the PEEK fit
-    let n = scene.particles / mean_sphere_vol_ratio * (1.0 + 2.0 * powder.cf_mass_fraction);
-    n * steps
+    n as f64 * sim_time / dt
 }

@@ -31,6 +31,7 @@ use super::contact_table::{ContactTable, Phase};
 use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder};
 use crate::dem::clump::Bodies;
 use crate::dem::insertion::Region;
+use crate::dem::material::{InteractionTable, Material, PairCoefficients};
 use crate::dem::{Particles, SimParams, Wall, WallShape, World, V3};
 use crate::error::{check_closed, check_non_negative, FieldError, Validate};
 use crate::measure::{angle_of_repose, AorParams};
@@ -135,6 +136,33 @@ impl FunnelGeometry {
     }
 }
 
+/// Material index of the catch floor and cylinder: an absorbing surface (e = 0.05, μ = 1,
+/// μ_r = 1, no adhesion), so that grains that fell off the dish stay caught instead of
+/// bouncing back up (the FEM restitution is near 1). It is not part of the test: nothing
+/// caught is read.
+pub const CATCH: u16 = 3;
+
+/// Contact coefficients of any grain with the catch surfaces.
+pub const CATCH_COEFFICIENTS: PairCoefficients =
+    PairCoefficients { restitution: 0.05, sliding_friction: 1.0, rolling_friction: 1.0, surface_energy: 0.0 };
+
+/// The engine's table for materials `[peek, cf, glass]` (already scaled) plus the catch
+/// material (a copy of glass), with every powder surface energy × `gamma_scale`.
+pub fn funnel_table(contacts: &ContactTable, materials: [Material; 3], gamma_scale: f64) -> InteractionTable {
+    let phases = [Phase::Peek, Phase::Cf, Phase::Glass];
+    let mut m = materials.to_vec();
+    m.push(Material { name: "catch".into(), ..materials[2].clone() });
+    InteractionTable::new(m, |i, j| {
+        if i == CATCH as usize || j == CATCH as usize {
+            CATCH_COEFFICIENTS
+        } else {
+            let mut c = contacts.get((phases[i], phases[j]));
+            c.surface_energy *= gamma_scale;
+            c
+        }
+    })
+}
+
 /// A finite vertical cylinder of radius `r` from z0 to z1 (a cone with equal radii).
 fn tube(r: f64, z0: f64, z1: f64, until_step: Option<u64>) -> Wall {
     Wall {
@@ -153,13 +181,15 @@ fn disc(r: f64, z: f64, until_step: Option<u64>) -> Wall {
     }
 }
 
-/// The walls, in order: insertion column, funnel cone, stem, dish, catch floor, catch
+/// The walls, in order: insertion column, its lid, funnel cone, stem, dish, catch floor, catch
 /// cylinder, and the plug (last; only when `plug_steps` is `Some`). `column_top` is the
 /// top of the insertion column, m.
 pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>) -> Vec<Wall> {
     let glass = Phase::Glass.index();
     let mut w = vec![
         tube(g.top_radius, g.z_cone_top, column_top, None),
+        // A lid on the column: near-elastic grains (FEM e ≈ 1) would bounce out over the rim.
+        disc(g.top_radius, column_top, None),
         Wall {
             shape: WallShape::Cone {
                 point: V3::zeros(),
@@ -302,7 +332,7 @@ pub fn funnel_world(
     let dt = red.time_step(&particles, &materials);
     let plug_steps = (scene.plug_time > 0.0).then(|| (scene.plug_time / dt).ceil() as u64);
     let walls = funnel_walls(&g, column_top, plug_steps);
-    let table = contacts.interaction_table(materials, red.gamma_scale(mix.coarse_graining));
+    let table = funnel_table(contacts, materials, red.gamma_scale(mix.coarse_graining));
     let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let world = World::with_bodies(particles, bodies, walls, table, params)?;
     Ok(FunnelWorld { world, geometry: g, placed })

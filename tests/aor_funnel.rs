@@ -237,3 +237,14 @@ fn dish_readings_of_a_synthetic_cone() {
     assert_eq!(c.fallen, 30);
     assert_eq!(c.on_dish + c.in_flight + c.fallen + c.in_funnel, pos.len());
 }
+
+#[test]
+fn only_grains_resting_on_the_dish_or_on_each_other_are_read() {
+    let a = 0.5e-3;
+    // A two-sphere stack on the dish, a sphere touching the stack's top, and a sphere in
+    // the air above it (the top of a bounce).
+    let pos = [[0.0, 0.0, a], [0.0, 0.0, 3.0 * a], [2.0 * a, 0.0, 3.0 * a], [0.0, 0.0, 9.0 * a]];
+    let rad = [a; 4];
+    let s = repro::scenes::funnel::supported(&pos, &rad, &[0, 1, 2, 3], 0.0, 0.05 * a);
+    assert_eq!(s, vec![0, 1, 2]);
+}

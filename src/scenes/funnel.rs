@@ -261,6 +261,36 @@ pub fn iso_dish_angle(pos: &[[f64; 3]], radii: &[f64], dish_radius: f64, floor_z
     ((h / dish_radius).atan().to_degrees(), h)
 }
 
+/// The spheres of `idx` (into `pos`, `radii`) supported by the dish at `floor_z`: those
+/// touching it (bottom within `gap` of it) and, transitively, those touching a supported
+/// one (surface gap ≤ `gap`). A slow grain at the top of a bounce, in the air, is not part
+/// of the heap.
+pub fn supported(pos: &[[f64; 3]], radii: &[f64], idx: &[usize], floor_z: f64, gap: f64) -> Vec<usize> {
+    let mut inside = vec![false; idx.len()];
+    let mut stack: Vec<usize> = Vec::new();
+    for (k, &i) in idx.iter().enumerate() {
+        if pos[i][2] - radii[i] - floor_z <= gap {
+            inside[k] = true;
+            stack.push(k);
+        }
+    }
+    while let Some(k) = stack.pop() {
+        let i = idx[k];
+        for (m, &j) in idx.iter().enumerate() {
+            if inside[m] {
+                continue;
+            }
+            let dx = [pos[i][0] - pos[j][0], pos[i][1] - pos[j][1], pos[i][2] - pos[j][2]];
+            let dist = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+            if dist <= radii[i] + radii[j] + gap {
+                inside[m] = true;
+                stack.push(m);
+            }
+        }
+    }
+    idx.iter().zip(&inside).filter(|(_, &b)| b).map(|(&i, _)| i).collect()
+}
+
 /// Largest speed of the spheres that have not fallen off the dish (centre above −d), m/s.
 fn max_speed_above(w: &World, z_min: f64) -> f64 {
     let p = &w.particles;
@@ -380,7 +410,10 @@ pub fn run_funnel(
         let x = &pos_all[i];
         x[2] >= -p.radius[i] && x[2] < g.z_outlet && x[0].hypot(x[1]) <= g.dish_radius + d
     };
-    let heap: Vec<usize> = (0..p.len()).filter(|&i| on_dish(i) && p.vel[i].norm() < lim.measure_speed).collect();
+    let slow: Vec<usize> = (0..p.len()).filter(|&i| on_dish(i) && p.vel[i].norm() < lim.measure_speed).collect();
+    // Only the grains resting on the dish or on each other (a bouncing grain is slow at
+    // the top of its flight): surface gaps up to 5 % of d count as contact.
+    let heap = supported(&pos_all, &p.radius, &slow, 0.0, 0.05 * d);
     let pos: Vec<[f64; 3]> = heap.iter().map(|&i| pos_all[i]).collect();
     let rad: Vec<f64> = heap.iter().map(|&i| p.radius[i]).collect();
     let (iso_deg, iso_h) = iso_dish_angle(&pos, &rad, g.dish_radius, 0.0);

@@ -2,25 +2,27 @@
 //! (memory) order, and a Verlet pair list with a skin.
 //!
 //! - The grid's cell edge is at least the list cutoff (2 R_max + margin), so a
-//!   particle's partners lie in its own and the 26 adjacent cells.
+//!   particle's partners lie in its own and the 26 adjacent cells. Because the store
+//!   is sorted into cell order, the partners j > i of particle i lie in its own cell
+//!   and the 13 adjacent cells of larger linear index (a half stencil); visiting those
+//!   in ascending linear order lists each particle's partners in ascending j.
 //! - Pairs (i < j, slot indices after sorting) are listed when their surfaces are
 //!   closer than `margin` (= skin + the largest JKR rupture distance). The list is
 //!   rebuilt when any particle has moved more than skin/2 since the last build.
+//! - Storage is compact: the pairs of particle i (as the lower slot) are the range
+//!   `first[i]..first[i + 1]` of `pj` (u32), so a pair costs 4 bytes of index, 24 of
+//!   tangential history, one flag and 16 bytes of contact output (plus 24 of rolling
+//!   history under EPSD only).
 //! - The build is parallel and deterministic: a counting pass per particle, a prefix
 //!   sum, then a fill pass writing each particle's pairs into its own range.
 //! - Contact history is keyed by the permanent ids (id_lo, id_hi), carried through
-//!   a sorted table across rebuilds and re-sorts.
-//! - Per particle, the pairs where it is i are one contiguous range (`first`), and a
-//!   compact CSR list holds the pairs where it is j; the gather sums the j side, then
-//!   the i side, each in ascending pair order (a fixed order, as the pair order).
+//!   a sorted table across rebuilds and re-sorts (only established contacts).
 
-use super::contact::ContactHistory;
 use super::V3;
 use rayon::prelude::*;
 
-/// Force slot of one pair, written by the pair-force pass and read by the gather
-/// (kept apart from [`PairOut`] so the gather reads 72 bytes per pair; an inactive
-/// pair's slot is all zeros, so the gather needs no activity flag).
+/// Force and torques of one pair (the per-pair result handed between the passes of the
+/// force loop for pairs that straddle two work chunks).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairForce {
     /// Force on i (j gets −force), N.
@@ -31,7 +33,8 @@ pub struct PairForce {
     pub torque_j: V3,
 }
 
-/// Output slot of one pair: state for the gather (`active`) and for contact output.
+/// Output of one pair contact (overlap, signed normal force, tangential force
+/// magnitude, activity), as reported by [`super::World::for_each_contact`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PairOut {
     /// Overlap δ, m (negative: adhesive neck not yet broken).
@@ -46,7 +49,7 @@ pub struct PairOut {
 
 /// A raw pointer that may be shared between rayon tasks writing disjoint ranges.
 #[derive(Clone, Copy)]
-struct SyncPtr<T>(*mut T);
+pub(crate) struct SyncPtr<T>(pub(crate) *mut T);
 unsafe impl<T> Send for SyncPtr<T> {}
 unsafe impl<T> Sync for SyncPtr<T> {}
 
@@ -61,7 +64,6 @@ pub struct CellGrid {
     /// New order: slot k of the sorted store holds old slot `order[k]`.
     pub order: Vec<u32>,
     cell_of: Vec<u32>,
-    cursor: Vec<u32>,
 }
 
 impl CellGrid {
@@ -98,6 +100,9 @@ impl CellGrid {
             let c = self.coords(p);
             self.cell_of.push(self.linear(c) as u32);
         }
+        // Counts in cell_start[c + 1]; the fill below uses cell_start[c] as the running
+        // cursor of cell c (after it, cell_start[c] holds the end of cell c, i.e. the
+        // start of cell c + 1), so one shift restores the starts: no cursor array.
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         for &c in &self.cell_of {
@@ -108,14 +113,16 @@ impl CellGrid {
         }
         self.order.clear();
         self.order.resize(n, 0);
-        // Stable fill with a running cursor per cell.
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.cell_start[..ncell]);
+        // Stable fill.
         for (k, &c) in self.cell_of.iter().enumerate() {
             let c = c as usize;
-            self.order[self.cursor[c] as usize] = k as u32;
-            self.cursor[c] += 1;
+            self.order[self.cell_start[c] as usize] = k as u32;
+            self.cell_start[c] += 1;
         }
+        for k in (1..=ncell).rev() {
+            self.cell_start[k] = self.cell_start[k - 1];
+        }
+        self.cell_start[0] = 0;
     }
 
     #[inline]
@@ -128,30 +135,66 @@ impl CellGrid {
     fn linear(&self, c: [usize; 3]) -> usize {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
+
+    /// Call `f(j)` for every slot j > i in the half stencil of particle i (own cell and
+    /// the adjacent cells of larger linear index), in ascending j.
+    #[inline]
+    fn visit_half(&self, i: usize, pos: &V3, mut f: impl FnMut(usize)) {
+        let c = self.coords(pos);
+        let d = self.dims;
+        let cs = &self.cell_start;
+        let (x0, x1) = (c[0].saturating_sub(1), (c[0] + 1).min(d[0] - 1));
+        let (y0, y1) = (c[1].saturating_sub(1), (c[1] + 1).min(d[1] - 1));
+        // Own row (dz = 0, dy = 0): own cell from i + 1, then dx = +1. The cells of a row
+        // are contiguous in linear order, so their slots form one contiguous range.
+        let own = self.linear(c);
+        let row_end = cs[self.linear([x1, c[1], c[2]]) + 1] as usize;
+        debug_assert!(cs[own] as usize <= i);
+        for j in i + 1..row_end {
+            f(j);
+        }
+        // dz = 0, dy = +1.
+        if c[1] + 1 < d[1] {
+            let (s, e) = (cs[self.linear([x0, c[1] + 1, c[2]])], cs[self.linear([x1, c[1] + 1, c[2]]) + 1]);
+            for j in s as usize..e as usize {
+                f(j);
+            }
+        }
+        // dz = +1, dy = -1, 0, +1.
+        if c[2] + 1 < d[2] {
+            for cy in y0..=y1 {
+                let (s, e) = (cs[self.linear([x0, cy, c[2] + 1])], cs[self.linear([x1, cy, c[2] + 1]) + 1]);
+                for j in s as usize..e as usize {
+                    f(j);
+                }
+            }
+        }
+    }
 }
 
-/// The Verlet pair list with per-pair history and output slots.
+/// The Verlet pair list (compressed by the lower slot) with per-pair history and
+/// contact output.
 #[derive(Debug, Clone, Default)]
 pub struct PairList {
-    /// First particle slot of each pair.
-    pub pi: Vec<u32>,
-    /// Second particle slot of each pair (pj > pi).
-    pub pj: Vec<u32>,
-    /// Contact history per pair.
-    pub hist: Vec<ContactHistory>,
-    /// Output slot per pair.
-    pub out: Vec<PairOut>,
-    /// Force slot per pair (all zeros when `out[p].active` is false).
-    pub force: Vec<PairForce>,
-    /// First pair slot of each particle as i (length N + 1): the pairs where particle
-    /// `a` is i are the contiguous range `first[a]..first[a + 1]` (pairs are sorted by i).
+    /// First pair of each particle as the lower slot i (length N + 1): the pairs of
+    /// particle `a` are `first[a]..first[a + 1]`, its partners `pj[..]` ascending.
     pub first: Vec<u32>,
-    /// CSR offsets per particle into `entries` (length N + 1).
-    pub offsets: Vec<u32>,
-    /// Pair slots where the particle is j, ascending (its i-side pairs are `first`).
-    pub entries: Vec<u32>,
+    /// Second particle slot of each pair (pj > i).
+    pub pj: Vec<u32>,
+    /// Tangential spring displacement ξ per pair, m.
+    pub xi: Vec<V3>,
+    /// EPSD rolling spring torque per pair, N m (empty unless the EPSD model is used).
+    pub roll: Vec<V3>,
+    /// Whether the contact is established (touching, or a JKR neck not yet broken); after
+    /// a force evaluation this is also "active in that evaluation".
+    pub bonded: Vec<bool>,
+    /// Signed normal force of the last evaluation (valid where `bonded`), N.
+    pub fn_out: Vec<f64>,
+    /// Squared tangential force magnitude of the last evaluation (valid where `bonded`), N².
+    pub ft2_out: Vec<f64>,
+    carry: Vec<(u64, V3)>,
+    carry_epsd: Vec<(u64, V3, V3)>,
     counts: Vec<u32>,
-    carry: Vec<(u64, ContactHistory)>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
 }
@@ -163,45 +206,65 @@ fn key(a: u32, b: u32) -> u64 {
 }
 
 impl PairList {
+    /// Number of listed pairs.
+    pub fn len(&self) -> usize {
+        self.pj.len()
+    }
+
+    /// Whether no pairs are listed.
+    pub fn is_empty(&self) -> bool {
+        self.pj.is_empty()
+    }
+
     /// Remember the history of every established contact, keyed by permanent ids.
     pub fn save_history(&mut self, id: &[u32]) {
         self.carry.clear();
-        for p in 0..self.pi.len() {
-            if self.hist[p].bonded {
-                let k = key(id[self.pi[p] as usize], id[self.pj[p] as usize]);
-                self.carry.push((k, self.hist[p]));
-            }
-        }
-        self.carry.sort_unstable_by_key(|e| e.0);
-    }
-
-    /// Rebuild the pairs of particles already sorted into `grid` order, listing pairs
-    /// with surface gap < `margin`, then restore saved history and the CSR gather list.
-    /// Members of the same rigid body (`body`, equal and not [`super::particles::FREE`]) are never paired.
-    pub fn build(&mut self, grid: &CellGrid, pos: &[V3], radius: &[f64], id: &[u32], body: &[u32], margin: f64) {
-        let n = pos.len();
-        self.counts.clear();
-        self.counts.resize(n + 1, 0);
-        let visit = |i: usize, f: &mut dyn FnMut(usize)| {
-            let c = grid.coords(&pos[i]);
-            let d = grid.dims;
-            for cz in c[2].saturating_sub(1)..=(c[2] + 1).min(d[2] - 1) {
-                for cy in c[1].saturating_sub(1)..=(c[1] + 1).min(d[1] - 1) {
-                    for cx in c[0].saturating_sub(1)..=(c[0] + 1).min(d[0] - 1) {
-                        let cell = grid.linear([cx, cy, cz]);
-                        let (s, e) = (grid.cell_start[cell] as usize, grid.cell_start[cell + 1] as usize);
-                        for j in s.max(i + 1)..e {
-                            let cut = radius[i] + radius[j] + margin;
-                            if (pos[i] - pos[j]).norm_squared() < cut * cut
-                                && (body[i] == super::particles::FREE || body[i] != body[j])
-                            {
-                                f(j);
-                            }
-                        }
+        self.carry_epsd.clear();
+        let epsd = !self.roll.is_empty();
+        let nparticles = self.first.len().saturating_sub(1);
+        for a in 0..nparticles {
+            for p in self.first[a] as usize..self.first[a + 1] as usize {
+                if self.bonded[p] {
+                    let k = key(id[a], id[self.pj[p] as usize]);
+                    if epsd {
+                        self.carry_epsd.push((k, self.xi[p], self.roll[p]));
+                    } else {
+                        self.carry.push((k, self.xi[p]));
                     }
                 }
             }
+        }
+        self.carry.sort_unstable_by_key(|e| e.0);
+        self.carry_epsd.sort_unstable_by_key(|e| e.0);
+    }
+
+    /// Rebuild the pairs of particles already sorted into `grid` order, listing pairs
+    /// with surface gap < `margin`, then restore the saved history. Members of the same
+    /// rigid body (`body`, equal and not [`super::particles::FREE`]) are never paired.
+    /// `epsd`: keep per-pair rolling springs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(
+        &mut self,
+        grid: &CellGrid,
+        pos: &[V3],
+        radius: &[f64],
+        id: &[u32],
+        body: &[u32],
+        margin: f64,
+        epsd: bool,
+    ) {
+        let n = pos.len();
+        let visit = |i: usize, f: &mut dyn FnMut(usize)| {
+            let (xi, ri, bi) = (pos[i], radius[i], body[i]);
+            grid.visit_half(i, &xi, |j| {
+                let cut = ri + radius[j] + margin;
+                if (xi - pos[j]).norm_squared() < cut * cut && (bi == super::particles::FREE || bi != body[j]) {
+                    f(j);
+                }
+            });
         };
+        self.counts.clear();
+        self.counts.resize(n + 1, 0);
         self.counts[..n].par_iter_mut().enumerate().with_min_len(64).for_each(|(i, c)| {
             let mut k = 0u32;
             visit(i, &mut |_| k += 1);
@@ -214,60 +277,59 @@ impl PairList {
             *c = acc;
             acc += v;
         }
+        std::mem::swap(&mut self.first, &mut self.counts);
         let np = acc as usize;
-        self.pi.clear();
-        self.pi.resize(np, 0);
         self.pj.clear();
         self.pj.resize(np, 0);
-        let (ppi, ppj) = (SyncPtr(self.pi.as_mut_ptr()), SyncPtr(self.pj.as_mut_ptr()));
-        let counts = &self.counts;
+        let ppj = SyncPtr(self.pj.as_mut_ptr());
+        let first = &self.first;
         (0..n).into_par_iter().with_min_len(64).for_each(|i| {
-            let (ppi, ppj) = (ppi, ppj);
-            let mut k = counts[i] as usize;
+            let ppj = ppj;
+            let mut k = first[i] as usize;
             visit(i, &mut |j| {
-                // SAFETY: particle i writes only into its own range counts[i]..counts[i+1].
-                unsafe {
-                    *ppi.0.add(k) = i as u32;
-                    *ppj.0.add(k) = j as u32;
-                }
+                // SAFETY: particle i writes only into its own range first[i]..first[i+1].
+                unsafe { *ppj.0.add(k) = j as u32 };
                 k += 1;
             });
         });
         // Restore history from the saved table.
-        self.hist.clear();
-        self.hist.resize(np, ContactHistory::default());
-        self.out.clear();
-        self.out.resize(np, PairOut::default());
-        self.force.clear();
-        self.force.resize(np, PairForce::default());
-        let carry = &self.carry;
-        let (pi, pj) = (&self.pi, &self.pj);
-        self.hist.par_iter_mut().enumerate().with_min_len(256).for_each(|(p, h)| {
-            let k = key(id[pi[p] as usize], id[pj[p] as usize]);
-            if let Ok(ix) = carry.binary_search_by_key(&k, |e| e.0) {
-                *h = carry[ix].1;
-            }
-        });
-        // Gather lists: the i side is the contiguous range first[a]..first[a+1]; the
-        // j side is a compact CSR of pair slots (ascending, so every j-side pair of a
-        // particle precedes its i-side pairs in pair order).
-        std::mem::swap(&mut self.first, &mut self.counts);
-        self.offsets.clear();
-        self.offsets.resize(n + 1, 0);
-        for &b in &self.pj {
-            self.offsets[b as usize + 1] += 1;
+        self.xi.clear();
+        self.xi.resize(np, V3::zeros());
+        self.bonded.clear();
+        self.bonded.resize(np, false);
+        self.roll.clear();
+        if epsd {
+            self.roll.resize(np, V3::zeros());
         }
-        for i in 0..n {
-            self.offsets[i + 1] += self.offsets[i];
-        }
-        self.entries.clear();
-        self.entries.resize(np, 0);
-        self.counts.clear();
-        self.counts.extend_from_slice(&self.offsets[..n]);
-        for (p, &b) in self.pj.iter().enumerate() {
-            let c = &mut self.counts[b as usize];
-            self.entries[*c as usize] = p as u32;
-            *c += 1;
+        self.fn_out.clear();
+        self.fn_out.resize(np, 0.0);
+        self.ft2_out.clear();
+        self.ft2_out.resize(np, 0.0);
+        let (pxi, pb, pr) =
+            (SyncPtr(self.xi.as_mut_ptr()), SyncPtr(self.bonded.as_mut_ptr()), SyncPtr(self.roll.as_mut_ptr()));
+        let (carry, carry_epsd, pj) = (&self.carry, &self.carry_epsd, &self.pj);
+        if !carry.is_empty() || !carry_epsd.is_empty() {
+            (0..n).into_par_iter().with_min_len(256).for_each(|a| {
+                let (pxi, pb, pr) = (pxi, pb, pr);
+                for p in first[a] as usize..first[a + 1] as usize {
+                    let k = key(id[a], id[pj[p] as usize]);
+                    // SAFETY (both arms): particle a writes only its own pair range.
+                    if epsd {
+                        if let Ok(ix) = carry_epsd.binary_search_by_key(&k, |e| e.0) {
+                            unsafe {
+                                *pxi.0.add(p) = carry_epsd[ix].1;
+                                *pr.0.add(p) = carry_epsd[ix].2;
+                                *pb.0.add(p) = true;
+                            }
+                        }
+                    } else if let Ok(ix) = carry.binary_search_by_key(&k, |e| e.0) {
+                        unsafe {
+                            *pxi.0.add(p) = carry[ix].1;
+                            *pb.0.add(p) = true;
+                        }
+                    }
+                }
+            });
         }
         self.rebuilds += 1;
     }

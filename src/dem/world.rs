@@ -4,13 +4,22 @@
 //! forces at the new positions (with the half-step velocities); v += ½dt F/m,
 //! ω += ½dt T/I.
 //!
-//! Forces, deterministic at any thread count and with action = reaction exactly:
-//! 1. pair pass (parallel over pairs): each pair's force and torques are computed
-//!    once into the pair's own output slot;
-//! 2. gather pass (parallel over particles): each particle sums its pair slots in a
-//!    fixed order (the pairs where it is j, then those where it is i, each ascending;
-//!    −F as j, +F as i; an open pair's slot is zero), adds its wall contacts (in wall
-//!    order) and gravity, then takes the second half kick.
+//! Forces, deterministic at any thread count and with action = reaction exactly.
+//! Each pair (i < j) is evaluated once; its force is added to i (+F) and j (−F). Every
+//! particle's force is the sum, **in pair-list order**, of its pair contributions
+//! (gravity first), then its wall contacts in wall order, then the second half kick.
+//! Pairs are listed by the lower slot i, so for particle a the contributions where it
+//! is j (i < a) all come before those where it is i; once particle a's own pairs are
+//! done its force is complete. The force pass therefore runs in one sweep over the
+//! particles in slot order (pairs, walls, kick of each particle in turn), with no
+//! per-pair force buffer:
+//! - with one work chunk (one thread) the sweep is serial;
+//! - with several threads the slots are cut into contiguous chunks of about equal
+//!   work. A pair whose j lies in a later chunk (a "cross" pair) is evaluated first, in
+//!   a parallel pass, into a small buffer; then every chunk sweeps its own particles,
+//!   adding the incoming cross pairs (in pair order) before its own pairs. Each
+//!   particle therefore sums the same terms in the same order whatever the chunking:
+//!   the results are bit-identical at any thread count.
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
@@ -21,9 +30,9 @@ use super::diagnostics::{self, Energy};
 use super::hertz;
 use super::jkr;
 use super::material::InteractionTable;
-use super::neighbour::{CellGrid, PairForce, PairList, PairOut};
+use super::neighbour::{CellGrid, PairForce, PairList, SyncPtr};
 use super::params::{RollingModel, SimParams};
-use super::particles::{permute_in_place, Particles, FREE};
+use super::particles::{Particles, FREE};
 use super::timestep;
 use super::walls::{MovingWall, Wall};
 use super::V3;
@@ -82,9 +91,46 @@ pub struct ContactRow {
     pub ft: f64,
 }
 
+/// Work chunks of the force sweep and the pairs that straddle them (see the module doc).
+#[derive(Debug, Clone, Default)]
+struct ChunkPlan {
+    /// Thread count the plan was made for (0: no plan yet).
+    threads: usize,
+    /// Pair-list build the plan was made for.
+    build: u64,
+    /// Chunk boundaries in particle slots (length chunks + 1).
+    bounds: Vec<u32>,
+    /// Cross pairs (pair index, lower slot i), in pair order.
+    cross: Vec<(u32, u32)>,
+    /// Range of `cross` whose i lies in chunk c: `cross_start[c]..cross_start[c + 1]`.
+    cross_start: Vec<u32>,
+    /// Indices into `cross` grouped by the chunk of j, each group in pair order.
+    incoming: Vec<u32>,
+    /// Range of `incoming` of chunk c.
+    incoming_start: Vec<u32>,
+    /// Force buffer of the cross pairs (valid where the pair is bonded).
+    force: Vec<PairForce>,
+}
+
+/// Wall contacts of every particle: the walls that may touch particle a before the next
+/// rebuild are the entries `first[a]..first[a + 1]` (ascending wall number), each with
+/// its history and output. Sparse: a particle far from every wall has no entry.
+#[derive(Debug, Clone, Default)]
+struct WallList {
+    first: Vec<u32>,
+    wall: Vec<u8>,
+    hist: Vec<ContactHistory>,
+    out: Vec<WallOut>,
+    /// Scratch: per particle, the bit set of candidate walls.
+    near: Vec<u64>,
+    /// History of established wall contacts keyed by (id << 8 | wall), sorted.
+    carry: Vec<(u64, ContactHistory)>,
+}
+
 /// A DEM system and its time loop.
 pub struct World {
-    /// The particles (slot order changes at rebuilds; use `id`).
+    /// The particles (slot order changes at rebuilds; use `id`, [`World::slot_of_id`]
+    /// or [`World::slots_by_id`]).
     pub particles: Particles,
     /// The walls, in file order.
     pub walls: Vec<Wall>,
@@ -104,17 +150,10 @@ pub struct World {
     slot_of_id: Vec<u32>,
     pairs: PairList,
     grid: CellGrid,
+    plan: ChunkPlan,
+    wl: WallList,
     /// Scratch flags of the in-place permutations at rebuilds.
     perm_done: Vec<bool>,
-    nw1: usize,
-    wall_hist: Vec<ContactHistory>,
-    wall_out: Vec<WallOut>,
-    /// Per particle: bit k set when the slot of wall k holds a contact (so that the
-    /// gather touches wall slots only when they matter).
-    wall_mask: Vec<u64>,
-    /// Per particle: bit k set when wall k may touch it before the next rebuild (within
-    /// skin + JKR reach at the last rebuild, or moving). Only these walls are checked.
-    wall_near: Vec<u64>,
     x_build: Vec<V3>,
     skin: f64,
     reach: f64,
@@ -122,6 +161,203 @@ pub struct World {
     v_ref: f64,
     step: u64,
     time: f64,
+}
+
+/// Read-only view of the particle data and raw handles on the arrays the force sweep
+/// writes, shared by the tasks of the sweep (each writes disjoint particles and pairs).
+struct Sweep<'a> {
+    law: ContactLaw,
+    epsd: bool,
+    table: &'a InteractionTable,
+    walls: &'a [Wall],
+    wall_kin: &'a [(V3, V3, V3)],
+    reach: f64,
+    step_next: u64,
+    g: V3,
+    half_dt: f64,
+    kick: bool,
+    material: &'a [u16],
+    body: &'a [u32],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    pos: &'a [V3],
+    vel: SyncPtr<V3>,
+    omega: SyncPtr<V3>,
+    force: SyncPtr<V3>,
+    torque: SyncPtr<V3>,
+    first: &'a [u32],
+    pj: &'a [u32],
+    xi: SyncPtr<V3>,
+    roll: SyncPtr<V3>,
+    bonded: SyncPtr<bool>,
+    fn_out: SyncPtr<f64>,
+    ft2_out: SyncPtr<f64>,
+    wfirst: &'a [u32],
+    wwall: &'a [u8],
+    whist: SyncPtr<ContactHistory>,
+    wout: SyncPtr<WallOut>,
+}
+unsafe impl Sync for Sweep<'_> {}
+
+impl Sweep<'_> {
+    /// Evaluate pair `k` = (i, j), updating its history and output; `None` when open.
+    ///
+    /// # Safety
+    /// No other task may access pair `k` or write particles i, j concurrently.
+    #[inline(always)]
+    unsafe fn pair(&self, k: usize, i: usize, j: usize) -> Option<PairForce> {
+        let d = self.pos[i] - self.pos[j];
+        let (ri, rj) = (self.radius[i], self.radius[j]);
+        let dist2 = d.norm_squared();
+        let sum_r = ri + rj;
+        let bonded = self.bonded.0.add(k);
+        // Distance first: an open pair's history is then never read.
+        if dist2 >= sum_r * sum_r && !*bonded {
+            return None;
+        }
+        let dist = dist2.sqrt();
+        let delta = sum_r - dist;
+        let nrm = d * (1.0 / dist);
+        let (arm_i, arm_j) = (ri - 0.5 * delta, rj - 0.5 * delta);
+        let (wi, wj) = (*self.omega.0.add(i), *self.omega.0.add(j));
+        let v_rel = *self.vel.0.add(i) - *self.vel.0.add(j) - (wi * arm_i + wj * arm_j).cross(&nrm);
+        let w_rel = wi - wj;
+        let (mi, mj) = (self.mass[i], self.mass[j]);
+        let geom = ContactGeom {
+            n: nrm,
+            delta,
+            r_eff: ri * rj / sum_r,
+            m_eff: mi * mj / (mi + mj),
+            // Only EPSD reads I_r: skip its three divisions otherwise.
+            inertia_roll: if self.epsd {
+                1.0 / (1.0 / (self.inertia[i] + mi * ri * ri) + 1.0 / (self.inertia[j] + mj * rj * rj))
+            } else {
+                0.0
+            },
+        };
+        let props = self.table.get(self.material[i] as usize, self.material[j] as usize);
+        let xi = self.xi.0.add(k);
+        let mut h = ContactHistory {
+            xi: *xi,
+            roll: if self.epsd { *self.roll.0.add(k) } else { V3::zeros() },
+            bonded: *bonded,
+        };
+        let r = self.law.evaluate(props, &geom, &v_rel, &w_rel, &mut h);
+        *xi = h.xi;
+        *bonded = h.bonded;
+        if self.epsd {
+            *self.roll.0.add(k) = h.roll;
+        }
+        let cf = r?;
+        let nxft = nrm.cross(&cf.ft);
+        *self.fn_out.0.add(k) = cf.fn_signed;
+        *self.ft2_out.0.add(k) = cf.ft.norm_squared();
+        Some(PairForce {
+            force: cf.force,
+            torque_i: -nxft * arm_i + cf.roll_torque,
+            torque_j: -nxft * arm_j - cf.roll_torque,
+        })
+    }
+
+    /// Sweep particles `s..e` (one chunk): gravity, incoming cross pairs `incoming`
+    /// (indices into `cross`), then in slot order each particle's pairs, its walls and
+    /// its second half kick. Pairs with j ≥ e take their result from `cross_force`.
+    ///
+    /// # Safety
+    /// Chunks must be disjoint, and the cross pairs of the chunks evaluated beforehand.
+    unsafe fn chunk(
+        &self,
+        s: usize,
+        e: usize,
+        cross: &[(u32, u32)],
+        cross_force: &[PairForce],
+        incoming: &[u32],
+        mut next_cross: usize,
+    ) {
+        let (f, t) = (self.force.0, self.torque.0);
+        for a in s..e {
+            *f.add(a) = if self.body[a] == FREE { self.g * self.mass[a] } else { V3::zeros() };
+            *t.add(a) = V3::zeros();
+        }
+        for &x in incoming {
+            let (k, _) = cross[x as usize];
+            if *self.bonded.0.add(k as usize) {
+                let j = self.pj[k as usize] as usize;
+                let o = &cross_force[x as usize];
+                *f.add(j) -= o.force;
+                *t.add(j) += o.torque_j;
+            }
+        }
+        for a in s..e {
+            let (mut fa, mut ta) = (*f.add(a), *t.add(a));
+            for k in self.first[a] as usize..self.first[a + 1] as usize {
+                let j = self.pj[k] as usize;
+                if j >= e {
+                    debug_assert_eq!(cross[next_cross].0 as usize, k);
+                    let o = &cross_force[next_cross];
+                    next_cross += 1;
+                    if *self.bonded.0.add(k) {
+                        fa += o.force;
+                        ta += o.torque_i;
+                    }
+                    continue;
+                }
+                if let Some(o) = self.pair(k, a, j) {
+                    fa += o.force;
+                    ta += o.torque_i;
+                    *f.add(j) -= o.force;
+                    *t.add(j) += o.torque_j;
+                }
+            }
+            self.walls_and_kick(a, fa, ta);
+        }
+    }
+
+    /// Add particle a's wall contacts (in wall order) to its pair force `fi`, torque
+    /// `ti`, store them, and take the second half kick.
+    ///
+    /// # Safety
+    /// Only the task owning particle a may call this, after all its pairs.
+    #[inline(always)]
+    unsafe fn walls_and_kick(&self, a: usize, mut fi: V3, mut ti: V3) {
+        let (x, r, m) = (&self.pos[a], self.radius[a], self.mass[a]);
+        let v = self.vel.0.add(a);
+        let w = self.omega.0.add(a);
+        for en in self.wfirst[a] as usize..self.wfirst[a + 1] as usize {
+            let k = self.wwall[en] as usize;
+            let wall = &self.walls[k];
+            let (h, o) = (&mut *self.whist.0.add(en), &mut *self.wout.0.add(en));
+            let contact = if wall.active(self.step_next) { wall.overlap(x, r, self.reach) } else { None };
+            let Some((delta, nrm)) = contact else {
+                if o.active || h.bonded {
+                    o.active = false;
+                    h.reset();
+                }
+                continue;
+            };
+            o.active = false;
+            let arm = r - delta;
+            let (wv, ww, wp) = &self.wall_kin[k];
+            let v_wall = wv + ww.cross(&(x - nrm * arm - wp));
+            let v_rel = *v - (*w * arm).cross(&nrm) - v_wall;
+            let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: self.inertia[a] + m * r * r };
+            let props = self.table.get(self.material[a] as usize, wall.material as usize);
+            let w_rel = *w - ww;
+            if let Some(cf) = self.law.evaluate(props, &geom, &v_rel, &w_rel, h) {
+                let tw = -nrm.cross(&cf.ft) * arm + cf.roll_torque;
+                fi += cf.force;
+                ti += tw;
+                *o = WallOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
+            }
+        }
+        *self.force.0.add(a) = fi;
+        *self.torque.0.add(a) = ti;
+        if self.kick && self.body[a] == FREE {
+            *v += fi * (self.half_dt / m);
+            *w += ti * (self.half_dt / self.inertia[a]);
+        }
+    }
 }
 
 impl World {
@@ -158,7 +394,6 @@ impl World {
                 }
             }
         }
-        let nw1 = walls.len().max(1);
         let nwalls = walls.len();
         assert!(nwalls <= 64, "at most 64 walls are supported, got {nwalls}");
         let law = ContactLaw {
@@ -178,12 +413,9 @@ impl World {
             slot_of_id: Vec::with_capacity(n),
             pairs: PairList::default(),
             grid: CellGrid::default(),
+            plan: ChunkPlan::default(),
+            wl: WallList::default(),
             perm_done: Vec::with_capacity(n),
-            nw1,
-            wall_hist: vec![ContactHistory::default(); n * nw1],
-            wall_out: vec![WallOut::default(); n * nw1],
-            wall_mask: vec![0; n],
-            wall_near: vec![0; n],
             x_build: Vec::with_capacity(n),
             skin,
             reach,
@@ -224,9 +456,10 @@ impl World {
     pub fn set_wall_motion(&mut self, k: usize, motion: super::walls::Motion) {
         let speed = motion.velocity.norm() + motion.angular_velocity.norm() * 1.0;
         self.wall_motion[k] = Some(MovingWall { reference: self.walls[k].shape.clone(), motion });
-        for near in self.wall_near.iter_mut() {
-            *near |= 1 << k;
-        }
+        // A moving wall is a candidate of every particle: rebuild the wall lists
+        // (history carried).
+        self.save_wall_history();
+        self.build_walls();
         // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
         self.v_ref += speed;
     }
@@ -275,7 +508,7 @@ impl World {
 
     /// Number of listed pairs (the Verlet list).
     pub fn listed_pairs(&self) -> usize {
-        self.pairs.pi.len()
+        self.pairs.pj.len()
     }
 
     /// Rebuild the neighbour list: save history, sort particles into cell order,
@@ -283,28 +516,56 @@ impl World {
     fn rebuild(&mut self) {
         let t0 = Instant::now();
         self.pairs.save_history(&self.particles.id);
+        self.save_wall_history();
         let r_max = self.particles.radius.iter().cloned().fold(0.0, f64::max);
         let margin = self.skin + self.reach;
         self.grid.bin(&self.particles.pos, 2.0 * r_max + margin);
         let order = std::mem::take(&mut self.grid.order);
-        // Permute the store and the per-(particle, wall) slots in place (no second copy).
+        // Permute the store in place (no second copy).
         self.particles.reorder_in_place(&order, &mut self.perm_done);
-        let nw1 = self.nw1;
-        permute_in_place(&mut self.wall_hist, nw1, &order, &mut self.perm_done);
-        permute_in_place(&mut self.wall_out, nw1, &order, &mut self.perm_done);
-        permute_in_place(&mut self.wall_mask, 1, &order, &mut self.perm_done);
         self.grid.order = order;
         self.slot_of_id.clear();
         self.slot_of_id.resize(self.particles.len(), 0);
         for (s, &id) in self.particles.id.iter().enumerate() {
             self.slot_of_id[id as usize] = s as u32;
         }
-        // Walls that can reach each particle before the next rebuild (it moves < skin/2;
-        // moving walls are always candidates).
+        self.build_walls();
+        // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
+        let p = &self.particles;
+        let epsd = matches!(self.law.rolling, RollingModel::Epsd { .. });
+        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, &p.body, margin, epsd);
+        self.x_build.clear();
+        self.x_build.extend_from_slice(&self.particles.pos);
+        self.plan.threads = 0;
+        self.timings.neighbour += t0.elapsed();
+    }
+
+    /// Save the established wall contacts, keyed by (permanent id, wall).
+    fn save_wall_history(&mut self) {
+        let wl = &mut self.wl;
+        wl.carry.clear();
+        let id = &self.particles.id;
+        for a in 0..wl.first.len().saturating_sub(1) {
+            for en in wl.first[a] as usize..wl.first[a + 1] as usize {
+                if wl.hist[en].bonded {
+                    wl.carry.push((((id[a] as u64) << 8) | wl.wall[en] as u64, wl.hist[en]));
+                }
+            }
+        }
+        wl.carry.sort_unstable_by_key(|e| e.0);
+    }
+
+    /// List, per particle, the walls that can reach it before the next rebuild (it moves
+    /// < skin/2: within skin + JKR reach now; moving walls always), restoring history.
+    fn build_walls(&mut self) {
         let (walls, moving) = (&self.walls, &self.wall_motion);
         let wall_reach = self.skin + self.reach;
         let p = &self.particles;
-        self.wall_near.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, near)| {
+        let n = p.len();
+        let wl = &mut self.wl;
+        wl.near.clear();
+        wl.near.resize(n, 0);
+        wl.near.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, near)| {
             let mut m = 0u64;
             for (k, w) in walls.iter().enumerate() {
                 if moving[k].is_some() || w.overlap(&p.pos[i], p.radius[i], wall_reach).is_some() {
@@ -313,168 +574,171 @@ impl World {
             }
             *near = m;
         });
-        // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
-        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, &p.body, margin);
-        self.x_build.clear();
-        self.x_build.extend_from_slice(&self.particles.pos);
-        self.timings.neighbour += t0.elapsed();
+        wl.first.clear();
+        wl.first.reserve(n + 1);
+        wl.first.push(0);
+        let mut acc = 0u32;
+        for &m in &wl.near {
+            acc += m.count_ones();
+            wl.first.push(acc);
+        }
+        wl.wall.clear();
+        wl.hist.clear();
+        wl.out.clear();
+        for (a, &m) in wl.near.iter().enumerate() {
+            let mut todo = m;
+            while todo != 0 {
+                let k = todo.trailing_zeros();
+                todo &= todo - 1;
+                wl.wall.push(k as u8);
+                let key = ((p.id[a] as u64) << 8) | k as u64;
+                let h = match wl.carry.binary_search_by_key(&key, |e| e.0) {
+                    Ok(ix) => wl.carry[ix].1,
+                    Err(_) => ContactHistory::default(),
+                };
+                wl.hist.push(h);
+                // A carried contact was active in the last evaluation.
+                wl.out.push(WallOut { active: h.bonded, ..WallOut::default() });
+            }
+        }
     }
 
-    /// Pair pass and gather pass; with `kick`, the second half kick too.
+    /// Cut the slots into work chunks for `threads` threads and list the cross pairs.
+    fn plan_chunks(&mut self, threads: usize) {
+        let n = self.particles.len();
+        let first = &self.pairs.first;
+        let pj = &self.pairs.pj;
+        let plan = &mut self.plan;
+        let chunks = if threads <= 1 { 1 } else { (4 * threads).min(n / 512).max(1) };
+        // Equal work: a particle costs 2, each of its pairs 1.
+        let total = 2 * n as u64 + pj.len() as u64;
+        plan.bounds.clear();
+        plan.bounds.push(0);
+        let mut a = 0usize;
+        for c in 1..chunks {
+            let target = total * c as u64 / chunks as u64;
+            while a < n && 2 * a as u64 + first[a] as u64 <= target {
+                a += 1;
+            }
+            plan.bounds.push(a as u32);
+        }
+        plan.bounds.push(n as u32);
+        plan.cross.clear();
+        plan.cross_start.clear();
+        plan.cross_start.push(0);
+        for c in 0..chunks {
+            let (s, e) = (plan.bounds[c] as usize, plan.bounds[c + 1] as usize);
+            for i in s..e {
+                for k in first[i] as usize..first[i + 1] as usize {
+                    if pj[k] as usize >= e {
+                        plan.cross.push((k as u32, i as u32));
+                    }
+                }
+            }
+            plan.cross_start.push(plan.cross.len() as u32);
+        }
+        // Incoming lists: group the cross pairs by the chunk of j (stable: pair order).
+        let chunk_of = |j: u32| plan.bounds.partition_point(|&b| b <= j) - 1;
+        plan.incoming_start.clear();
+        plan.incoming_start.resize(chunks + 1, 0);
+        for &(k, _) in &plan.cross {
+            plan.incoming_start[chunk_of(pj[k as usize]) + 1] += 1;
+        }
+        for c in 0..chunks {
+            plan.incoming_start[c + 1] += plan.incoming_start[c];
+        }
+        plan.incoming.clear();
+        plan.incoming.resize(plan.cross.len(), 0);
+        let mut cursor: Vec<u32> = plan.incoming_start[..chunks].to_vec();
+        for (x, &(k, _)) in plan.cross.iter().enumerate() {
+            let c = chunk_of(pj[k as usize]);
+            plan.incoming[cursor[c] as usize] = x as u32;
+            cursor[c] += 1;
+        }
+        plan.force.clear();
+        plan.force.resize(plan.cross.len(), PairForce::default());
+        plan.threads = threads;
+        plan.build = self.pairs.rebuilds;
+    }
+
+    /// The force sweep (pairs, walls, gravity; see the module doc); with `kick`, the
+    /// second half kick too.
     fn compute_forces(&mut self, kick: bool) {
         let t0 = Instant::now();
-        let law = self.law;
-        let epsd = matches!(law.rolling, RollingModel::Epsd { .. });
-        let table = &self.table;
-        let p = &self.particles;
-        let PairList { pi, pj, hist, out, force: pforce, .. } = &mut self.pairs;
-        let (pi, pj) = (&*pi, &*pj);
-        (hist.par_iter_mut(), out.par_iter_mut(), pforce.par_iter_mut())
-            .into_par_iter()
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(k, (h, o, pf))| {
-                let (i, j) = (pi[k] as usize, pj[k] as usize);
-                let d = p.pos[i] - p.pos[j];
-                let (ri, rj) = (p.radius[i], p.radius[j]);
-                let dist2 = d.norm_squared();
-                let sum_r = ri + rj;
-                // Distance first: an open pair's history is then never read.
-                if dist2 >= sum_r * sum_r && !h.bonded {
-                    // Touch the slots only when they change (most listed pairs stay open).
-                    if o.active {
-                        o.active = false;
-                        *pf = PairForce::default();
-                    }
-                    return;
-                }
-                let dist = dist2.sqrt();
-                let delta = sum_r - dist;
-                let nrm = d * (1.0 / dist);
-                let (arm_i, arm_j) = (ri - 0.5 * delta, rj - 0.5 * delta);
-                let (wi, wj) = (p.omega[i], p.omega[j]);
-                let v_rel = p.vel[i] - p.vel[j] - (wi * arm_i + wj * arm_j).cross(&nrm);
-                let w_rel = wi - wj;
-                let (mi, mj) = (p.mass[i], p.mass[j]);
-                let geom = ContactGeom {
-                    n: nrm,
-                    delta,
-                    r_eff: ri * rj / sum_r,
-                    m_eff: mi * mj / (mi + mj),
-                    // Only EPSD reads I_r: skip its three divisions otherwise.
-                    inertia_roll: if epsd {
-                        1.0 / (1.0 / (p.inertia[i] + mi * ri * ri) + 1.0 / (p.inertia[j] + mj * rj * rj))
-                    } else {
-                        0.0
-                    },
-                };
-                let props = table.get(p.material[i] as usize, p.material[j] as usize);
-                match law.evaluate(props, &geom, &v_rel, &w_rel, h) {
-                    Some(cf) => {
-                        let nxft = nrm.cross(&cf.ft);
-                        *pf = PairForce {
-                            force: cf.force,
-                            torque_i: -nxft * arm_i + cf.roll_torque,
-                            torque_j: -nxft * arm_j - cf.roll_torque,
-                        };
-                        *o = PairOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
-                    }
-                    None => {
-                        if o.active {
-                            o.active = false;
-                            *pf = PairForce::default();
-                        }
-                    }
-                }
-            });
-        let t1 = Instant::now();
-        self.timings.pairs += t1 - t0;
-
-        // Gather pass.
-        let step_next = self.step + 1;
-        let walls = &self.walls;
-        let wall_kin = &self.wall_kin;
-        let nw1 = self.nw1;
-        let reach = self.reach;
-        let g = self.params.gravity;
-        let half_dt = 0.5 * self.params.dt;
-        let pforce = &self.pairs.force;
-        let first = &self.pairs.first;
-        let offsets = &self.pairs.offsets;
-        let entries = &self.pairs.entries;
+        let threads = rayon::current_num_threads().max(1);
+        if self.plan.threads != threads || self.plan.build != self.pairs.rebuilds {
+            self.plan_chunks(threads);
+        }
+        let epsd = matches!(self.law.rolling, RollingModel::Epsd { .. });
         let Particles { material, body, radius, mass, inertia, pos, vel, omega, force, torque, .. } =
             &mut self.particles;
-        let (material, body, radius, mass, inertia, pos) = (&*material, &*body, &*radius, &*mass, &*inertia, &*pos);
-        (
-            force.par_iter_mut(),
-            torque.par_iter_mut(),
-            vel.par_iter_mut(),
-            omega.par_iter_mut(),
-            self.wall_hist.par_chunks_mut(nw1),
-            self.wall_out.par_chunks_mut(nw1),
-            self.wall_mask.par_iter_mut(),
-            self.wall_near.par_iter(),
-        )
-            .into_par_iter()
-            .enumerate()
-            .with_min_len(128)
-            .for_each(|(i, (f, t, v, w, wh, wo, mask, near))| {
-                let free = body[i] == FREE;
-                let mut fi = if free { g * mass[i] } else { V3::zeros() };
-                let mut ti = V3::zeros();
-                // Fixed order: j-side pairs, then i-side pairs, each ascending (inactive
-                // pairs' slots are zero).
-                for &p in &entries[offsets[i] as usize..offsets[i + 1] as usize] {
-                    let o = &pforce[p as usize];
-                    fi -= o.force;
-                    ti += o.torque_j;
-                }
-                for o in &pforce[first[i] as usize..first[i + 1] as usize] {
-                    fi += o.force;
-                    ti += o.torque_i;
-                }
-                let (x, r, m) = (&pos[i], radius[i], mass[i]);
-                let mut todo = *near | *mask;
-                while todo != 0 {
-                    let k = todo.trailing_zeros() as usize;
-                    todo &= todo - 1;
-                    let wall = &walls[k];
-                    // Touch the wall slots only when they hold something (memory traffic).
-                    let bit = 1u64 << k;
-                    let contact = if wall.active(step_next) { wall.overlap(x, r, reach) } else { None };
-                    let Some((delta, nrm)) = contact else {
-                        if *mask & bit != 0 {
-                            wo[k].active = false;
-                            wh[k].reset();
-                            *mask &= !bit;
-                        }
-                        continue;
-                    };
-                    let (h, o) = (&mut wh[k], &mut wo[k]);
-                    o.active = false;
-                    *mask |= bit;
-                    let arm = r - delta;
-                    let (wv, ww, wp) = &wall_kin[k];
-                    let v_wall = wv + ww.cross(&(x - nrm * arm - wp));
-                    let v_rel = *v - (*w * arm).cross(&nrm) - v_wall;
-                    let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: inertia[i] + m * r * r };
-                    let props = table.get(material[i] as usize, wall.material as usize);
-                    let w_rel = *w - ww;
-                    if let Some(cf) = law.evaluate(props, &geom, &v_rel, &w_rel, h) {
-                        let tw = -nrm.cross(&cf.ft) * arm + cf.roll_torque;
-                        fi += cf.force;
-                        ti += tw;
-                        *o = WallOut { delta, fn_signed: cf.fn_signed, ft: cf.ft.norm(), active: true };
-                    }
-                }
-                *f = fi;
-                *t = ti;
-                if kick && free {
-                    *v += fi * (half_dt / m);
-                    *w += ti * (half_dt / inertia[i]);
+        let pl = &mut self.pairs;
+        let wl = &mut self.wl;
+        let sw = Sweep {
+            law: self.law,
+            epsd,
+            table: &self.table,
+            walls: &self.walls,
+            wall_kin: &self.wall_kin,
+            reach: self.reach,
+            step_next: self.step + 1,
+            g: self.params.gravity,
+            half_dt: 0.5 * self.params.dt,
+            kick,
+            material,
+            body,
+            radius,
+            mass,
+            inertia,
+            pos,
+            vel: SyncPtr(vel.as_mut_ptr()),
+            omega: SyncPtr(omega.as_mut_ptr()),
+            force: SyncPtr(force.as_mut_ptr()),
+            torque: SyncPtr(torque.as_mut_ptr()),
+            first: &pl.first,
+            pj: &pl.pj,
+            xi: SyncPtr(pl.xi.as_mut_ptr()),
+            roll: SyncPtr(pl.roll.as_mut_ptr()),
+            bonded: SyncPtr(pl.bonded.as_mut_ptr()),
+            fn_out: SyncPtr(pl.fn_out.as_mut_ptr()),
+            ft2_out: SyncPtr(pl.ft2_out.as_mut_ptr()),
+            wfirst: &wl.first,
+            wwall: &wl.wall,
+            whist: SyncPtr(wl.hist.as_mut_ptr()),
+            wout: SyncPtr(wl.out.as_mut_ptr()),
+        };
+        let plan = &mut self.plan;
+        let nchunks = plan.bounds.len() - 1;
+        if nchunks == 1 {
+            // SAFETY: one chunk, no concurrency.
+            unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0) };
+        } else {
+            // 1. Cross pairs (each pair once, into its buffer slot).
+            let cross = &plan.cross;
+            plan.force.par_iter_mut().enumerate().with_min_len(64).for_each(|(x, o)| {
+                let (k, i) = cross[x];
+                let j = sw.pj[k as usize] as usize;
+                // SAFETY: each cross pair is evaluated by one task; the pass only reads
+                // particle data and writes the pair's own history.
+                if let Some(pf) = unsafe { sw.pair(k as usize, i as usize, j) } {
+                    *o = pf;
                 }
             });
+            // 2. Every chunk sweeps its own particles.
+            let plan = &*plan;
+            (0..nchunks).into_par_iter().with_min_len(1).for_each(|c| {
+                let (s, e) = (plan.bounds[c] as usize, plan.bounds[c + 1] as usize);
+                let inc = &plan.incoming[plan.incoming_start[c] as usize..plan.incoming_start[c + 1] as usize];
+                // SAFETY: chunks write disjoint particles, their own pairs and wall entries;
+                // cross pairs were evaluated in pass 1.
+                unsafe { sw.chunk(s, e, &plan.cross, &plan.force, inc, plan.cross_start[c] as usize) };
+            });
+        }
+        let t1 = Instant::now();
+        self.timings.pairs += t1 - t0;
         if !self.bodies.is_empty() {
+            let g = self.params.gravity;
+            let half_dt = 0.5 * self.params.dt;
             self.bodies.gather(&self.particles, &self.slot_of_id, g);
             if kick {
                 self.bodies.kick(half_dt);
@@ -604,25 +868,33 @@ impl World {
                 + pe_bodies;
         let mut en = 0.0;
         let mut et = 0.0;
-        let mut add = |props: &super::InteractionProps, r_eff: f64, active: bool, delta: f64, h: &ContactHistory| {
-            if active && props.coeff.surface_energy == 0.0 && delta > 0.0 {
+        let mut add = |props: &super::InteractionProps, r_eff: f64, delta: f64, xi: &V3| {
+            if props.coeff.surface_energy == 0.0 && delta > 0.0 {
                 en += hertz::elastic_energy(props.e_star, r_eff, delta);
                 let kt = 8.0 * props.g_star * (r_eff * delta).sqrt();
-                et += 0.5 * kt * h.xi.norm_squared();
+                et += 0.5 * kt * xi.norm_squared();
             }
         };
-        for k in 0..self.pairs.pi.len() {
-            let (i, j) = (self.pairs.pi[k] as usize, self.pairs.pj[k] as usize);
-            let props = self.table.get(p.material[i] as usize, p.material[j] as usize);
-            let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-            let o = &self.pairs.out[k];
-            add(props, r_eff, o.active, o.delta, &self.pairs.hist[k]);
+        let pl = &self.pairs;
+        for a in 0..pl.first.len().saturating_sub(1) {
+            for k in pl.first[a] as usize..pl.first[a + 1] as usize {
+                if pl.bonded[k] {
+                    let j = pl.pj[k] as usize;
+                    let props = self.table.get(p.material[a] as usize, p.material[j] as usize);
+                    let r_eff = p.radius[a] * p.radius[j] / (p.radius[a] + p.radius[j]);
+                    add(props, r_eff, self.pair_overlap(a, j), &pl.xi[k]);
+                }
+            }
         }
-        for i in 0..p.len() {
-            for (k, wall) in self.walls.iter().enumerate() {
-                let props = self.table.get(p.material[i] as usize, wall.material as usize);
-                let o = &self.wall_out[i * self.nw1 + k];
-                add(props, p.radius[i], o.active, o.delta, &self.wall_hist[i * self.nw1 + k]);
+        let wl = &self.wl;
+        for a in 0..wl.first.len().saturating_sub(1) {
+            for en in wl.first[a] as usize..wl.first[a + 1] as usize {
+                let o = &wl.out[en];
+                if o.active {
+                    let props =
+                        self.table.get(p.material[a] as usize, self.walls[wl.wall[en] as usize].material as usize);
+                    add(props, p.radius[a], o.delta, &wl.hist[en].xi);
+                }
             }
         }
         Energy {
@@ -634,23 +906,41 @@ impl World {
         }
     }
 
+    /// Overlap R_i + R_j − |x_i − x_j| of slots a, b (the force pass's formula, so the
+    /// same bits as in the last evaluation while positions are unchanged).
+    #[inline]
+    fn pair_overlap(&self, a: usize, b: usize) -> f64 {
+        let p = &self.particles;
+        let sum_r = p.radius[a] + p.radius[b];
+        sum_r - (p.pos[a] - p.pos[b]).norm_squared().sqrt()
+    }
+
     /// Call `f` for every active contact: pairs in list order, then wall contacts.
     pub fn for_each_contact(&self, mut f: impl FnMut(ContactRow)) {
         let p = &self.particles;
-        for k in 0..self.pairs.pi.len() {
-            let o = &self.pairs.out[k];
-            if o.active {
-                let (i, j) = (p.id[self.pairs.pi[k] as usize], p.id[self.pairs.pj[k] as usize]);
-                f(ContactRow { i, j: Partner::Particle(j), overlap: o.delta, fn_signed: o.fn_signed, ft: o.ft });
+        let pl = &self.pairs;
+        for a in 0..pl.first.len().saturating_sub(1) {
+            for k in pl.first[a] as usize..pl.first[a + 1] as usize {
+                if pl.bonded[k] {
+                    let b = pl.pj[k] as usize;
+                    f(ContactRow {
+                        i: p.id[a],
+                        j: Partner::Particle(p.id[b]),
+                        overlap: self.pair_overlap(a, b),
+                        fn_signed: pl.fn_out[k],
+                        ft: pl.ft2_out[k].sqrt(),
+                    });
+                }
             }
         }
-        for i in 0..p.len() {
-            for k in 0..self.walls.len() {
-                let o = &self.wall_out[i * self.nw1 + k];
+        let wl = &self.wl;
+        for a in 0..wl.first.len().saturating_sub(1) {
+            for en in wl.first[a] as usize..wl.first[a + 1] as usize {
+                let o = &wl.out[en];
                 if o.active {
                     f(ContactRow {
-                        i: p.id[i],
-                        j: Partner::Wall(k),
+                        i: p.id[a],
+                        j: Partner::Wall(wl.wall[en] as usize),
                         overlap: o.delta,
                         fn_signed: o.fn_signed,
                         ft: o.ft,
@@ -667,5 +957,16 @@ impl World {
         for (s, &id) in self.particles.id.iter().enumerate() {
             slots[id as usize] = s;
         }
+    }
+
+    /// The current slot of every permanent id (`slot_of_id()[id]`), valid until the next
+    /// step (slots change at neighbour-list rebuilds).
+    pub fn slot_of_id(&self) -> &[u32] {
+        &self.slot_of_id
+    }
+
+    /// Current slot of the particle with permanent id `id`.
+    pub fn slot_of(&self, id: u32) -> usize {
+        self.slot_of_id[id as usize] as usize
     }
 }

@@ -13,11 +13,19 @@
 #  6. repro alone: settling piles (bench/make_pile_scene.py) at SCALING_NS particles,
 #     1 thread (and 2 threads at the largest N), for the N -> 4N throughput ratios and
 #     memory per particle.
-#  7. OUTDIR/results.csv and OUTDIR/results.md tabulate everything.
+#  7. Optionally (CALLGRIND_STEPS="S1 S2"), instruction counts under valgrind's callgrind for
+#     both codes (serial) on the same scene cut to S1 and to S2 steps (cylinder in place): the
+#     difference is the instructions of steps S1..S2 without start-up, per particle-step.
+#  8. OUTDIR/results.csv and OUTDIR/results.md tabulate everything; every timing carries the
+#     1-minute load average at its start and end.
 #
 # Environment (defaults in brackets):
 #   OUTDIR [target/bench/compare]  N [8000]  STEPS [30000]  RELEASE [10000]
 #   THREADS ["1 2"]                repro thread counts on the comparison scene
+#   LIG_NPROCS ["1 2"]             LIGGGHTS MPI rank counts (np 2 runs with
+#                                  OMPI_MCA_mpi_yield_when_idle=1: ranks yield instead of
+#                                  busy-polling, the setting Open MPI advises when cores are shared)
+#   CALLGRIND_STEPS [""]           e.g. "500 2000": instruction counts (needs valgrind)
 #   SCALING_NS ["2000 8000 25000 100000"]  SCALING_STEPS [4000]  SCALING_THREADS ["1"]
 #   ONLY [all]  all | compare (steps 1-5) | scaling (step 6)
 #   SPREAD_SEEDS [""]  e.g. "2 3": extra repro runs from the init state with every coordinate
@@ -43,6 +51,11 @@ SCALING_NS="${SCALING_NS:-2000 8000 25000 100000}"
 SCALING_STEPS="${SCALING_STEPS:-4000}"
 SCALING_THREADS="${SCALING_THREADS:-1}"
 SPREAD_SEEDS="${SPREAD_SEEDS:-}"
+LIG_NPROCS="${LIG_NPROCS:-1 2}"
+CALLGRIND_STEPS="${CALLGRIND_STEPS:-}"
+export OMPI_MCA_mpi_yield_when_idle=1
+# an inherited RUST_BACKTRACE=1 makes every anyhow error capture a backtrace: keep runs lean
+export RUST_BACKTRACE=0
 PYTHON="${PYTHON:-/usr/bin/python3}"
 TIME=/usr/bin/time
 
@@ -65,7 +78,8 @@ case "$SCENE_RUNNER" in
   *) echo "SCENE_RUNNER must be auto, repro or example"; exit 1 ;;
 esac
 RUNS="$OUTDIR/runs.csv"
-echo "code,case,N,steps,threads,wall_s,peak_rss_kb,dir" > "$RUNS"
+echo "code,case,N,steps,threads,wall_s,peak_rss_kb,dir,load_start,load_end" > "$RUNS"
+load1() { cut -d' ' -f1 /proc/loadavg; }
 
 {
   echo "date: $(date -Is)"; echo "host: $(uname -a)"
@@ -86,13 +100,14 @@ maxrss_kb() { grep "Maximum resident set size" "$1" | awk '{print $NF}'; }
 run_repro() {
   local case=$1 n=$2 steps=$3 t=$4 scene=$5 dir=$6
   rm -rf "$dir"; mkdir -p "$dir"
-  echo "[$(date +%T)] repro $case N=$n steps=$steps threads=$t"
+  echo "[$(date +%T)] repro $case N=$n steps=$steps threads=$t (load $(load1))"
+  local l0; l0=$(load1)
   if ! RAYON_NUM_THREADS="$t" "$TIME" -v -o "$dir/time.txt" "${RUN_SCENE[@]}" "$scene" --out "$dir" \
       > "$dir/stdout.txt" 2> "$dir/stderr.txt"; then
     echo "  FAILED: see $dir/stderr.txt"; tail -3 "$dir/stderr.txt" || true; return 1
   fi
   local w k; w=$(elapsed "$dir/time.txt"); k=$(maxrss_kb "$dir/time.txt")
-  echo "repro,$case,$n,$steps,$t,$w,$k,$dir" >> "$RUNS"
+  echo "repro,$case,$n,$steps,$t,$w,$k,$dir,$l0,$(load1)" >> "$RUNS"
   echo "  wall=${w}s peakRSS=$((k / 1024))MB  $(awk -v n="$n" -v s="$steps" -v w="$w" 'BEGIN{printf "%.3g particle-steps/s", n*s/w}')"
 }
 
@@ -102,15 +117,24 @@ case "$ONLY" in all|compare|scaling) ;; *) echo "ONLY must be all, compare or sc
 if [ "$ONLY" != scaling ]; then
 # ---- 1. LIGGGHTS ------------------------------------------------------------------
 LIG="$OUTDIR/liggghts"
-LIGRUN="$LIG/runs/plain_N${N}_np1"
-if [ "${SKIP_LIGGGHTS:-0}" != 1 ]; then
-  OUTDIR="$LIG" NS="$N" NPROCS=1 VARIANTS=plain STEPS="$STEPS" RELEASE="$RELEASE" AOR_NS="$N" PYTHON="$PYTHON" \
-    bash "$HERE/run_liggghts.sh"
-fi
+LIGRUN="$LIG/np1/runs/plain_N${N}_np1"
+for np in $LIG_NPROCS; do
+  if [ "${SKIP_LIGGGHTS:-0}" != 1 ]; then
+    l0=$(load1)
+    echo "[$(date +%T)] LIGGGHTS N=$N steps=$STEPS np=$np (load $l0)"
+    OUTDIR="$LIG/np$np" NS="$N" NPROCS="$np" VARIANTS=plain STEPS="$STEPS" RELEASE="$RELEASE" AOR_NS="$N" PYTHON="$PYTHON" \
+      bash "$HERE/run_liggghts.sh" > "$LIG.np$np.log" 2>&1 || echo "  LIGGGHTS np=$np FAILED (see $LIG.np$np.log)"
+    echo "$l0 $(load1)" > "$LIG/np$np/load.txt"
+  fi
+  d="$LIG/np$np/runs/plain_N${N}_np$np"
+  if [ -f "$d/time.txt" ]; then
+    k=$(maxrss_kb "$d/time.txt")
+    if [ "$np" != 1 ]; then k=0; for f in "$d"/time_rank*.txt; do k=$((k + $(maxrss_kb "$f"))); done; fi
+    read -r l0 l1 < "$LIG/np$np/load.txt" || { l0=; l1=; }
+    echo "liggghts,pour_pile,$N,$STEPS,$np,$(elapsed "$d/time.txt"),$k,$d,$l0,$l1" >> "$RUNS"
+  fi
+done
 [ -f "$LIGRUN/plain_N${N}_init.dump" ] || { echo "no LIGGGHTS init dump in $LIGRUN (run without SKIP_LIGGGHTS)"; exit 1; }
-if [ -f "$LIGRUN/time.txt" ]; then
-  echo "liggghts,pour_pile,$N,$STEPS,1,$(elapsed "$LIGRUN/time.txt"),$(maxrss_kb "$LIGRUN/time.txt"),$LIGRUN" >> "$RUNS"
-fi
 
 # ---- 2-3. repro on the same scene ----------------------------------------------------
 SCENE="$OUTDIR/scene_N$N"
@@ -170,6 +194,9 @@ fi # ONLY != scaling
 
 # ---- 6. repro scaling --------------------------------------------------------------
 if [ "${SKIP_SCALING:-0}" != 1 ]; then
+  # the empty-process baseline of the memory figure: the same binary on a 10-particle pile
+  "$PYTHON" "$HERE/make_pile_scene.py" 10 "$OUTDIR/pile_N10" --steps 10 > /dev/null
+  run_repro baseline 10 10 1 "$OUTDIR/pile_N10/scene.toml" "$OUTDIR/repro_baseline" || true
   last=""
   for n in $SCALING_NS; do last=$n; done
   for n in $SCALING_NS; do
@@ -181,6 +208,24 @@ if [ "${SKIP_SCALING:-0}" != 1 ]; then
     case " $SCALING_THREADS " in *" 2 "*) ;; *)
       [ "$n" = "$last" ] && { run_repro pile "$n" "$SCALING_STEPS" 2 "$sc/scene.toml" "$OUTDIR/repro_pile_N${n}_t2" || true; } ;;
     esac
+  done
+fi
+# ---- 7. instruction counts (callgrind) ---------------------------------------------
+if [ -n "$CALLGRIND_STEPS" ] && [ "$ONLY" != scaling ]; then
+  CG="$OUTDIR/callgrind"; mkdir -p "$CG"
+  echo "code,steps,N,instructions" > "$CG/instructions.csv"
+  for s in $CALLGRIND_STEPS; do
+    echo "[$(date +%T)] callgrind LIGGGHTS N=$N steps=$s (load $(load1))"
+    (cd "$CG" && valgrind --tool=callgrind --callgrind-out-file="lig_$s.cg" liggghts -in "$HERE/liggghts/pour_pile.in" \
+        -var N "$N" -var STEPS "$s" -var RELEASE "$s" -var DUMPDIR . -var TAG cg -log "lig_$s.log" > "lig_$s.out" 2>&1) || true
+    ir=$(grep -h "Collected" "$CG/lig_$s.out" | awk '{print $NF}' | tail -1)
+    echo "liggghts,$s,$N,$ir" >> "$CG/instructions.csv"
+    "$PYTHON" "$HERE/dump_to_scene.py" "$LIGRUN/plain_N${N}_init.dump" "$CG/scene_$s" --steps "$s" --release "$s" > /dev/null
+    echo "[$(date +%T)] callgrind repro N=$N steps=$s (load $(load1))"
+    (RAYON_NUM_THREADS=1 valgrind --tool=callgrind --callgrind-out-file="$CG/repro_$s.cg" "${RUN_SCENE[@]}" \
+        "$CG/scene_$s/scene.toml" --out "$CG/repro_out_$s" > "$CG/repro_$s.out" 2>&1) || true
+    ir=$(grep -h "Collected" "$CG/repro_$s.out" | awk '{print $NF}' | tail -1)
+    echo "repro,$s,$N,$ir" >> "$CG/instructions.csv"
   done
 fi
 echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$OUTDIR/machine.txt"

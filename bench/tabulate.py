@@ -31,6 +31,12 @@ def cpu_seconds(path):
     return sum(v) if v else None
 
 
+def load(r):
+    """'start→end' 1-minute load average of a run."""
+    a, b = r.get("load_start") or "", r.get("load_end") or ""
+    return "%s→%s" % (a, b) if a or b else "-"
+
+
 def final_states(pp):
     """(code, threads, ke_trans, ke_rot, z_cm_mm, rebuilds) from each run's own thermo output."""
     rows = []
@@ -65,15 +71,16 @@ def main():
         r["psps"] = n * s / w if w > 0 else float("nan")
         r["rss_mb"] = k / 1024.0
         r["rss_pp_kb"] = k / n
-    lig = [r for r in runs if r["code"] == "liggghts" and r["case"] == "pour_pile"]
+    lig = [r for r in runs if r["code"] == "liggghts" and r["case"] == "pour_pile" and r["threads"] == "1"]
     lig_psps = lig[0]["psps"] if lig else None
     lig_cpu = lig[0]["psps_cpu"] if lig else None
+    lig2 = [r for r in runs if r["code"] == "liggghts" and r["case"] == "pour_pile" and r["threads"] == "2"]
     with open(os.path.join(out, "results.csv"), "w") as fo:
         fo.write("code,case,N,steps,threads,wall_s,particle_steps_per_s,peak_rss_mb,rss_per_particle_kb,speed_vs_liggghts,"
                  "cpu_s,particle_steps_per_cpu_s,cpu_speed_vs_liggghts\n")
         for r in runs:
-            ratio = r["psps"] / lig_psps if (lig_psps and r["case"] != "pile") else ""
-            cratio = r["psps_cpu"] / lig_cpu if (lig_cpu and r["case"] != "pile") else ""
+            ratio = r["psps"] / lig_psps if (lig_psps and r["case"] not in ("pile", "baseline")) else ""
+            cratio = r["psps_cpu"] / lig_cpu if (lig_cpu and r["case"] not in ("pile", "baseline")) else ""
             fo.write("%s,%s,%s,%s,%s,%s,%.0f,%.1f,%.3f,%s,%s,%.0f,%s\n" % (
                 r["code"], r["case"], r["N"], r["steps"], r["threads"], r["wall_s"], r["psps"], r["rss_mb"],
                 r["rss_pp_kb"], ("%.3f" % ratio) if ratio != "" else "",
@@ -87,13 +94,13 @@ def main():
     pp = [r for r in runs if r["case"] == "pour_pile" or r["case"].startswith("jitter")]
     if pp:
         md.append("## Same scene (pour_pile.in: settle in a cylinder, release at step RELEASE, heap)\n")
-        md.append("| code | threads | N | steps | wall s | particle-steps/s | vs LIGGGHTS serial | CPU s | particle-steps/CPU-s | vs LIGGGHTS (CPU) | peak RSS MB | RSS/particle kB |")
-        md.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        md.append("| code | threads / ranks | N | steps | load (1-min avg, start→end) | wall s | particle-steps/s | vs LIGGGHTS serial | CPU s | particle-steps/CPU-s | vs LIGGGHTS (CPU) | peak RSS MB | RSS/particle kB |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in pp:
             ratio = r["psps"] / lig_psps if lig_psps else float("nan")
             cr = r["psps_cpu"] / lig_cpu if lig_cpu else float("nan")
-            md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
-                r["code"] + ("" if r["case"] == "pour_pile" else " (%s)" % r["case"]), r["threads"], r["N"], r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
+            md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
+                r["code"] + ("" if r["case"] == "pour_pile" else " (%s)" % r["case"]), r["threads"], r["N"], r["steps"], load(r), r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
                 f(ratio, "%.3f"), f(r["cpu_s"], "%.1f"), f(r["psps_cpu"] / 1e6, "%.3f M"), f(cr, "%.3f"), r["rss_mb"], r["rss_pp_kb"]))
         idp = os.path.join(out, "thread_identity.txt")
         if os.path.exists(idp):
@@ -118,20 +125,24 @@ def main():
         md.append("\n(aor_from_dump.py's spread columns are its 4 quadrants [−π,−π/2)…; repro::measure's are the wedges "
                   "centred on x+, x−, y+, y−.)\n")
     pile = [r for r in runs if r["case"] == "pile"]
+    base = [r for r in runs if r["case"] == "baseline"]
+    base_kb = float(base[0]["peak_rss_kb"]) if base else None
+    if base_kb is not None:
+        md.append("Empty-process baseline (the same binary on a 10-particle pile): peak RSS %.1f MB.\n" % (base_kb / 1024))
     if pile:
         md.append("## repro scaling: settling pile, N → 4N\n")
-        md.append("| N | threads | steps | wall s | particle-steps/s | ratio to the previous N | CPU s | particle-steps/CPU-s | ratio to the previous N (CPU) | peak RSS MB | RSS/particle kB |")
-        md.append("|---|---|---|---|---|---|---|---|---|---|---|")
+        md.append("| N | threads | steps | load (start→end) | wall s | particle-steps/s | ratio to the previous N | CPU s | particle-steps/CPU-s | ratio to the previous N (CPU) | peak RSS MB | (RSS − baseline)/N bytes |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
         prev = {}
         for r in sorted(pile, key=lambda r: (int(r["threads"]), int(r["N"]))):
             t = r["threads"]
             ratio = r["psps"] / prev[t]["psps"] if t in prev else None
             cratio = r["psps_cpu"] / prev[t]["psps_cpu"] if t in prev else None
-            md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %.2f |" % (
-                r["N"], t, r["steps"], r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
+            md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f | %s |" % (
+                r["N"], t, r["steps"], load(r), r["wall_s"], f(r["psps"] / 1e6, "%.3f M"),
                 ("%.3f (N ×%.2f)" % (ratio, int(r["N"]) / int(prev[t]["N"]))) if ratio else "-",
                 f(r["cpu_s"], "%.1f"), f(r["psps_cpu"] / 1e6, "%.3f M"), f(cratio, "%.3f") if cratio else "-",
-                r["rss_mb"], r["rss_pp_kb"]))
+                r["rss_mb"], ("%.0f" % ((float(r["peak_rss_kb"]) - base_kb) * 1024 / int(r["N"]))) if base_kb is not None else "-"))
             prev[t] = r
         one = sorted([r for r in pile if r["threads"] == "1"], key=lambda r: int(r["N"]))
         if len(one) >= 2:
@@ -148,6 +159,63 @@ def main():
     if "1" in ppt and "2" in ppt:
         md.append("Threads on the pour_pile scene: speed-up %.2f with 2 threads\n" % (
             float(ppt["1"]["wall_s"]) / float(ppt["2"]["wall_s"])))
+    # instruction counts
+    cgp = os.path.join(out, "callgrind", "instructions.csv")
+    cg = {}
+    if os.path.exists(cgp):
+        for r in csv.DictReader(open(cgp)):
+            try:
+                cg.setdefault(r["code"], {})[int(r["steps"])] = (int(r["N"]), int(r["instructions"]))
+            except (ValueError, TypeError):
+                pass
+    ips = {}
+    for code, d in cg.items():
+        if len(d) >= 2:
+            (s1, (n1, i1)), (s2, (n2, i2)) = sorted(d.items())[0], sorted(d.items())[-1]
+            ips[code] = (i2 - i1) / (n1 * (s2 - s1))
+    if ips:
+        md.append("## Instruction counts (valgrind callgrind, serial, same scene in the cylinder)\n")
+        md.append("| code | steps runs | instructions | instructions per particle-step (difference of the two runs) |")
+        md.append("|---|---|---|---|")
+        for code, d in sorted(cg.items()):
+            md.append("| %s | %s | %s | %s |" % (code, ", ".join(str(k) for k in sorted(d)),
+                                                ", ".join("%.4g" % v[1] for _, v in sorted(d.items())),
+                                                f(ips.get(code), "%.0f")))
+        if "repro" in ips and "liggghts" in ips:
+            md.append("\nLIGGGHTS / repro instructions per particle-step: **%.2f**\n" % (ips["liggghts"] / ips["repro"]))
+    # headline
+    rp = {r["threads"]: r for r in pp if r["code"] == "repro" and r["case"] == "pour_pile"}
+    lines = []
+    if lig and "1" in rp:
+        lines.append("| repro 1 thread / LIGGGHTS 1 rank (wall) | **%.2f** | %s / %s |" % (rp["1"]["psps"] / lig_psps, load(rp["1"]), load(lig[0])))
+        lines.append("| repro 1 thread / LIGGGHTS 1 rank (CPU time) | **%.2f** | |" % (rp["1"]["psps_cpu"] / lig_cpu))
+    if lig2 and "2" in rp:
+        lines.append("| repro 2 threads / LIGGGHTS 2 ranks (wall) | **%.2f** | %s / %s |" % (rp["2"]["psps"] / lig2[0]["psps"], load(rp["2"]), load(lig2[0])))
+    if lig and "2" in rp:
+        lines.append("| repro 2 threads / LIGGGHTS 1 rank (wall) | %.2f | |" % (rp["2"]["psps"] / lig_psps))
+    if lig and lig2:
+        lines.append("| LIGGGHTS 1 → 2 ranks speed-up (wall) | %.2f | |" % (lig2[0]["psps"] / lig_psps))
+    if "1" in rp and "2" in rp:
+        lines.append("| repro 1 → 2 threads speed-up (wall), pour pile | %.2f | |" % (float(rp["1"]["wall_s"]) / float(rp["2"]["wall_s"])))
+    if ips.get("repro") and ips.get("liggghts"):
+        lines.append("| LIGGGHTS / repro instructions per particle-step | %.2f | callgrind |" % (ips["liggghts"] / ips["repro"]))
+    if pile:
+        one = sorted([r for r in pile if r["threads"] == "1"], key=lambda r: int(r["N"]))
+        if len(one) >= 2:
+            a, b = one[0], one[-1]
+            lines.append("| cost per particle-step N=%s / N=%s (CPU time, 1 thread) | %.2f | |" % (b["N"], a["N"], a["psps_cpu"] / b["psps_cpu"]))
+            if base_kb is not None:
+                lines.append("| (peak RSS − baseline) / N at N=%s | %.0f bytes | |" % (b["N"], (float(b["peak_rss_kb"]) - base_kb) * 1024 / int(b["N"])))
+        big = {r["threads"]: r for r in pile if int(r["N"]) == max(int(x["N"]) for x in pile)}
+        if "1" in big and "2" in big:
+            lines.append("| repro 1 → 2 threads speed-up (wall), pile N=%s | %.2f | %s / %s |" % (
+                big["1"]["N"], float(big["1"]["wall_s"]) / float(big["2"]["wall_s"]), load(big["1"]), load(big["2"])))
+    if lines:
+        md.append("## Headline ratios (each from runs of this invocation)\n")
+        md.append("| ratio | value | load (start→end) |")
+        md.append("|---|---|---|")
+        md.extend(lines)
+        md.append("")
     md.append("particle-steps/CPU-s = N·steps / (user + system CPU time): for a 1-thread run, what the wall rate "
               "would be on an idle core, the load-robust figure on a shared machine (for 2 threads it measures work, "
               "not speed).\n")

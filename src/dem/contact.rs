@@ -82,7 +82,7 @@ pub struct ContactLaw {
 impl ContactLaw {
     /// Evaluate a contact; `None` (and the history reset) when it is open.
     /// `v_rel` is the contact-point velocity of i relative to j, `w_rel` = ω_i − ω_j.
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(
         &self,
         props: &InteractionProps,

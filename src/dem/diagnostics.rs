@@ -16,16 +16,18 @@ where
     F: Fn(usize) -> T + Sync,
 {
     let nchunks = n.div_ceil(CHUNK);
-    let partial: Vec<T> = (0..nchunks)
-        .into_par_iter()
-        .map(|c| {
-            let mut s = zero;
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                s = s + f(i);
-            }
-            s
-        })
-        .collect();
+    let chunk_sum = |c: usize| {
+        let mut s = zero;
+        for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+            s = s + f(i);
+        }
+        s
+    };
+    if super::par::serial() {
+        // The same chunk sums combined in the same order: the same bits.
+        return (0..nchunks).map(chunk_sum).fold(zero, |a, b| a + b);
+    }
+    let partial: Vec<T> = (0..nchunks).into_par_iter().map(chunk_sum).collect();
     partial.into_iter().fold(zero, |a, b| a + b)
 }
 

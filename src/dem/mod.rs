@@ -12,6 +12,7 @@
 //! - [`insertion`]: seeded random filling of a region with non-overlapping spheres.
 //! - [`particles`]: the structure-of-arrays particle store.
 //! - [`neighbour`]: cell grid, Verlet list with skin, history carried across rebuilds.
+//! - [`par`]: parallel loops that run inline when rayon has one thread.
 //! - [`walls`]: analytic walls (plane, cylinder) with optional removal step.
 //! - [`params`]: [`params::SimParams`], every numeric knob with its default and unit.
 //! - [`timestep`]: Rayleigh time (standard form and the paper's Eq. 21) and the dt limit.
@@ -26,6 +27,7 @@ pub mod insertion;
 pub mod jkr;
 pub mod material;
 pub mod neighbour;
+pub mod par;
 pub mod params;
 pub mod particles;
 pub mod rolling;

@@ -18,8 +18,8 @@
 //! - Contact history is keyed by the permanent ids (id_lo, id_hi), carried through
 //!   a sorted table across rebuilds and re-sorts (only established contacts).
 
+use super::par;
 use super::V3;
-use rayon::prelude::*;
 
 /// Force and torques of one pair (the per-pair result handed between the passes of the
 /// force loop for pairs that straddle two work chunks).
@@ -265,7 +265,7 @@ impl PairList {
         };
         self.counts.clear();
         self.counts.resize(n + 1, 0);
-        self.counts[..n].par_iter_mut().enumerate().with_min_len(64).for_each(|(i, c)| {
+        par::for_each_mut(&mut self.counts[..n], 64, |i, c| {
             let mut k = 0u32;
             visit(i, &mut |_| k += 1);
             *c = k;
@@ -283,8 +283,8 @@ impl PairList {
         self.pj.resize(np, 0);
         let ppj = SyncPtr(self.pj.as_mut_ptr());
         let first = &self.first;
-        (0..n).into_par_iter().with_min_len(64).for_each(|i| {
-            let ppj = ppj;
+        par::for_each_index(n, 64, |i| {
+            let ppj = &ppj;
             let mut k = first[i] as usize;
             visit(i, &mut |j| {
                 // SAFETY: particle i writes only into its own range first[i]..first[i+1].
@@ -309,7 +309,7 @@ impl PairList {
             (SyncPtr(self.xi.as_mut_ptr()), SyncPtr(self.bonded.as_mut_ptr()), SyncPtr(self.roll.as_mut_ptr()));
         let (carry, carry_epsd, pj) = (&self.carry, &self.carry_epsd, &self.pj);
         if !carry.is_empty() || !carry_epsd.is_empty() {
-            (0..n).into_par_iter().with_min_len(256).for_each(|a| {
+            par::for_each_index(n, 256, |a| {
                 let (pxi, pb, pr) = (pxi, pb, pr);
                 for p in first[a] as usize..first[a + 1] as usize {
                     let k = key(id[a], id[pj[p] as usize]);

@@ -31,6 +31,7 @@ use super::hertz;
 use super::jkr;
 use super::material::InteractionTable;
 use super::neighbour::{CellGrid, PairForce, PairList, SyncPtr};
+use super::par;
 use super::params::{RollingModel, SimParams};
 use super::particles::{Particles, FREE};
 use super::timestep;
@@ -204,11 +205,12 @@ impl Sweep<'_> {
     /// Evaluate pair `k` = (i, j), updating its history and output; `None` when open.
     ///
     /// # Safety
-    /// No other task may access pair `k` or write particles i, j concurrently.
+    /// `i`, `j` must be particle slots and `k` a pair index (not bounds-checked); no other
+    /// task may access pair `k` or write particles i, j concurrently.
     #[inline(always)]
     unsafe fn pair(&self, k: usize, i: usize, j: usize) -> Option<PairForce> {
-        let d = self.pos[i] - self.pos[j];
-        let (ri, rj) = (self.radius[i], self.radius[j]);
+        let d = *self.pos.get_unchecked(i) - *self.pos.get_unchecked(j);
+        let (ri, rj) = (*self.radius.get_unchecked(i), *self.radius.get_unchecked(j));
         let dist2 = d.norm_squared();
         let sum_r = ri + rj;
         let bonded = self.bonded.0.add(k);
@@ -223,7 +225,7 @@ impl Sweep<'_> {
         let (wi, wj) = (*self.omega.0.add(i), *self.omega.0.add(j));
         let v_rel = *self.vel.0.add(i) - *self.vel.0.add(j) - (wi * arm_i + wj * arm_j).cross(&nrm);
         let w_rel = wi - wj;
-        let (mi, mj) = (self.mass[i], self.mass[j]);
+        let (mi, mj) = (*self.mass.get_unchecked(i), *self.mass.get_unchecked(j));
         let geom = ContactGeom {
             n: nrm,
             delta,
@@ -231,12 +233,13 @@ impl Sweep<'_> {
             m_eff: mi * mj / (mi + mj),
             // Only EPSD reads I_r: skip its three divisions otherwise.
             inertia_roll: if self.epsd {
-                1.0 / (1.0 / (self.inertia[i] + mi * ri * ri) + 1.0 / (self.inertia[j] + mj * rj * rj))
+                1.0 / (1.0 / (*self.inertia.get_unchecked(i) + mi * ri * ri)
+                    + 1.0 / (*self.inertia.get_unchecked(j) + mj * rj * rj))
             } else {
                 0.0
             },
         };
-        let props = self.table.get(self.material[i] as usize, self.material[j] as usize);
+        let props = self.table.get(*self.material.get_unchecked(i) as usize, *self.material.get_unchecked(j) as usize);
         let xi = self.xi.0.add(k);
         let mut h = ContactHistory {
             xi: *xi,
@@ -291,8 +294,8 @@ impl Sweep<'_> {
         }
         for a in s..e {
             let (mut fa, mut ta) = (*f.add(a), *t.add(a));
-            for k in self.first[a] as usize..self.first[a + 1] as usize {
-                let j = self.pj[k] as usize;
+            for k in *self.first.get_unchecked(a) as usize..*self.first.get_unchecked(a + 1) as usize {
+                let j = *self.pj.get_unchecked(k) as usize;
                 if j >= e {
                     debug_assert_eq!(cross[next_cross].0 as usize, k);
                     let o = &cross_force[next_cross];
@@ -545,8 +548,8 @@ impl World {
         let wl = &mut self.wl;
         wl.carry.clear();
         let id = &self.particles.id;
-        for a in 0..wl.first.len().saturating_sub(1) {
-            for en in wl.first[a] as usize..wl.first[a + 1] as usize {
+        for (a, r) in wl.first.windows(2).enumerate() {
+            for en in r[0] as usize..r[1] as usize {
                 if wl.hist[en].bonded {
                     wl.carry.push((((id[a] as u64) << 8) | wl.wall[en] as u64, wl.hist[en]));
                 }
@@ -565,7 +568,7 @@ impl World {
         let wl = &mut self.wl;
         wl.near.clear();
         wl.near.resize(n, 0);
-        wl.near.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, near)| {
+        par::for_each_mut(&mut wl.near, 256, |i, near| {
             let mut m = 0u64;
             for (k, w) in walls.iter().enumerate() {
                 if moving[k].is_some() || w.overlap(&p.pos[i], p.radius[i], wall_reach).is_some() {
@@ -629,8 +632,9 @@ impl World {
         for c in 0..chunks {
             let (s, e) = (plan.bounds[c] as usize, plan.bounds[c + 1] as usize);
             for i in s..e {
-                for k in first[i] as usize..first[i + 1] as usize {
-                    if pj[k] as usize >= e {
+                let r = first[i] as usize..first[i + 1] as usize;
+                for (k, &j) in r.clone().zip(&pj[r]) {
+                    if j as usize >= e {
                         plan.cross.push((k as u32, i as u32));
                     }
                 }
@@ -750,26 +754,46 @@ impl World {
 
     /// Advance one step.
     pub fn step(&mut self) -> Result<(), BlowUp> {
+        if par::serial() {
+            self.step_inner()
+        } else {
+            // One hand-off to the pool per step (the passes inside then split their work
+            // from a worker thread) instead of one per parallel pass.
+            rayon::scope(|_| self.step_inner())
+        }
+    }
+
+    fn step_inner(&mut self) -> Result<(), BlowUp> {
         let t0 = Instant::now();
         let dt = self.params.dt;
         let half_dt = 0.5 * dt;
         let Particles { body, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
         let (body, mass, inertia, force, torque) = (&*body, &*mass, &*inertia, &*force, &*torque);
         let xb = &self.x_build;
-        let max_d2 = (pos.par_iter_mut(), vel.par_iter_mut(), omega.par_iter_mut())
-            .into_par_iter()
-            .enumerate()
-            .with_min_len(256)
-            .map(|(i, (x, v, w))| {
-                if body[i] != FREE {
-                    return 0.0;
-                }
-                *v += force[i] * (half_dt / mass[i]);
-                *w += torque[i] * (half_dt / inertia[i]);
-                *x += *v * dt;
-                (*x - xb[i]).norm_squared()
-            })
-            .reduce(|| 0.0, f64::max);
+        let upd = |i: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> f64 {
+            if body[i] != FREE {
+                return 0.0;
+            }
+            *v += force[i] * (half_dt / mass[i]);
+            *w += torque[i] * (half_dt / inertia[i]);
+            *x += *v * dt;
+            (*x - xb[i]).norm_squared()
+        };
+        // The largest displacement (max is exact, so the order does not matter).
+        let max_d2 = if par::serial() {
+            let mut m = 0.0f64;
+            for (i, ((x, v), w)) in pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut()).enumerate() {
+                m = m.max(upd(i, x, v, w));
+            }
+            m
+        } else {
+            (pos.par_iter_mut(), vel.par_iter_mut(), omega.par_iter_mut())
+                .into_par_iter()
+                .enumerate()
+                .with_min_len(256)
+                .map(|(i, (x, v, w))| upd(i, x, v, w))
+                .reduce(|| 0.0, f64::max)
+        };
         let mut max_d2 = max_d2;
         if !self.bodies.is_empty() {
             self.bodies.kick(half_dt);
@@ -812,24 +836,27 @@ impl World {
         let p = &self.particles;
         let limit = self.params.blowup_factor * (self.v_ref + self.params.gravity.norm() * self.time);
         let step = self.step;
-        let bad = (0..p.len())
-            .into_par_iter()
-            .with_min_len(512)
-            .filter_map(|i| {
-                let id = p.id[i];
-                for (q, v) in [("position", &p.pos[i]), ("velocity", &p.vel[i]), ("angular velocity", &p.omega[i])] {
-                    if let Some(c) = v.iter().find(|c| !c.is_finite()) {
-                        return Some(BlowUp::NonFinite { step, id, quantity: q, value: *c });
-                    }
+        let test = |i: usize| {
+            let id = p.id[i];
+            for (q, v) in [("position", &p.pos[i]), ("velocity", &p.vel[i]), ("angular velocity", &p.omega[i])] {
+                if let Some(c) = v.iter().find(|c| !c.is_finite()) {
+                    return Some(BlowUp::NonFinite { step, id, quantity: q, value: *c });
                 }
-                let s = p.vel[i].norm();
-                (s > limit).then_some(BlowUp::Speed { step, id, speed: s, limit })
-            })
-            .min_by_key(|b| match b {
-                BlowUp::NonFinite { id, .. } => (0, *id),
-                BlowUp::Speed { id, .. } => (1, *id),
-                BlowUp::TimeStep { .. } => (2, 0),
-            });
+            }
+            let s = p.vel[i].norm();
+            (s > limit).then_some(BlowUp::Speed { step, id, speed: s, limit })
+        };
+        let rank = |b: &BlowUp| match b {
+            BlowUp::NonFinite { id, .. } => (0, *id),
+            BlowUp::Speed { id, .. } => (1, *id),
+            BlowUp::TimeStep { .. } => (2, 0),
+        };
+        // (kind, id) keys are unique, so the minimum does not depend on the order.
+        let bad = if par::serial() {
+            (0..p.len()).filter_map(test).min_by_key(rank)
+        } else {
+            (0..p.len()).into_par_iter().with_min_len(512).filter_map(test).min_by_key(rank)
+        };
         self.timings.check += t0.elapsed();
         match bad {
             Some(b) => Err(b),

@@ -4,7 +4,8 @@
 //! Sizes come from per-component lists (e.g. the psd stage's samples) drawn at
 //! random until each component reaches its share of the solid volume, where the
 //! shares follow given **mass** fractions: V_k = w_k M/ρ_k with M fixed by
-//! Σ V_k = φ V_region.
+//! Σ V_k = φ V_region. A fibre counts with the exact volume of the sphere line it is
+//! built from ([`sample_sizes_spaced`], [`fibre_line_volume`]).
 
 use super::V3;
 use rand::{RngExt, SeedableRng};
@@ -98,7 +99,31 @@ pub struct Component {
 
 /// Draw (component index, size radius) until each component holds its share of
 /// `solid_volume` (m³). The last particle of a component may overshoot its share by one.
+/// Fibre volumes are counted as capsules ([`fibre_volume`]); [`sample_sizes_spaced`]
+/// counts the volume of the sphere line the fibre is actually built from.
 pub fn sample_sizes(components: &[Component], solid_volume: f64, rng: &mut ChaCha8Rng) -> Vec<(usize, f64)> {
+    sample_with(components, solid_volume, rng, |_, len, rf| fibre_volume(len, rf))
+}
+
+/// As [`sample_sizes`], counting each fibre of component k by the volume of the rigid
+/// sphere line [`fibre_template`] builds with centre spacing `spacing[k]` × r_f
+/// ([`fibre_line_volume`]), so the realised mass fractions equal the requested ones
+/// (the capsule count of [`sample_sizes`] makes fibres ~5 % light at spacing 1).
+pub fn sample_sizes_spaced(
+    components: &[Component],
+    spacing: &[f64],
+    solid_volume: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<(usize, f64)> {
+    sample_with(components, solid_volume, rng, |k, len, rf| fibre_line_volume(len, rf, spacing[k]))
+}
+
+fn sample_with(
+    components: &[Component],
+    solid_volume: f64,
+    rng: &mut ChaCha8Rng,
+    fibre: impl Fn(usize, f64, f64) -> f64,
+) -> Vec<(usize, f64)> {
     let wsum: f64 = components.iter().map(|c| c.mass_fraction).sum();
     let denom: f64 = components.iter().map(|c| c.mass_fraction / wsum / c.density).sum();
     let total_mass = solid_volume / denom;
@@ -110,7 +135,7 @@ pub fn sample_sizes(components: &[Component], solid_volume: f64, rng: &mut ChaCh
             let r = c.radii[rng.random_range(0..c.radii.len())];
             v += match c.fibre_radius {
                 None => 4.0 / 3.0 * std::f64::consts::PI * r * r * r,
-                Some(rf) => fibre_volume(2.0 * r, rf),
+                Some(rf) => fibre(ci, 2.0 * r, rf),
             };
             out.push((ci, r));
         }
@@ -123,6 +148,22 @@ pub fn sample_sizes(components: &[Component], solid_volume: f64, rng: &mut ChaCh
 pub fn fibre_volume(len: f64, rf: f64) -> f64 {
     let core = (len - 2.0 * rf).max(0.0);
     std::f64::consts::PI * rf * rf * core + 4.0 / 3.0 * std::f64::consts::PI * rf * rf * rf
+}
+
+/// Exact volume of the union of the spheres [`fibre_template`]`(len, rf, spacing)` builds:
+/// n equal spheres on a line with centre distance s ≤ 2r_f. The union's cross-section at
+/// any point is that of the nearest centre, so it is one whole sphere (the two end halves)
+/// plus, per gap, 2∫₀^{s/2} π(r_f² − x²) dx = π(r_f² s − s³/12), m³.
+/// (The capsule of [`fibre_volume`] has π r_f² s per gap: the waists lose s²/(12 r_f²)
+/// of the cylindrical part, 8.3 % at s = r_f.)
+pub fn fibre_line_volume(len: f64, rf: f64, spacing: f64) -> f64 {
+    let t = fibre_template(len, rf, spacing);
+    let sphere = 4.0 / 3.0 * std::f64::consts::PI * rf * rf * rf;
+    if t.len() < 2 {
+        return sphere;
+    }
+    let s = (t[1].0 - t[0].0).norm();
+    sphere + (t.len() - 1) as f64 * std::f64::consts::PI * (rf * rf * s - s * s * s / 12.0)
 }
 
 /// A fibre of length `len` as spheres of radius `rf` along x, centred at the origin, with

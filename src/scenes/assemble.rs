@@ -223,7 +223,7 @@ fn insert_rows(
     materials: &[Material],
     existing: &[Row],
 ) -> Result<(Vec<Row>, Vec<ClumpBuild>), InputError> {
-    use crate::dem::insertion::{fibre_template, place, place_bodies, sample_sizes, Component, Region};
+    use crate::dem::insertion::{fibre_template, place, place_bodies, sample_sizes_spaced, Component, Region};
     use rand::SeedableRng;
     let err = |k: &str, m: String| InputError::new(fname, format!("{key}.{k}"), m);
     let fe = |e: FieldError| InputError::from_field(fname, e.within(key));
@@ -328,7 +328,8 @@ fn insert_rows(
                 return Err(err("solid_fraction", format!("must be in (0, 0.5], got {phi}")));
             }
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(ins.seed ^ 0x5EED_5EED);
-            sample_sizes(&comps, phi * region.volume(), &mut rng)
+            let spacing: Vec<f64> = ins.component.iter().map(|c| c.fibre_spacing).collect();
+            sample_sizes_spaced(&comps, &spacing, phi * region.volume(), &mut rng)
         }
         _ => return Err(err("count", "give exactly one of count or solid_fraction".into())),
     };

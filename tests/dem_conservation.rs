@@ -123,8 +123,53 @@ fn blow_up_above_the_stable_step_is_detected_with_step_and_particle() {
             assert_eq!(id, 0);
             assert!(step > 0 && msg.contains(&format!("step {step}")) && msg.contains("particle 0"));
         }
-        BlowUp::TimeStep { .. } => panic!("unexpected"),
+        BlowUp::TimeStep { .. } | BlowUp::EnergyGrowth { .. } => panic!("unexpected"),
     }
+}
+
+/// The damped, frictional 125-sphere cloud at dt = `f` T_R for 0.05 s (gravity on, no
+/// moving walls, no adhesion), with the energy-growth check at `limit` (None: off).
+/// Returns (blow-up, largest (E − E0) / KE0 seen every 50 steps).
+fn cloud_at(f: f64, limit: Option<f64>) -> (Option<BlowUp>, f64) {
+    let mat = soft();
+    let t_r = rayleigh_time(4e-4, mat.density, mat.youngs_modulus, mat.poisson);
+    let params = SimParams {
+        dt: f * t_r,
+        gravity: V3::new(0.0, 0.0, -9.81),
+        max_rayleigh_fraction: f64::INFINITY,
+        ..SimParams::default()
+    };
+    let spheres = cloud(125, 1, 1.05e-3, 0.3);
+    let mut w = world(mat, coeff(0.5, 0.3, 0.0, 0.0), &spheres, box_walls(7e-3), params);
+    w.set_energy_growth_limit(limit);
+    let e0 = w.energy();
+    let ke0 = e0.kinetic_translational + e0.kinetic_rotational;
+    let mut growth = f64::NEG_INFINITY;
+    for s in 0..(0.05 / (f * t_r)) as usize {
+        if let Err(b) = w.step() {
+            return (Some(b), growth);
+        }
+        if s % 50 == 0 {
+            growth = growth.max((w.energy().total() - e0.total()) / ke0);
+        }
+    }
+    (None, growth)
+}
+
+#[test]
+fn slow_energy_blow_up_is_caught_by_the_energy_growth_check() {
+    // dt = 1.25 T_R with damping: the energy of a dissipative system grows by ~30 % of the
+    // initial kinetic energy, while no particle reaches the speed limit.
+    let (b, growth) = cloud_at(1.25, None);
+    println!("dt 1.25 T_R, speed test only: {b:?}, largest (E - E0)/KE0 {growth:.3}");
+    assert!(b.is_none() && growth > 0.1, "this case should be a slow blow-up: {b:?}, growth {growth}");
+    let (b, _) = cloud_at(1.25, Some(0.01));
+    let b = b.expect("the energy-growth check must stop the run");
+    println!("{b}");
+    assert!(matches!(b, BlowUp::EnergyGrowth { step, .. } if step > 0 && step % 50 == 0), "{b:?}");
+    // No false alarm at a stable step: a damped system only loses energy.
+    let (b, growth) = cloud_at(0.3, Some(0.01));
+    assert!(b.is_none() && growth < 1e-6, "false alarm at 0.3 T_R: {b:?}, growth {growth}");
 }
 
 fn friction_world(spheres: &[(f64, V3, V3, V3)], rolling: RollingModel) -> World {

@@ -101,6 +101,21 @@ pub enum BlowUp {
         /// The limit, m/s.
         limit: f64,
     },
+    /// The total energy grew beyond its initial value plus the allowed margin (an energy
+    /// blow-up too slow for the speed test; see [`super::World::set_energy_growth_limit`]).
+    #[error("energy blow-up at step {step}: total energy {energy:.6e} J exceeds the initial {initial:.6e} J by more than {allowed:.6e} J; fastest particle {id} (time step too large?)")]
+    EnergyGrowth {
+        /// Step at which it was detected.
+        step: u64,
+        /// Permanent id of the fastest particle (lowest id among equals).
+        id: u32,
+        /// Total energy now, J.
+        energy: f64,
+        /// Total energy at the reference (start, or the last change of gravity), J.
+        initial: f64,
+        /// Allowed growth, J.
+        allowed: f64,
+    },
     /// The time step exceeds the stable limit.
     #[error("time step {dt:.6e} s exceeds the stable limit {limit:.6e} s ({fraction} × the smallest Rayleigh time {t_rayleigh:.6e} s)")]
     TimeStep {

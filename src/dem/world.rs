@@ -160,6 +160,9 @@ pub struct World {
     reach: f64,
     law: ContactLaw,
     v_ref: f64,
+    /// Energy-growth check: (allowed fraction of the budget, budget J, reference energy J,
+    /// gravity of the reference); `None`: off.
+    energy_check: Option<(f64, f64, f64, V3)>,
     step: u64,
     time: f64,
 }
@@ -424,6 +427,7 @@ impl World {
             reach,
             law,
             v_ref: 0.0,
+            energy_check: None,
             step: 0,
             time: 0.0,
             params,
@@ -465,6 +469,41 @@ impl World {
         self.build_walls();
         // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
         self.v_ref += speed;
+    }
+
+    /// Switch on (`Some(fraction)`) or off the energy-growth check: at every check the total
+    /// energy (kinetic + gravitational + elastic, [`World::energy`]) may exceed its value at
+    /// this call by at most `fraction` × B, with the budget B = kinetic + elastic energy now
+    /// plus M|g|H (M the total mass, H the current extent of the particles); beyond that the
+    /// run stops with [`BlowUp::EnergyGrowth`]. A change of gravity re-takes the reference.
+    ///
+    /// It catches slow blow-ups the speed test misses (e.g. dt between 0.75 and 1.5 Rayleigh
+    /// times with damping, `tests/dem_conservation.rs`), but it is only valid for a system
+    /// without energy input: no moving walls, no JKR adhesion (surface energy is not in the
+    /// budget) and no external forces added between steps. Hence it is off by default.
+    pub fn set_energy_growth_limit(&mut self, fraction: Option<f64>) {
+        self.energy_check = fraction.map(|f| {
+            let e = self.energy();
+            (f, self.energy_budget(&e), e.total(), self.params.gravity)
+        });
+    }
+
+    /// B = kinetic + elastic energy + M|g|H of the current state, J.
+    fn energy_budget(&self, e: &Energy) -> f64 {
+        let p = &self.particles;
+        let (mut lo, mut hi) = (V3::repeat(f64::INFINITY), V3::repeat(f64::NEG_INFINITY));
+        for x in &p.pos {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+        }
+        let h = if p.is_empty() { 0.0 } else { (hi - lo).norm() };
+        let m: f64 = diagnostics::det_sum(p.len(), 0.0, |i| if p.body[i] == FREE { p.mass[i] } else { 0.0 })
+            + self.bodies.mass.iter().sum::<f64>();
+        e.kinetic_translational
+            + e.kinetic_rotational
+            + e.elastic_normal
+            + e.elastic_tangential
+            + m * self.params.gravity.norm() * h
     }
 
     /// Move the walls to their pose at the end of step `step`.
@@ -849,7 +888,7 @@ impl World {
         let rank = |b: &BlowUp| match b {
             BlowUp::NonFinite { id, .. } => (0, *id),
             BlowUp::Speed { id, .. } => (1, *id),
-            BlowUp::TimeStep { .. } => (2, 0),
+            BlowUp::EnergyGrowth { .. } | BlowUp::TimeStep { .. } => (2, 0),
         };
         // (kind, id) keys are unique, so the minimum does not depend on the order.
         let bad = if par::serial() {
@@ -857,11 +896,31 @@ impl World {
         } else {
             (0..p.len()).into_par_iter().with_min_len(512).filter_map(test).min_by_key(rank)
         };
-        self.timings.check += t0.elapsed();
-        match bad {
-            Some(b) => Err(b),
-            None => Ok(()),
+        if let Some(b) = bad {
+            self.timings.check += t0.elapsed();
+            return Err(b);
         }
+        if let Some((f, budget, e_ref, g_ref)) = self.energy_check {
+            if self.params.gravity != g_ref {
+                self.set_energy_growth_limit(Some(f));
+            } else {
+                let e = self.energy().total();
+                if e - e_ref > f * budget {
+                    let p = &self.particles;
+                    let (mut id, mut vmax) = (u32::MAX, f64::NEG_INFINITY);
+                    for i in 0..p.len() {
+                        let v = p.vel[i].norm_squared();
+                        if v > vmax || (v == vmax && p.id[i] < id) {
+                            (id, vmax) = (p.id[i], v);
+                        }
+                    }
+                    self.timings.check += t0.elapsed();
+                    return Err(BlowUp::EnergyGrowth { step, id, energy: e, initial: e_ref, allowed: f * budget });
+                }
+            }
+        }
+        self.timings.check += t0.elapsed();
+        Ok(())
     }
 
     /// Energy budget (deterministic sums).

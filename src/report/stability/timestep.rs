@@ -153,7 +153,9 @@ pub fn run(p: &TimestepSweep, progress: &mut dyn FnMut(u64, u64)) -> SweepResult
         for s in 0..steps {
             if let Err(e) = w.step() {
                 blow_up_step = Some(match &e {
-                    BlowUp::Speed { step, .. } | BlowUp::NonFinite { step, .. } => *step,
+                    BlowUp::Speed { step, .. } | BlowUp::NonFinite { step, .. } | BlowUp::EnergyGrowth { step, .. } => {
+                        *step
+                    }
                     BlowUp::TimeStep { .. } => s,
                 });
                 blow_up = Some(e.to_string());

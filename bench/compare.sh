@@ -26,6 +26,9 @@
 #                                  OMPI_MCA_mpi_yield_when_idle=1: ranks yield instead of
 #                                  busy-polling, the setting Open MPI advises when cores are shared)
 #   CALLGRIND_STEPS [""]           e.g. "500 2000": instruction counts (needs valgrind)
+#   LIG_NP2_TIMEOUT [900]          seconds allowed to a LIGGGHTS run with more than one rank
+#                                  (on an oversubscribed machine MPI ranks wait for each other's
+#                                  time slices; a run cut by the timeout is reported as such)
 #   SCALING_NS ["2000 8000 25000 100000"]  SCALING_STEPS [4000]  SCALING_THREADS ["1"]
 #   ONLY [all]  all | compare (steps 1-5) | scaling (step 6)
 #   SPREAD_SEEDS [""]  e.g. "2 3": extra repro runs from the init state with every coordinate
@@ -65,16 +68,19 @@ OUTDIR="$(cd "$OUTDIR" && pwd)"
 if [ "${NO_BUILD:-0}" != 1 ]; then
   (cd "$ROOT" && cargo build --release --bin repro --example measure_heap --example bench_scene)
 fi
-MEASURE="$ROOT/target/release/examples/measure_heap"
+# run copies of the binaries, so a rebuild during the run cannot change them
+BIN="$OUTDIR/bin"; mkdir -p "$BIN"
+cp "$ROOT/target/release/repro" "$ROOT/target/release/examples/measure_heap" "$ROOT/target/release/examples/bench_scene" "$BIN/"
+MEASURE="$BIN/measure_heap"
 # scene runner: `repro scene FILE --out DIR` when the binary has the verb, else the
 # example examples/bench_scene.rs (the same library call, run_scene_file)
 SCENE_RUNNER="${SCENE_RUNNER:-auto}"
 if [ "$SCENE_RUNNER" = auto ]; then
-  if "$ROOT/target/release/repro" scene --help > /dev/null 2>&1; then SCENE_RUNNER=repro; else SCENE_RUNNER=example; fi
+  if "$BIN/repro" scene --help > /dev/null 2>&1; then SCENE_RUNNER=repro; else SCENE_RUNNER=example; fi
 fi
 case "$SCENE_RUNNER" in
-  repro)   RUN_SCENE=("$ROOT/target/release/repro" scene) ;;
-  example) RUN_SCENE=("$ROOT/target/release/examples/bench_scene") ;;
+  repro)   RUN_SCENE=("$BIN/repro" scene) ;;
+  example) RUN_SCENE=("$BIN/bench_scene") ;;
   *) echo "SCENE_RUNNER must be auto, repro or example"; exit 1 ;;
 esac
 RUNS="$OUTDIR/runs.csv"
@@ -122,12 +128,14 @@ for np in $LIG_NPROCS; do
   if [ "${SKIP_LIGGGHTS:-0}" != 1 ]; then
     l0=$(load1)
     echo "[$(date +%T)] LIGGGHTS N=$N steps=$STEPS np=$np (load $l0)"
+    tmo=0; [ "$np" != 1 ] && tmo="${LIG_NP2_TIMEOUT:-900}"
     OUTDIR="$LIG/np$np" NS="$N" NPROCS="$np" VARIANTS=plain STEPS="$STEPS" RELEASE="$RELEASE" AOR_NS="$N" PYTHON="$PYTHON" \
-      bash "$HERE/run_liggghts.sh" > "$LIG.np$np.log" 2>&1 || echo "  LIGGGHTS np=$np FAILED (see $LIG.np$np.log)"
+      timeout "$tmo" bash "$HERE/run_liggghts.sh" > "$LIG.np$np.log" 2>&1 \
+      || { echo "  LIGGGHTS np=$np FAILED or cut after ${tmo}s (see $LIG.np$np.log)"; echo "$np $tmo" >> "$OUTDIR/liggghts_timeouts.txt"; }
     echo "$l0 $(load1)" > "$LIG/np$np/load.txt"
   fi
   d="$LIG/np$np/runs/plain_N${N}_np$np"
-  if [ -f "$d/time.txt" ]; then
+  if [ -f "$d/time.txt" ] && grep -q BENCH_DONE "$d/log.liggghts" 2>/dev/null; then
     k=$(maxrss_kb "$d/time.txt")
     if [ "$np" != 1 ]; then k=0; for f in "$d"/time_rank*.txt; do k=$((k + $(maxrss_kb "$f"))); done; fi
     read -r l0 l1 < "$LIG/np$np/load.txt" || { l0=; l1=; }

@@ -191,6 +191,14 @@ def main():
         lines.append("| repro 1 thread / LIGGGHTS 1 rank (CPU time) | **%.2f** | |" % (rp["1"]["psps_cpu"] / lig_cpu))
     if lig2 and "2" in rp:
         lines.append("| repro 2 threads / LIGGGHTS 2 ranks (wall) | **%.2f** | %s / %s |" % (rp["2"]["psps"] / lig2[0]["psps"], load(rp["2"]), load(lig2[0])))
+    tp = os.path.join(out, "liggghts_timeouts.txt")
+    if not lig2 and os.path.exists(tp) and "2" in rp:
+        for line in open(tp).read().split("\n"):
+            parts = line.split()
+            if len(parts) == 2 and parts[0] == "2" and float(parts[1]) > 0:
+                bound = int(rp["2"]["N"]) * int(rp["2"]["steps"]) / float(parts[1])
+                lines.append("| repro 2 threads / LIGGGHTS 2 ranks (wall) | **> %.2f** (LIGGGHTS cut after %s s: < %.3g particle-steps/s) | %s |"
+                             % (rp["2"]["psps"] / bound, parts[1], bound, load(rp["2"])))
     if lig and "2" in rp:
         lines.append("| repro 2 threads / LIGGGHTS 1 rank (wall) | %.2f | |" % (rp["2"]["psps"] / lig_psps))
     if lig and lig2:

@@ -218,7 +218,7 @@ pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>
 }
 
 /// Where the grains are at the end of a run (counts of spheres, clump members included).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FunnelCensus {
     /// Spheres still in the funnel or its stem (centre above the outlet).
     pub in_funnel: usize,

@@ -3,8 +3,13 @@
 //! PEEK/CF_50wt%: the heap read in x+, x−, y+, y− and their average beside the
 //! experiments of Table 11 and the paper's simulation of Table 12.
 //!
-//! Outputs: `aor_verify.csv`, `fig10.svg` (side views of the three heaps with the fitted
-//! slope lines), `verify.json` (`Table 12 / <powder> / x+ … Average`, and
+//! Table 12 gets a GA-spread column: the three powders are also run at up to
+//! `spread_solutions` other GA solutions of Eq. 27 (ga_choice.json `alternatives`), and the
+//! sd / range of the average AOR over the solutions is reported beside the chosen point's.
+//!
+//! Outputs: `aor_verify.csv` (with `ga_spread_*` columns), `fig10.svg` (side views of the
+//! three heaps at the chosen point with the fitted slope lines), `table12_spread.svg`,
+//! `report_notes.md` (Table 12 with the spread column), `verify.json` (`Table 12 / <powder> / x+ … Average`, and
 //! `Table 12 / <powder> / Error (%)`: our error against Table 11's experiment vs the
 //! paper's printed error).
 
@@ -13,7 +18,7 @@ use super::pb::{aor_value, directions};
 use crate::error::{check_positive, FieldError, InputError, Validate};
 use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{Params, Stage, StageContext};
-use crate::plots::{Axis, Figure, Panel, Series, SeriesStyle, XyChart};
+use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel, Series, SeriesStyle, XyChart};
 use crate::scenes::aor::AorRun;
 use serde::Deserialize;
 use std::fmt::Write as _;
@@ -30,12 +35,24 @@ pub struct AorVerifyParams {
     pub error_tolerance: f64,
     /// Table 1 solids (declared input; the model's own copy from pb is used and checked).
     pub materials: crate::scenes::aor::Solids,
+    /// How many other GA solutions (ga_choice.json `alternatives`, most diverse first) are
+    /// also run on the three powders, for Table 12's GA-spread column (0: none).
+    #[serde(default = "default_spread")]
+    pub spread_solutions: usize,
+}
+
+fn default_spread() -> usize {
+    2
 }
 
 impl Validate for AorVerifyParams {
     fn validate(&self) -> Result<(), FieldError> {
         check_positive("tolerance", self.tolerance)?;
-        check_positive("error_tolerance", self.error_tolerance)
+        check_positive("error_tolerance", self.error_tolerance)?;
+        if self.spread_solutions > 20 {
+            return Err(FieldError::new("spread_solutions", format!("must be <= 20, got {}", self.spread_solutions)));
+        }
+        Ok(())
     }
 }
 
@@ -106,6 +123,18 @@ pub fn side_view(title: &str, r: &AorRun) -> XyChart {
     ch
 }
 
+/// (sample sd, min, max) of the AORs at the GA solutions; sd is NaN for one value.
+pub fn spread_stats(x: &[f64]) -> (f64, f64, f64) {
+    let lo = x.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if x.len() < 2 {
+        return (f64::NAN, lo, hi);
+    }
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    ((x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0)).sqrt(), lo, hi)
+}
+
 /// The verification stage.
 pub struct AorVerify;
 
@@ -144,23 +173,60 @@ impl Stage for AorVerify {
                 ))
             })
             .collect::<anyhow::Result<_>>()?;
-        let cases: Vec<Case> =
-            powders.iter().map(|(_, w)| Case { cf_mass_fraction: *w, values: values.clone(), seed: p.seed }).collect();
+        // The chosen point first, then up to `spread_solutions` other GA solutions.
+        let mut points: Vec<Vec<f64>> = vec![values.clone()];
+        if let Some(alts) = choice["alternatives"].as_array() {
+            for a in alts.iter().take(p.spread_solutions) {
+                points.push(serde_json::from_value(a["values"].clone())?);
+            }
+        }
+        let np = powders.len();
+        let cases: Vec<Case> = points
+            .iter()
+            .flat_map(|v| {
+                powders.iter().map(move |(_, w)| Case { cf_mass_fraction: *w, values: v.clone(), seed: p.seed })
+            })
+            .collect();
         super::calibration::announce(ctx, "aor_verify", &model, cases.len(), 0.5);
         let bar = ctx.progress(cases.len() as u64, "aor_verify: AOR runs");
-        let runs = run_cases(&model, &factors, &cases, &bar)?;
+        let all_runs = run_cases(&model, &factors, &cases, &bar)?;
         bar.finish_and_clear();
-        let mut csv = String::from("powder,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,average_deg,experimental_deg,error_pct,paper_average_deg,paper_error_pct,heap_height_mm,at_rest\n");
+        let runs = &all_runs[..np];
+        // GA spread per powder: the AOR at each GA solution (chosen first).
+        let spread: Vec<Vec<f64>> =
+            (0..np).map(|k| (0..points.len()).map(|s| aor_value(&all_runs[s * np + k])).collect()).collect();
+        let mut csv = String::from("powder,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,average_deg,experimental_deg,error_pct,paper_average_deg,paper_error_pct,heap_height_mm,at_rest,ga_solutions,ga_spread_sd_deg,ga_spread_min_deg,ga_spread_max_deg\n");
         let mut records = Vec::new();
         let mut panels = Vec::new();
-        for ((name, _), (run, exp)) in powders.iter().zip(runs.iter().zip(&t11)) {
+        let mut notes = format!(
+            "Table 12 with the GA spread: the DEM average at ga's chosen point and at {} other GA solution(s) of Eq. 27 \
+             (ga_choice.json `alternatives`, most diverse first), same packing seed {}. The spread holds the parameter \
+             uncertainty of Eq. 27's level set and the packing noise of one heap per point.\n\n\
+             | powder | ours, chosen point (°) | GA spread sd (°) | min–max over solutions (°) | experiment (Table 11, °) | paper's DEM (Table 12, °) |\n|---|---:|---:|---:|---:|---:|\n",
+            points.len() - 1,
+            p.seed
+        );
+        let mut bars = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (k, ((name, _), (run, exp))) in powders.iter().zip(runs.iter().zip(&t11)).enumerate() {
             let dir = directions(run);
             let avg = aor_value(run);
             let err = (avg - exp.average_deg).abs() / exp.average_deg * 100.0;
             let paper = t12.iter().find(|r| &r.material == name);
+            let (sd, lo, hi) = spread_stats(&spread[k]);
+            let _ = writeln!(
+                notes,
+                "| {name} | {avg:.2} | {} | {lo:.2}–{hi:.2} | {:.2} | {} |",
+                if sd.is_finite() { format!("{sd:.2}") } else { "—".into() },
+                exp.average_deg,
+                paper.map(|r| format!("{:.2}", r.average_deg)).unwrap_or_else(|| "—".into())
+            );
+            bars.0.push(avg);
+            bars.1.push(if sd.is_finite() { sd } else { f64::NAN });
+            bars.2.push(exp.average_deg);
+            bars.3.push(paper.map(|r| r.average_deg).unwrap_or(f64::NAN));
             writeln!(
                 csv,
-                "{name},{},{},{},{},{avg},{},{err},{},{},{},{}",
+                "{name},{},{},{},{},{avg},{},{err},{},{},{},{},{},{sd},{lo},{hi}",
                 dir[0],
                 dir[1],
                 dir[2],
@@ -169,7 +235,8 @@ impl Stage for AorVerify {
                 paper.map(|r| r.average_deg).unwrap_or(f64::NAN),
                 paper.map(|r| r.error_pct).unwrap_or(f64::NAN),
                 run.reading.as_ref().map(|x| x.overall.h_max * 1e3).unwrap_or(f64::NAN),
-                run.at_rest
+                run.at_rest,
+                spread[k].len()
             )?;
             if let Some(pr) = paper {
                 for (lab, pv, ov) in [
@@ -198,6 +265,24 @@ impl Stage for AorVerify {
                 .push(Panel::Xy(side_view(&format!("Fig. 10 {name}: {avg:.1}° (exp. {:.1}°)", exp.average_deg), run)));
         }
         std::fs::write(ctx.out("aor_verify.csv")?, csv)?;
+        std::fs::write(ctx.out("report_notes.md")?, notes)?;
+        let chart = BarChart {
+            title: format!("Table 12 average AOR with the GA spread ({} GA solutions, ±1 sd)", points.len()),
+            groups: powders.iter().map(|(n, _)| n.clone()).collect(),
+            x_label: "powder".into(),
+            y: Axis::linear("angle of repose (°)"),
+            series: vec![
+                BarSeries {
+                    label: "this DEM (chosen point, ± GA spread)".into(),
+                    values: bars.0,
+                    errors: Some(bars.1),
+                    paper: false,
+                },
+                BarSeries { label: "experiment (Table 11)".into(), values: bars.2, errors: None, paper: false },
+                BarSeries { label: "paper's DEM (Table 12)".into(), values: bars.3, errors: None, paper: true },
+            ],
+        };
+        Figure::new(vec![Panel::Bar(chart)], 1).write_svg(&ctx.out("table12_spread.svg")?)?;
         Figure::new(panels, 3).write_svg(&ctx.out("fig10.svg")?)?;
         super::calibration::write_finite_verify(ctx, records)
     }

@@ -11,7 +11,8 @@
 //! Then ONE DEM run at the chosen point confirms the surrogate.
 //!
 //! Outputs: `model.json` (copied), `ga_solutions.csv`, `ga_choice.json` (coded and real
-//! values, all eight factors, surrogate vs DEM), `ga_solutions.svg`, `verify.json`.
+//! values, all eight factors, surrogate vs DEM, and the other GA solutions, most diverse
+//! first, for aor_verify's GA-spread column), `ga_solutions.svg`, `verify.json`.
 
 use super::bbd::BbdModel;
 use super::calibration::{read_factors, run_cases, Case, ModelFile};
@@ -40,6 +41,45 @@ pub struct GaStageParams {
     pub tolerance: f64,
     /// Relative tolerance of the surrogate-vs-DEM record.
     pub confirm_tolerance: f64,
+    /// Two GA solutions closer than this (coded, Euclidean) count as one in the list of
+    /// alternatives written to `ga_choice.json`.
+    #[serde(default = "default_distinct")]
+    pub distinct_distance: f64,
+}
+
+fn default_distinct() -> f64 {
+    0.05
+}
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+}
+
+/// Indices of `xs` in greedy farthest-point order from `chosen`: each next index is the
+/// point farthest from `chosen` and every point already taken (ties: lowest index); points
+/// within `min_distance` of a taken point (or of `chosen`) are dropped.
+pub fn diverse_order(xs: &[Vec<f64>], chosen: &[f64], min_distance: f64) -> Vec<usize> {
+    let mut taken: Vec<Vec<f64>> = vec![chosen.to_vec()];
+    let mut out = Vec::new();
+    loop {
+        let mut best: Option<(usize, f64)> = None;
+        for (i, x) in xs.iter().enumerate() {
+            if out.contains(&i) {
+                continue;
+            }
+            let d = taken.iter().map(|t| dist(x, t)).fold(f64::INFINITY, f64::min);
+            if d > min_distance && best.is_none_or(|(_, bd)| d > bd) {
+                best = Some((i, d));
+            }
+        }
+        match best {
+            Some((i, _)) => {
+                taken.push(xs[i].clone());
+                out.push(i);
+            }
+            None => return out,
+        }
+    }
 }
 
 impl Validate for GaStageParams {
@@ -50,7 +90,8 @@ impl Validate for GaStageParams {
         self.ga.check(3).map_err(|e| FieldError::new("ga", e))?;
         check_closed("cf_mass_fraction", self.cf_mass_fraction, 0.0, 1.0)?;
         check_positive("tolerance", self.tolerance)?;
-        check_positive("confirm_tolerance", self.confirm_tolerance)
+        check_positive("confirm_tolerance", self.confirm_tolerance)?;
+        check_closed("distinct_distance", self.distinct_distance, 0.0, 10.0)
     }
 }
 
@@ -150,6 +191,32 @@ impl Stage for Ga {
             values[j] = *v;
         }
         let predicted = bm.predict_coded(&coded);
+        // The other GA solutions, most diverse first (greedy farthest point from the chosen
+        // one and those already taken; near-duplicates within `distinct_distance` dropped):
+        // aor_verify runs the DEM at the first few to give Table 12 a GA-spread column.
+        let xs: Vec<Vec<f64>> = set.runs.iter().map(|r| r.best_x.clone()).collect();
+        let order = diverse_order(&xs, &coded, p.distinct_distance);
+        let alternatives: Vec<serde_json::Value> = order
+            .iter()
+            .map(|&i| {
+                let r = &set.runs[i];
+                let real_i = bm.decode(&r.best_x);
+                let mut v = bm.fixed.clone();
+                for (s, x) in bm.symbols.iter().zip(&real_i) {
+                    if let Some(j) = factors.iter().position(|f| &f.symbol == s) {
+                        v[j] = *x;
+                    }
+                }
+                serde_json::json!({
+                    "seed": r.seed,
+                    "coded": r.best_x,
+                    "real": real_i,
+                    "values": v,
+                    "surrogate_aor_deg": bm.predict_coded(&r.best_x),
+                    "coded_distance_to_chosen": dist(&r.best_x, &coded),
+                })
+            })
+            .collect();
         super::calibration::announce(ctx, "ga (confirmation run)", &model, 1, p.cf_mass_fraction);
         let bar = ctx.progress(1, "ga: confirmation DEM run");
         let runs = run_cases(
@@ -173,6 +240,8 @@ impl Stage for Ga {
             "dem_aor_deg": dem,
             "dem_minus_surrogate_deg": dem - predicted,
             "spread": {"min": set.spread.min, "max": set.spread.max, "mean": set.spread.mean, "std": set.spread.std},
+            "alternatives_rule": format!("the other GA solutions, most diverse first (greedy farthest from the chosen and those taken), duplicates within {} coded dropped", p.distinct_distance),
+            "alternatives": alternatives,
         });
         std::fs::write(ctx.out("ga_choice.json")?, serde_json::to_string_pretty(&choice)? + "\n")?;
         let names: Vec<&str> = bm.symbols.iter().map(|s| s.as_str()).collect();

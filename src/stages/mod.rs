@@ -8,6 +8,7 @@ pub mod bbd;
 pub mod bulk_density;
 pub mod calibration;
 pub mod deposition;
+pub mod fidelity;
 pub mod ga;
 pub mod incline;
 pub mod materials;
@@ -34,6 +35,7 @@ pub fn registry() -> Vec<Box<dyn Stage>> {
         Box::new(bulk_density::BulkDensity),
         Box::new(stability::Stability),
         Box::new(deposition::Deposition),
+        Box::new(fidelity::Fidelity),
         Box::new(report::Report),
     ]
 }

@@ -8,16 +8,21 @@
 //!   resting pile with no rolling resistance, CDT and EPSD;
 //! - `extrapolation.csv`, `extrapolation.svg`: a response surface along one
 //!   factor inside and outside its box, against the truth it was fitted to;
+//! - `fem_timestep.csv`, `fem_timestep.svg`: FEM drop test (elastic PEEK ball on a rigid
+//!   flat) at dt / dt_CFL from below to above 1: the solver's refusal above the limit,
+//!   and with the check bypassed the energy error, e, or the detected blow-up;
+//! - `fem_mesh.csv`, `fem_mesh.svg`: e, contact duration / Hertz and cost against the
+//!   element size at the contact;
 //! - `refusals.csv`: every refusal message (extrapolation, too few runs, saturated design);
 //! - `report_notes.md`: the measured numbers and messages, shown by the report.
 //!
-//! The FEM time step past CFL and the FEM mesh convergence are studied by
-//! `examples/fem_convergence.rs` (docs/fem.md), not by a stage: not repeated here.
+//! `examples/fem_convergence.rs` (docs/fem.md) holds the finer, costlier FEM benchmark
+//! (PEEK on a glass plate up to a/h = 16).
 
 use crate::error::{check_closed, check_positive, FieldError, InputError, Validate};
 use crate::pipeline::{Params, Stage, StageContext};
 use crate::plots::{Axis, Figure, Panel, Series, SeriesStyle, XyChart};
-use crate::report::stability::{limits, rolling_jitter, timestep};
+use crate::report::stability::{fem, limits, rolling_jitter, timestep};
 use serde::Deserialize;
 use std::fmt::Write;
 
@@ -49,6 +54,8 @@ pub struct StabilityParams {
     pub rolling_jitter: rolling_jitter::RollingJitter,
     /// Response-surface and design refusals.
     pub limits: LimitsParams,
+    /// FEM time step past CFL and mesh convergence.
+    pub fem: fem::FemStudy,
 }
 
 impl Validate for StabilityParams {
@@ -94,6 +101,24 @@ impl Validate for StabilityParams {
         if r.sample_every == 0 {
             return Err(FieldError::new("rolling_jitter.sample_every", "must be >= 1"));
         }
+        let f = &self.fem;
+        let k = |e: FieldError| e.within("fem");
+        check_positive("radius", f.radius).map_err(k)?;
+        check_positive("velocity", f.velocity).map_err(k)?;
+        check_positive("youngs_modulus", f.youngs_modulus).map_err(k)?;
+        crate::error::check_poisson("poisson", f.poisson).map_err(k)?;
+        check_positive("density", f.density).map_err(k)?;
+        check_closed("dt_contact_elements", f.dt_contact_elements, 1.0, 32.0).map_err(k)?;
+        check_closed("end_time_contact_times", f.end_time_contact_times, 1.2, 20.0).map_err(k)?;
+        if f.dt_fractions.is_empty() || f.contact_elements.is_empty() {
+            return Err(FieldError::new("fem", "dt_fractions and contact_elements must not be empty"));
+        }
+        for (i, &x) in f.dt_fractions.iter().enumerate() {
+            check_closed(&format!("dt_fractions[{i}]"), x, 0.01, 10.0).map_err(k)?;
+        }
+        for (i, &x) in f.contact_elements.iter().enumerate() {
+            check_closed(&format!("contact_elements[{i}]"), x, 1.0, 32.0).map_err(k)?;
+        }
         let l = &self.limits;
         check_closed("limits.reach", l.reach, 1.0, 100.0)?;
         if l.points < 3 {
@@ -112,7 +137,7 @@ impl Stage for Stability {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/stability.rs", "report/stability", "dem", "doe", "stats", "plots"]
+        &["stages/stability.rs", "report/stability", "dem", "fem", "doe", "stats", "plots"]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {
@@ -179,6 +204,17 @@ impl Stage for Stability {
              (drilling), which no rolling model resists: a particle can keep a constant vertical spin.\n",
         );
 
+        // (3) FEM time step past CFL, mesh convergence.
+        let n = (p.fem.dt_fractions.len() + p.fem.contact_elements.len()) as u64;
+        let bar = ctx.progress(n, "FEM dt / mesh");
+        let fr = fem::run(&p.fem, &mut |d, _| bar.set_position(d as u64))?;
+        bar.finish_and_clear();
+        std::fs::write(ctx.out("fem_timestep.csv")?, fem::dt_csv(&fr))?;
+        std::fs::write(ctx.out("fem_mesh.csv")?, fem::mesh_csv(&fr))?;
+        fem_dt_figure(&fr).write_svg(&ctx.out("fem_timestep.svg")?)?;
+        fem_mesh_figure(&fr).write_svg(&ctx.out("fem_mesh.svg")?)?;
+        fem_notes(&mut notes, &p.fem, &fr);
+
         // (4), (5) Statistics refusing to extrapolate or to fit too few runs.
         let lim = limits::run(p.limits.centre_points, p.limits.reach, p.limits.points)?;
         std::fs::write(ctx.out("extrapolation.csv")?, limits::profile_csv(&lim))?;
@@ -196,8 +232,7 @@ impl Stage for Stability {
             lim.profile.iter().filter(|q| q.answer.is_ok()).map(|q| (q.forced - q.truth).abs()).fold(0.0, f64::max);
         let _ = writeln!(
             notes,
-            "\nForced extrapolation along A to ±{}: largest |surface − truth| {worst_out:.3} outside the box vs {worst_in:.3} inside.\n\n\
-             FEM time step past CFL and mesh convergence: `examples/fem_convergence.rs` (docs/fem.md); not a stage output.",
+            "\nForced extrapolation along A to ±{}: largest |surface − truth| {worst_out:.3} outside the box vs {worst_in:.3} inside.",
             p.limits.reach
         );
         std::fs::write(ctx.out("report_notes.md")?, notes)?;
@@ -255,4 +290,104 @@ fn extrapolation_figure(l: &limits::LimitsResult) -> anyhow::Result<Figure> {
             .with_series(Series::new("surface, forced to extrapolate", forced, SeriesStyle::Dashed))
             .with_series(Series::new("surface's own answers (refused outside [-1, 1])", inside, SeriesStyle::Scatter));
     Ok(Figure::new(vec![Panel::Xy(c)], 1))
+}
+
+fn fem_notes(notes: &mut String, s: &fem::FemStudy, r: &fem::FemResult) {
+    let _ = writeln!(
+        notes,
+        "\n**FEM time step past CFL** (elastic PEEK ball R = {} m on a rigid flat at {} m/s, a_H/h = {}; dt_crit = {:.3e} s, Hertz t_c = {:.3e} s):\n\n\
+         | dt/dt_crit | default check | e (check bypassed) | max abs(dE)/E0 | steps | blow-up |\n|---:|---|---:|---:|---:|---|",
+        s.radius, s.velocity, s.dt_contact_elements, r.dt_critical, r.hertz_duration
+    );
+    for q in &r.dt_points {
+        let _ = writeln!(
+            notes,
+            "| {} | {} | {:.4} | {:.2e} | {} | {} |",
+            q.fraction,
+            if q.refused.is_some() { "refused" } else { "accepted" },
+            q.e,
+            q.energy_error,
+            q.steps,
+            q.blow_up.as_deref().unwrap_or("—")
+        );
+    }
+    if let Some(m) = r.dt_points.iter().find_map(|q| q.refused.as_ref()) {
+        let _ = writeln!(notes, "\nRefusal message: `{m}`");
+    }
+    notes.push_str(
+        "\n**FEM mesh convergence** (same impact; exact: e = 1 less the vibration energy left in the ball, t_c = Hertz):\n\n\
+         | a_H/h | h (µm) | elements | steps | e | t_c / t_Hertz | F_max / F_Hertz | max abs(dE)/E0 |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for q in &r.mesh_points {
+        let _ = writeln!(
+            notes,
+            "| {} | {:.1} | {} | {} | {:.5} | {:.4} | {:.4} | {:.2e} |",
+            q.contact_elements,
+            q.element_size * 1e6,
+            q.elements,
+            q.steps,
+            q.e,
+            q.duration_ratio,
+            q.force_ratio,
+            q.energy_error
+        );
+    }
+}
+
+fn fem_dt_figure(r: &fem::FemResult) -> Figure {
+    let ok: Vec<&fem::DtPoint> = r.dt_points.iter().filter(|q| q.blow_up.is_none()).collect();
+    let blown: Vec<(f64, f64)> =
+        r.dt_points.iter().filter(|q| q.blow_up.is_some()).map(|q| (q.fraction, 1.0)).collect();
+    let err = XyChart::new(
+        "FEM drop test: energy error vs time step (check bypassed above 1)",
+        Axis::linear("dt / dt_CFL"),
+        Axis::log("max |E - E0| / E0"),
+    )
+    .with_series(Series::new(
+        "completed run",
+        ok.iter().map(|q| (q.fraction, q.energy_error.max(1e-12))).collect(),
+        SeriesStyle::LineMarkers,
+    ))
+    .with_series(Series::new("blow-up detected (drawn at 1)", blown, SeriesStyle::Scatter))
+    .with_series(Series::new("CFL limit (refused above)", vec![(1.0, 1e-6), (1.0, 1.0)], SeriesStyle::Dashed));
+    let e = XyChart::new("FEM drop test: restitution vs time step", Axis::linear("dt / dt_CFL"), Axis::linear("e"))
+        .with_series(Series::new(
+            "e (completed runs)",
+            ok.iter().map(|q| (q.fraction, q.e)).collect(),
+            SeriesStyle::LineMarkers,
+        ));
+    Figure::new(vec![Panel::Xy(err), Panel::Xy(e)], 2)
+}
+
+fn fem_mesh_figure(r: &fem::FemResult) -> Figure {
+    let h: Vec<f64> = r.mesh_points.iter().map(|q| q.element_size / r.hertz_radius).collect();
+    let e = XyChart::new("FEM mesh convergence: restitution", Axis::log("element size h / a_Hertz"), Axis::linear("e"))
+        .with_series(Series::new(
+            "e (elastic ball, rigid flat)",
+            h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, q.e)).collect(),
+            SeriesStyle::LineMarkers,
+        ));
+    let t = XyChart::new(
+        "FEM mesh convergence: contact duration and peak force",
+        Axis::log("element size h / a_Hertz"),
+        Axis::linear("FEM / Hertz"),
+    )
+    .with_series(Series::new(
+        "t_c / t_Hertz",
+        h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, q.duration_ratio)).collect(),
+        SeriesStyle::LineMarkers,
+    ))
+    .with_series(Series::new(
+        "F_max / F_Hertz",
+        h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, q.force_ratio)).collect(),
+        SeriesStyle::LineMarkers,
+    ));
+    let c = XyChart::new("FEM cost", Axis::log("element size h / a_Hertz"), Axis::log("element-steps")).with_series(
+        Series::new(
+            "elements x steps",
+            h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, q.element_steps)).collect(),
+            SeriesStyle::LineMarkers,
+        ),
+    );
+    Figure::new(vec![Panel::Xy(e), Panel::Xy(t), Panel::Xy(c)], 3)
 }

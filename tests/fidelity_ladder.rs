@@ -1,0 +1,155 @@
+//! The `fidelity` stage's ladder against the shipped configuration: every profile's
+//! declared own model (stages/fidelity.toml `[profiles]`) equals the pb model that
+//! pipeline.toml really builds for that profile; every rung of every profile's ladder is a
+//! valid model of that profile's chain (so a changed scene is caught here, not at run
+//! time); the quick and standard ladders contain their own profile's model; the JSON-path
+//! overrides refuse unknown paths and wrong types; "surface energy unscaled" gives
+//! γ_sim = γ k^p exactly; bad parameters are one-line input errors.
+
+use repro::pipeline::config::PipelineConfig;
+use repro::stages::calibration::{read_factors, DemModel, FactorKind};
+use repro::stages::fidelity::{
+    apply_overrides, mean_sd, overridden_model, rung_values, FidelityParams, Overrides, SurfaceEnergyRule,
+};
+use repro::stages::pb::PbParams;
+use std::path::Path;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn pb_model(cfg: &PipelineConfig, profile: &str) -> DemModel {
+    let p: PbParams = cfg.stage_params(root(), "pb", Some(profile)).unwrap().parse().unwrap();
+    p.model
+}
+
+fn fidelity(cfg: &PipelineConfig, profile: &str) -> FidelityParams {
+    cfg.stage_params(root(), "fidelity", Some(profile)).unwrap().parse().unwrap()
+}
+
+#[test]
+fn declared_profile_models_equal_the_pb_models_of_pipeline_toml() {
+    let cfg = PipelineConfig::load(root()).unwrap();
+    let names = ["quick", "standard", "paper"];
+    for run in names {
+        let base = pb_model(&cfg, run);
+        let f = fidelity(&cfg, run);
+        assert!(f.profiles.contains_key("quick") && f.profiles.contains_key("standard"), "{run}: profiles missing");
+        for (q, o) in &f.profiles {
+            let want = pb_model(&cfg, q);
+            let got = overridden_model(&base, o).unwrap();
+            assert_eq!(got, want, "running {run}: declared model of profile {q} differs from its pb model");
+        }
+    }
+}
+
+#[test]
+fn every_rung_of_every_profile_is_a_valid_model_and_the_ladders_hold_their_profiles() {
+    let cfg = PipelineConfig::load(root()).unwrap();
+    for run in ["quick", "standard", "paper"] {
+        let base = pb_model(&cfg, run);
+        let f = fidelity(&cfg, run);
+        let reference = overridden_model(&base, &f.reference).unwrap();
+        let rungs: Vec<DemModel> = f
+            .rungs
+            .iter()
+            .map(|r| overridden_model(&reference, &r.overrides).unwrap_or_else(|e| panic!("{run} / {}: {e}", r.name)))
+            .collect();
+        // Each rung differs from the reference (else it measures nothing) unless it only
+        // changes the surface-energy rule.
+        for (r, m) in f.rungs.iter().zip(&rungs) {
+            assert!(
+                *m != reference || r.surface_energy != SurfaceEnergyRule::Rescaled,
+                "{run} / {}: identical to the reference",
+                r.name
+            );
+        }
+        let own = f.profiles.get(run).map(|o| overridden_model(&base, o).unwrap()).unwrap_or_else(|| base.clone());
+        if run != "paper" {
+            assert!(rungs.contains(&own), "{run}: no rung equals the {run} profile's own model");
+        }
+        if run == "standard" {
+            let quick = overridden_model(&base, &f.profiles["quick"]).unwrap();
+            assert!(rungs.contains(&quick), "standard ladder lacks the quick model");
+        }
+    }
+}
+
+#[test]
+fn overrides_set_existing_paths_and_refuse_unknown_ones() {
+    let cfg = PipelineConfig::load(root()).unwrap();
+    let base = pb_model(&cfg, "standard");
+    let mut o = Overrides::new();
+    o.insert("scene.particles".into(), serde_json::json!(777.0));
+    o.insert("reduction.rolling_model".into(), serde_json::json!("epsd"));
+    let m = overridden_model(&base, &o).unwrap();
+    assert_eq!(m.scene.particles, 777.0);
+    assert_eq!(m.reduction.rolling_model, "epsd");
+    assert_eq!(m.mix, base.mix);
+
+    let mut bad = Overrides::new();
+    bad.insert("scene.particels".into(), serde_json::json!(1.0));
+    let e = overridden_model(&base, &bad).unwrap_err();
+    assert!(e.contains("scene.particels"), "{e}");
+    let mut bad = Overrides::new();
+    bad.insert("scene.particles.x".into(), serde_json::json!(1.0));
+    assert!(apply_overrides(&serde_json::to_value(&base).unwrap(), &bad).is_err());
+    let mut bad = Overrides::new();
+    bad.insert("reduction.rolling_model".into(), serde_json::json!("cdtx"));
+    assert!(overridden_model(&base, &bad).unwrap_err().contains("rolling_model"));
+    let mut bad = Overrides::new();
+    bad.insert("scene.particles".into(), serde_json::json!("many"));
+    assert!(overridden_model(&base, &bad).is_err());
+}
+
+#[test]
+fn unscaled_surface_energy_gives_gamma_times_k_to_the_p() {
+    let factors = read_factors(&root().join("paper_tables/table02_pb_factors.csv")).unwrap();
+    let values: Vec<f64> = factors.iter().map(|f| 0.5 * (f.low + f.high)).collect();
+    let cfg = PipelineConfig::load(root()).unwrap();
+    let m = pb_model(&cfg, "standard");
+    let s = m.reduction.stiffness_scale;
+    let k = m.mix.coarse_graining;
+    let p = m.reduction.surface_energy_cg_exponent;
+    let un = rung_values(&values, &factors, SurfaceEnergyRule::Unscaled, s);
+    let re = rung_values(&values, &factors, SurfaceEnergyRule::Rescaled, s);
+    assert_eq!(re, values);
+    let mut n_energy = 0;
+    for ((f, &v), &u) in factors.iter().zip(&values).zip(&un) {
+        match f.kind {
+            FactorKind::SurfaceEnergy => {
+                n_energy += 1;
+                // The engine applies gamma_scale = s^(2/5) k^p to the factor value.
+                let sim = u * m.reduction.gamma_scale(k);
+                approx::assert_relative_eq!(sim, v * k.powf(p), max_relative = 1e-12);
+            }
+            FactorKind::RollingFriction => assert_eq!(u, v),
+        }
+    }
+    assert!(n_energy > 0);
+}
+
+#[test]
+fn mean_and_sample_sd_match_the_textbook_values() {
+    let (m, s) = mean_sd(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
+    assert_eq!(m, 5.0);
+    approx::assert_relative_eq!(s, (32.0f64 / 7.0).sqrt(), max_relative = 1e-12);
+    assert!(mean_sd(&[1.0]).1.is_nan());
+}
+
+#[test]
+fn bad_parameters_are_input_errors() {
+    let good = std::fs::read_to_string(root().join("stages/fidelity.toml")).unwrap();
+    let parse = |text: &str| {
+        let t: toml::Table = toml::from_str(text).unwrap();
+        repro::pipeline::Params::new(t, "stages/fidelity.toml").parse::<FidelityParams>()
+    };
+    assert!(parse(&good).is_ok());
+    let e = parse(&good.replace("seeds = [5001, 5002, 5003]", "seeds = [5001]")).unwrap_err();
+    assert_eq!(e.key, "seeds");
+    let e = parse(&good.replace("point = \"ga\"", "point = \"gaa\"")).unwrap_err();
+    assert_eq!(e.key, "point");
+    let e = parse(&good.replace("name = \"N 1200\"", "name = \"N 3000\"")).unwrap_err();
+    assert!(e.key.starts_with("rungs["), "{e}");
+    assert!(parse(&good.replace("surface_energy = \"unscaled\"", "surface_energy = \"halved\"")).is_err());
+}

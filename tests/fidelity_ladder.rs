@@ -1,7 +1,7 @@
 //! The `fidelity` stage's ladder against the shipped configuration: every profile's
 //! declared own model (stages/fidelity.toml `[profiles]`) equals the pb model that
-//! pipeline.toml really builds for that profile; every rung of every profile's ladder is a
-//! valid model of that profile's chain (so a changed scene is caught here, not at run
+//! pipeline.toml really builds for that profile (so `profile = "quick"` rungs are the quick
+//! model); every rung of every profile's ladder is a valid model of that profile's chain (so a changed scene is caught here, not at run
 //! time); the quick and standard ladders contain their own profile's model; the JSON-path
 //! overrides refuse unknown paths and wrong types; "surface energy unscaled" gives
 //! γ_sim = γ k^p exactly; bad parameters are one-line input errors.
@@ -9,7 +9,7 @@
 use repro::pipeline::config::PipelineConfig;
 use repro::stages::calibration::{read_factors, DemModel, FactorKind};
 use repro::stages::fidelity::{
-    apply_overrides, mean_sd, overridden_model, rung_values, FidelityParams, Overrides, SurfaceEnergyRule,
+    apply_overrides, mean_sd, overridden_model, rung_model, rung_values, FidelityParams, Overrides, SurfaceEnergyRule,
 };
 use repro::stages::pb::PbParams;
 use std::path::Path;
@@ -53,7 +53,7 @@ fn every_rung_of_every_profile_is_a_valid_model_and_the_ladders_hold_their_profi
         let rungs: Vec<DemModel> = f
             .rungs
             .iter()
-            .map(|r| overridden_model(&reference, &r.overrides).unwrap_or_else(|e| panic!("{run} / {}: {e}", r.name)))
+            .map(|r| rung_model(&base, &f, r).unwrap_or_else(|e| panic!("{run} / {}: {e}", r.name)).0)
             .collect();
         // Each rung differs from the reference (else it measures nothing) unless it only
         // changes the surface-energy rule.
@@ -149,7 +149,9 @@ fn bad_parameters_are_input_errors() {
     assert_eq!(e.key, "seeds");
     let e = parse(&good.replace("point = \"ga\"", "point = \"gaa\"")).unwrap_err();
     assert_eq!(e.key, "point");
-    let e = parse(&good.replace("name = \"N 1200\"", "name = \"N 3000\"")).unwrap_err();
+    let e = parse(&good.replace("name = \"N 1500\"", "name = \"N 5000\"")).unwrap_err();
     assert!(e.key.starts_with("rungs["), "{e}");
     assert!(parse(&good.replace("surface_energy = \"unscaled\"", "surface_energy = \"halved\"")).is_err());
+    let e = parse(&good.replace("profile = \"quick\"", "profile = \"quik\"")).unwrap_err();
+    assert!(e.key.ends_with("profile"), "{e}");
 }

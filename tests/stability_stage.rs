@@ -17,7 +17,8 @@ fn load(dir: &std::path::Path) -> anyhow::Result<Pipeline> {
 }
 
 const SMALL: &str = "[timestep]\nfractions = [0.1, 4.0]\nper_edge = 2\nduration_contact_times = 20.0\n\
-[rolling_jitter]\nn_particles = 8\nduration = 0.05\n[limits]\npoints = 7\n";
+[rolling_jitter]\nn_particles = 8\nduration = 0.05\n[limits]\npoints = 7\n\
+[fem]\ndt_fractions = [0.6, 2.0]\ncontact_elements = [2.0]\n";
 
 #[test]
 fn stage_writes_every_output_deterministically() {
@@ -36,10 +37,17 @@ fn stage_writes_every_output_deterministically() {
         "extrapolation.svg",
         "refusals.csv",
         "report_notes.md",
+        "fem_timestep.csv",
+        "fem_timestep.svg",
+        "fem_mesh.csv",
+        "fem_mesh.svg",
     ];
     let before: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(out.join(f)).unwrap()).collect();
     let notes = String::from_utf8(before[7].clone()).unwrap();
     assert!(notes.contains("refusing to extrapolate") && notes.contains("too few runs"));
+    assert!(notes.contains("exceeds the critical step") && notes.contains("blew up at step"), "{notes}");
+    let fem_dt = String::from_utf8(before[8].clone()).unwrap();
+    assert_eq!(fem_dt.lines().count(), 3, "{fem_dt}");
     let sweep = String::from_utf8(before[0].clone()).unwrap();
     assert_eq!(sweep.lines().filter(|l| !l.starts_with('#')).count(), 3, "{sweep}");
     let r = load(dir).unwrap().run(&["stability".into()], true).unwrap();

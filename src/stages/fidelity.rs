@@ -7,9 +7,11 @@
 //! overrides of the chain's own DEM model (`pb`'s `model.json`), run on the AOR case
 //! through [`calibration::run_cases`](super::calibration::run_cases) from several packing
 //! seeds, against a reference (the most faithful model the profile affords, itself
-//! overrides of the same model). The rung model is `reference + rung.overrides`, the
-//! reference `model.json + reference`; a path must already exist in the model (so a
-//! changed scene fails loudly instead of silently ignoring a rung).
+//! overrides of the same model). A rung's model is `model.json + rung.overrides` (or, with
+//! `profile = "quick"`, the declared quick model + overrides), the reference's
+//! `model.json + reference`; a path must already exist in the model (so a changed scene
+//! fails loudly instead of silently ignoring a rung). A run the engine stops (blow-up) is
+//! recorded as the rung's result, not a stage failure.
 //!
 //! The contact parameters are those of the chain at `point` (`"ga"`: ga's chosen values;
 //! `"centre"`: the centre of the Table 2 box).
@@ -52,7 +54,10 @@ pub enum SurfaceEnergyRule {
 pub struct Rung {
     /// Short name shown in the table and on the chart.
     pub name: String,
-    /// Overrides of the reference model (empty: the reference itself).
+    /// Start from this profile's declared model (`[profiles.<p>]`) instead of `model.json`.
+    #[serde(default)]
+    pub profile: Option<String>,
+    /// Overrides of `model.json` (after `profile`; empty: the running profile's model).
     #[serde(default)]
     pub overrides: Overrides,
     /// Surface-energy rule with the stiffness reduction.
@@ -108,6 +113,11 @@ impl Validate for FidelityParams {
             if !names.insert(r.name.as_str()) || r.name == "reference" {
                 return Err(FieldError::new(format!("rungs[{i}].name"), format!("duplicate name {:?}", r.name)));
             }
+            if let Some(p) = &r.profile {
+                if !self.profiles.contains_key(p) {
+                    return Err(FieldError::new(format!("rungs[{i}].profile"), format!("no [profiles.{p}] declared")));
+                }
+            }
             for k in r.overrides.keys() {
                 check_path(k).map_err(|m| FieldError::new(format!("rungs[{i}].overrides.{k}"), m))?;
             }
@@ -159,6 +169,17 @@ pub fn overridden_model(base: &DemModel, overrides: &Overrides) -> Result<DemMod
     Ok(m)
 }
 
+/// A rung's model and its effective overrides of `model.json`: `base + profiles[rung.profile]
+/// + rung.overrides`.
+pub fn rung_model(base: &DemModel, p: &FidelityParams, r: &Rung) -> Result<(DemModel, Overrides), String> {
+    let mut o = match &r.profile {
+        Some(q) => p.profiles.get(q).cloned().ok_or_else(|| format!("no [profiles.{q}] declared"))?,
+        None => Overrides::new(),
+    };
+    o.extend(r.overrides.iter().map(|(k, v)| (k.clone(), v.clone())));
+    Ok((overridden_model(base, &o)?, o))
+}
+
 /// Mean and sample standard deviation (NaN sd for fewer than 2 values).
 pub fn mean_sd(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
@@ -208,6 +229,8 @@ pub struct RunCost {
     pub at_rest: bool,
     /// Whether the ISO h/R_base fallback was used.
     pub iso: bool,
+    /// Why the engine stopped the run (blow-up, NaN), if it did.
+    pub error: Option<String>,
 }
 
 /// A rung's summary.
@@ -215,7 +238,7 @@ pub struct RunCost {
 pub struct RungResult {
     /// Name (`reference` for the reference).
     pub name: String,
-    /// Its overrides (of the reference; the reference's own of `model.json`).
+    /// Its effective overrides of `model.json`.
     pub overrides: Overrides,
     /// Surface-energy rule.
     pub surface_energy: SurfaceEnergyRule,
@@ -226,9 +249,16 @@ pub struct RungResult {
 }
 
 impl RungResult {
-    /// (mean, sd) of the AOR over the seeds.
+    /// (mean, sd) of the AOR over the seeds; NaN when any run failed (a rung that blows
+    /// up for some packing is not an accurate model, whatever the others gave).
     pub fn aor(&self) -> (f64, f64) {
         mean_sd(&self.runs.iter().map(|r| r.aor_deg).collect::<Vec<_>>())
+    }
+
+    /// The runs the engine stopped, and the first message.
+    pub fn failures(&self) -> (usize, Option<&str>) {
+        let f: Vec<&RunCost> = self.runs.iter().filter(|r| r.error.is_some()).collect();
+        (f.len(), f.first().and_then(|r| r.error.as_deref()))
     }
 
     /// Mean of `f` over the runs.
@@ -305,8 +335,8 @@ impl Stage for Fidelity {
         let mut ladder: Vec<(String, Overrides, SurfaceEnergyRule, DemModel)> =
             vec![("reference".into(), p.reference.clone(), SurfaceEnergyRule::Rescaled, reference.clone())];
         for (i, r) in p.rungs.iter().enumerate() {
-            let m = overridden_model(&reference, &r.overrides).map_err(|m| bad(&format!("rungs[{i}]"), m))?;
-            ladder.push((r.name.clone(), r.overrides.clone(), r.surface_energy, m));
+            let (m, o) = rung_model(&file.model, &p, r).map_err(|m| bad(&format!("rungs[{i}]"), m))?;
+            ladder.push((r.name.clone(), o, r.surface_energy, m));
         }
         let mut profiles: Vec<(String, DemModel)> = Vec::new();
         for (name, o) in &p.profiles {
@@ -349,20 +379,39 @@ impl Stage for Fidelity {
             for &seed in &p.seeds {
                 let case = Case { cf_mass_fraction: p.cf_mass_fraction, values: v.clone(), seed };
                 let (c0, t0) = (process_cpu_seconds(), Instant::now());
-                let r = run_cases(&mf, &factors, std::slice::from_ref(&case), &hidden)?;
+                let r = run_cases(&mf, &factors, std::slice::from_ref(&case), &hidden);
                 let wall = t0.elapsed().as_secs_f64();
                 let cpu = process_cpu_seconds() - c0;
-                let run = &r[0];
-                runs.push(RunCost {
-                    seed,
-                    aor_deg: aor_value(run),
-                    wall_s: wall,
-                    cpu_s: cpu,
-                    particle_steps: run.spheres.len() as f64 * run.steps as f64,
-                    spheres: run.spheres.len(),
-                    dt: run.dt,
-                    at_rest: run.at_rest,
-                    iso: run.reading.is_none(),
+                // A run the engine stops (blow-up, NaN) is a result of the rung, not a
+                // failure of the stage: it is recorded with its message.
+                runs.push(match r {
+                    Ok(r) => {
+                        let run = &r[0];
+                        RunCost {
+                            seed,
+                            aor_deg: aor_value(run),
+                            wall_s: wall,
+                            cpu_s: cpu,
+                            particle_steps: run.spheres.len() as f64 * run.steps as f64,
+                            spheres: run.spheres.len(),
+                            dt: run.dt,
+                            at_rest: run.at_rest,
+                            iso: run.reading.is_none(),
+                            error: None,
+                        }
+                    }
+                    Err(e) => RunCost {
+                        seed,
+                        aor_deg: f64::NAN,
+                        wall_s: wall,
+                        cpu_s: cpu,
+                        particle_steps: f64::NAN,
+                        spheres: 0,
+                        dt: f64::NAN,
+                        at_rest: false,
+                        iso: false,
+                        error: Some(format!("{e:#}").replace(['\n', '"', ','], " ")),
+                    },
                 });
                 bar.inc(1);
             }
@@ -403,16 +452,17 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
     let front = pareto_front(&points);
 
     let mut csv = String::from(
-        "rung,overrides,surface_energy,seeds,aor_mean_deg,aor_sd_deg,abs_error_deg,error_se_deg,wall_s_per_run,cpu_s_per_run,particle_steps_per_run,spheres,dt_s,at_rest_runs,iso_readings,on_pareto_front,profile\n",
+        "rung,overrides,surface_energy,seeds,aor_mean_deg,aor_sd_deg,abs_error_deg,error_se_deg,wall_s_per_run,cpu_s_per_run,particle_steps_per_run,spheres,dt_s,at_rest_runs,iso_readings,failed_runs,on_pareto_front,profile,failure\n",
     );
-    let mut runs_csv = String::from("rung,seed,aor_deg,wall_s,cpu_s,particle_steps,spheres,dt_s,at_rest,iso_reading\n");
+    let mut runs_csv =
+        String::from("rung,seed,aor_deg,wall_s,cpu_s,particle_steps,spheres,dt_s,at_rest,iso_reading,error\n");
     for (i, r) in results.iter().enumerate() {
         let (m, s) = r.aor();
         let (e, se) = r.error(refr);
         let seeds: Vec<String> = r.runs.iter().map(|c| c.seed.to_string()).collect();
         writeln!(
             csv,
-            "{},\"{}\",{:?},{},{m},{s},{e},{se},{},{},{},{},{},{},{},{},{}",
+            "{},\"{}\",{:?},{},{m},{s},{e},{se},{},{},{},{},{},{},{},{},{},{},\"{}\"",
             r.name,
             overrides_text(&r.overrides).replace('"', "'"),
             r.surface_energy,
@@ -424,14 +474,26 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
             r.runs[0].dt,
             r.runs.iter().filter(|c| c.at_rest).count(),
             r.runs.iter().filter(|c| c.iso).count(),
+            r.failures().0,
             front.contains(&i),
-            profile_of(i)
+            profile_of(i),
+            r.failures().1.unwrap_or("")
         )?;
         for c in &r.runs {
             writeln!(
                 runs_csv,
-                "{},{},{},{},{},{},{},{},{},{}",
-                r.name, c.seed, c.aor_deg, c.wall_s, c.cpu_s, c.particle_steps, c.spheres, c.dt, c.at_rest, c.iso
+                "{},{},{},{},{},{},{},{},{},{},\"{}\"",
+                r.name,
+                c.seed,
+                c.aor_deg,
+                c.wall_s,
+                c.cpu_s,
+                c.particle_steps,
+                c.spheres,
+                c.dt,
+                c.at_rest,
+                c.iso,
+                c.error.as_deref().unwrap_or("")
             )?;
         }
     }
@@ -520,7 +582,7 @@ fn notes(results: &[RungResult], points: &[ParetoPoint], front: &[usize], marks:
     let mut s = String::from("Speed against accuracy of the AOR scene (stage `fidelity`, docs/fidelity.md).\n\n");
     let _ = writeln!(
         s,
-        "Reference: {} ({} seeds): AOR {mr:.2} ± {sr:.2}° (mean ± sd over packing seeds). Each rung changes the reference by its overrides; error = |mean − reference mean|, ± its standard error. Wall time and CPU time per run are measured (they vary with the machine's load; the outputs of this stage are not bit-reproducible).\n",
+        "Reference: {} ({} seeds): AOR {mr:.2} ± {sr:.2}° (mean ± sd over packing seeds). Each rung is the chain's model (`pb/model.json`, this profile's) with its overrides; error = |mean − reference mean|, ± its standard error. Wall time and CPU time per run are measured (they vary with the machine's load; the outputs of this stage are not bit-reproducible).\n",
         overrides_text(&refr.overrides),
         refr.runs.len()
     );
@@ -537,7 +599,11 @@ fn notes(results: &[RungResult], points: &[ParetoPoint], front: &[usize], marks:
             r.mean_of(|c| c.wall_s),
             r.mean_of(|c| c.cpu_s),
             r.mean_of(|c| c.particle_steps),
-            if front.contains(&i) { "yes" } else { "no" }
+            match r.failures() {
+                (0, _) if front.contains(&i) => "yes".to_string(),
+                (0, _) => "no".to_string(),
+                (n, m) => format!("— ({n} run(s) stopped: {})", m.unwrap_or("")),
+            }
         );
     }
     s.push_str("\nThe profiles' own models:\n\n");

@@ -3,14 +3,12 @@
 //! pipeline.toml really builds for that profile (so `profile = "quick"` rungs are the quick
 //! model); every rung of every profile's ladder is a valid model of that profile's chain (so a changed scene is caught here, not at run
 //! time); the quick and standard ladders contain their own profile's model; the JSON-path
-//! overrides refuse unknown paths and wrong types; "surface energy unscaled" gives
+//! overrides refuse unknown paths and wrong types; a "gamma unscaled" rung has
 //! γ_sim = γ k^p exactly; bad parameters are one-line input errors.
 
 use repro::pipeline::config::PipelineConfig;
-use repro::stages::calibration::{read_factors, DemModel, FactorKind};
-use repro::stages::fidelity::{
-    apply_overrides, mean_sd, overridden_model, rung_model, rung_values, FidelityParams, Overrides, SurfaceEnergyRule,
-};
+use repro::stages::calibration::DemModel;
+use repro::stages::fidelity::{apply_overrides, mean_sd, overridden_model, rung_model, FidelityParams, Overrides};
 use repro::stages::pb::PbParams;
 use std::path::Path;
 
@@ -55,14 +53,18 @@ fn every_rung_of_every_profile_is_a_valid_model_and_the_ladders_hold_their_profi
             .iter()
             .map(|r| rung_model(&base, &f, r).unwrap_or_else(|e| panic!("{run} / {}: {e}", r.name)).0)
             .collect();
-        // Each rung differs from the reference (else it measures nothing) unless it only
-        // changes the surface-energy rule.
+        // Each rung differs from the reference (else it measures nothing).
         for (r, m) in f.rungs.iter().zip(&rungs) {
-            assert!(
-                *m != reference || r.surface_energy != SurfaceEnergyRule::Rescaled,
-                "{run} / {}: identical to the reference",
-                r.name
-            );
+            assert!(*m != reference, "{run} / {}: identical to the reference", r.name);
+        }
+        // A rung named "gamma unscaled" has gamma_sim = gamma k^p (no stiffness factor).
+        for (r, m) in f.rungs.iter().zip(&rungs) {
+            if r.name.contains("gamma unscaled") {
+                let k = m.mix.coarse_graining;
+                let want = k.powf(m.reduction.surface_energy_cg_exponent);
+                approx::assert_relative_eq!(m.reduction.gamma_scale(k), want, max_relative = 1e-12);
+                assert!(m.reduction.stiffness_scale < 1.0);
+            }
         }
         let own = f.profiles.get(run).map(|o| overridden_model(&base, o).unwrap()).unwrap_or_else(|| base.clone());
         if run != "paper" {
@@ -103,33 +105,6 @@ fn overrides_set_existing_paths_and_refuse_unknown_ones() {
 }
 
 #[test]
-fn unscaled_surface_energy_gives_gamma_times_k_to_the_p() {
-    let factors = read_factors(&root().join("paper_tables/table02_pb_factors.csv")).unwrap();
-    let values: Vec<f64> = factors.iter().map(|f| 0.5 * (f.low + f.high)).collect();
-    let cfg = PipelineConfig::load(root()).unwrap();
-    let m = pb_model(&cfg, "standard");
-    let s = m.reduction.stiffness_scale;
-    let k = m.mix.coarse_graining;
-    let p = m.reduction.surface_energy_cg_exponent;
-    let un = rung_values(&values, &factors, SurfaceEnergyRule::Unscaled, s);
-    let re = rung_values(&values, &factors, SurfaceEnergyRule::Rescaled, s);
-    assert_eq!(re, values);
-    let mut n_energy = 0;
-    for ((f, &v), &u) in factors.iter().zip(&values).zip(&un) {
-        match f.kind {
-            FactorKind::SurfaceEnergy => {
-                n_energy += 1;
-                // The engine applies gamma_scale = s^(2/5) k^p to the factor value.
-                let sim = u * m.reduction.gamma_scale(k);
-                approx::assert_relative_eq!(sim, v * k.powf(p), max_relative = 1e-12);
-            }
-            FactorKind::RollingFriction => assert_eq!(u, v),
-        }
-    }
-    assert!(n_energy > 0);
-}
-
-#[test]
 fn mean_and_sample_sd_match_the_textbook_values() {
     let (m, s) = mean_sd(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
     assert_eq!(m, 5.0);
@@ -151,7 +126,6 @@ fn bad_parameters_are_input_errors() {
     assert_eq!(e.key, "point");
     let e = parse(&good.replace("name = \"N 1500\"", "name = \"N 5000\"")).unwrap_err();
     assert!(e.key.starts_with("rungs["), "{e}");
-    assert!(parse(&good.replace("surface_energy = \"unscaled\"", "surface_energy = \"halved\"")).is_err());
     let e = parse(&good.replace("profile = \"quick\"", "profile = \"quik\"")).unwrap_err();
     assert!(e.key.ends_with("profile"), "{e}");
 }

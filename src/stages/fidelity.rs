@@ -2,7 +2,8 @@
 //! (docs/fidelity.md). "Model no more than a scene needs, and prove it."
 //!
 //! A ladder of model reductions — particle count, stiffness reduction (with and without
-//! the surface energy rescaled), coarse-graining, CF size cut-off, time-step fraction of
+//! the surface energy rescaled: `reduction.surface_energy_stiffness_exponent` q = 0.4 or 0),
+//! coarse-graining, CF size cut-off, time-step fraction of
 //! the Rayleigh time, CDT vs EPSD rolling resistance — each rung a set of JSON-path
 //! overrides of the chain's own DEM model (`pb`'s `model.json`), run on the AOR case
 //! through [`calibration::run_cases`](super::calibration::run_cases) from several packing
@@ -23,7 +24,7 @@
 //! outputs of this stage are not bit-reproducible, and only the report reads them (it
 //! already shows wall times). Everything else (AOR, particle-steps) is deterministic.
 
-use super::calibration::{read_factors, run_cases, Case, DemModel, Factor, FactorKind, ModelFile};
+use super::calibration::{read_factors, run_cases, Case, DemModel, Factor, ModelFile};
 use super::pb::{aor_value, validate_model};
 use crate::error::{check_closed, FieldError, InputError, Validate};
 use crate::pipeline::{Params, Stage, StageContext};
@@ -37,17 +38,6 @@ use std::time::Instant;
 /// JSON-path overrides: `"scene.particles" = 6000` sets `model.scene.particles`.
 pub type Overrides = BTreeMap<String, Value>;
 
-/// How the surface energy follows the stiffness reduction in a rung.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SurfaceEnergyRule {
-    /// γ_sim = γ s^{2/5} k^p (the chain's rule: JKR separation energy kept).
-    #[default]
-    Rescaled,
-    /// γ_sim = γ k^p (no s^{2/5}: the pull-off force kept, the separation energy not).
-    Unscaled,
-}
-
 /// One rung of the ladder.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -60,9 +50,6 @@ pub struct Rung {
     /// Overrides of `model.json` (after `profile`; empty: the running profile's model).
     #[serde(default)]
     pub overrides: Overrides,
-    /// Surface-energy rule with the stiffness reduction.
-    #[serde(default)]
-    pub surface_energy: SurfaceEnergyRule,
 }
 
 /// Parameters (`stages/fidelity.toml`).
@@ -240,8 +227,6 @@ pub struct RungResult {
     pub name: String,
     /// Its effective overrides of `model.json`.
     pub overrides: Overrides,
-    /// Surface-energy rule.
-    pub surface_energy: SurfaceEnergyRule,
     /// The model it ran.
     pub model: DemModel,
     /// Per seed.
@@ -288,19 +273,6 @@ fn point_values(ctx: &StageContext, point: &str, factors: &[Factor]) -> anyhow::
     }
 }
 
-/// Factor values for a rung: with [`SurfaceEnergyRule::Unscaled`] the surface energies
-/// are divided by s^{2/5} so that γ_sim = γ k^p (the engine multiplies by s^{2/5} k^p).
-pub fn rung_values(values: &[f64], factors: &[Factor], rule: SurfaceEnergyRule, stiffness_scale: f64) -> Vec<f64> {
-    values
-        .iter()
-        .zip(factors)
-        .map(|(&v, f)| match (rule, f.kind) {
-            (SurfaceEnergyRule::Unscaled, FactorKind::SurfaceEnergy) => v / stiffness_scale.powf(0.4),
-            _ => v,
-        })
-        .collect()
-}
-
 fn overrides_text(o: &Overrides) -> String {
     if o.is_empty() {
         return "—".into();
@@ -332,11 +304,11 @@ impl Stage for Fidelity {
         let values = point_values(ctx, &p.point, &factors)?;
         let bad = |key: &str, m: String| anyhow::Error::new(InputError::new(&src, key, m));
         let reference = overridden_model(&file.model, &p.reference).map_err(|m| bad("reference", m))?;
-        let mut ladder: Vec<(String, Overrides, SurfaceEnergyRule, DemModel)> =
-            vec![("reference".into(), p.reference.clone(), SurfaceEnergyRule::Rescaled, reference.clone())];
+        let mut ladder: Vec<(String, Overrides, DemModel)> =
+            vec![("reference".into(), p.reference.clone(), reference.clone())];
         for (i, r) in p.rungs.iter().enumerate() {
             let (m, o) = rung_model(&file.model, &p, r).map_err(|m| bad(&format!("rungs[{i}]"), m))?;
-            ladder.push((r.name.clone(), o, r.surface_energy, m));
+            ladder.push((r.name.clone(), o, m));
         }
         let mut profiles: Vec<(String, DemModel)> = Vec::new();
         for (name, o) in &p.profiles {
@@ -349,7 +321,7 @@ impl Stage for Fidelity {
         if !ctx.quiet() {
             let est: f64 = ladder
                 .iter()
-                .map(|(_, _, _, m)| {
+                .map(|(_, _, m)| {
                     let mf = ModelFile { model: m.clone(), inputs: file.inputs.clone() };
                     super::calibration::estimated_seconds(
                         &mf,
@@ -370,14 +342,13 @@ impl Stage for Fidelity {
         let bar = ctx.progress(total, "fidelity: AOR runs");
         let hidden = indicatif::ProgressBar::hidden();
         let mut results = Vec::new();
-        for (name, o, rule, m) in &ladder {
+        for (name, o, m) in &ladder {
             let mf = ModelFile { model: m.clone(), inputs: file.inputs.clone() };
-            let v = rung_values(&values, &factors, *rule, m.reduction.stiffness_scale);
             let mut runs = Vec::new();
             // One case at a time, so that each run's wall and CPU time are its own (the
             // engine parallelises inside a run).
             for &seed in &p.seeds {
-                let case = Case { cf_mass_fraction: p.cf_mass_fraction, values: v.clone(), seed };
+                let case = Case { cf_mass_fraction: p.cf_mass_fraction, values: values.clone(), seed };
                 let (c0, t0) = (process_cpu_seconds(), Instant::now());
                 let r = run_cases(&mf, &factors, std::slice::from_ref(&case), &hidden);
                 let wall = t0.elapsed().as_secs_f64();
@@ -415,13 +386,7 @@ impl Stage for Fidelity {
                 });
                 bar.inc(1);
             }
-            results.push(RungResult {
-                name: name.clone(),
-                overrides: o.clone(),
-                surface_energy: *rule,
-                model: m.clone(),
-                runs,
-            });
+            results.push(RungResult { name: name.clone(), overrides: o.clone(), model: m.clone(), runs });
         }
         bar.finish_and_clear();
         write_outputs(ctx, &results, &profiles)
@@ -433,7 +398,7 @@ pub fn profile_rungs(results: &[RungResult], profiles: &[(String, DemModel)]) ->
     profiles
         .iter()
         .map(|(name, m)| {
-            let hit = results.iter().position(|r| &r.model == m && r.surface_energy == SurfaceEnergyRule::Rescaled);
+            let hit = results.iter().position(|r| &r.model == m);
             (name.clone(), hit)
         })
         .collect()
@@ -452,7 +417,7 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
     let front = pareto_front(&points);
 
     let mut csv = String::from(
-        "rung,overrides,surface_energy,seeds,aor_mean_deg,aor_sd_deg,abs_error_deg,error_se_deg,wall_s_per_run,cpu_s_per_run,particle_steps_per_run,spheres,dt_s,at_rest_runs,iso_readings,failed_runs,on_pareto_front,profile,failure\n",
+        "rung,overrides,seeds,aor_mean_deg,aor_sd_deg,abs_error_deg,error_se_deg,wall_s_per_run,cpu_s_per_run,particle_steps_per_run,spheres,dt_s,at_rest_runs,iso_readings,failed_runs,on_pareto_front,profile,failure\n",
     );
     let mut runs_csv =
         String::from("rung,seed,aor_deg,wall_s,cpu_s,particle_steps,spheres,dt_s,at_rest,iso_reading,error\n");
@@ -462,10 +427,9 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
         let seeds: Vec<String> = r.runs.iter().map(|c| c.seed.to_string()).collect();
         writeln!(
             csv,
-            "{},\"{}\",{:?},{},{m},{s},{e},{se},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            "{},\"{}\",{},{m},{s},{e},{se},{},{},{},{},{},{},{},{},{},{},\"{}\"",
             r.name,
             overrides_text(&r.overrides).replace('"', "'"),
-            r.surface_energy,
             seeds.join(" "),
             r.mean_of(|c| c.wall_s),
             r.mean_of(|c| c.cpu_s),
@@ -590,10 +554,9 @@ fn notes(results: &[RungResult], points: &[ParetoPoint], front: &[usize], marks:
     for (i, r) in results.iter().enumerate() {
         let (m, sd) = r.aor();
         let (e, se) = r.error(refr);
-        let rule = if r.surface_energy == SurfaceEnergyRule::Unscaled { " (γ not rescaled)" } else { "" };
         let _ = writeln!(
             s,
-            "| {} | `{}`{rule} | {m:.2} ± {sd:.2} | {e:.2} ± {se:.2} | {:.2} | {:.2} | {:.3e} | {} |",
+            "| {} | `{}` | {m:.2} ± {sd:.2} | {e:.2} ± {se:.2} | {:.2} | {:.2} | {:.3e} | {} |",
             r.name,
             overrides_text(&r.overrides),
             r.mean_of(|c| c.wall_s),

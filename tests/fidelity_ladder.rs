@@ -2,7 +2,7 @@
 //! declared own model (stages/fidelity.toml `[profiles]`) equals the pb model that
 //! pipeline.toml really builds for that profile (so `profile = "quick"` rungs are the quick
 //! model); every rung of every profile's ladder is a valid model of that profile's chain (so a changed scene is caught here, not at run
-//! time); the quick and standard ladders contain their own profile's model; the JSON-path
+//! time); the standard ladder contains the standard and the quick profiles' models; the JSON-path
 //! overrides refuse unknown paths and wrong types; a "gamma unscaled" rung has
 //! γ_sim = γ k^p exactly; bad parameters are one-line input errors.
 
@@ -67,7 +67,9 @@ fn every_rung_of_every_profile_is_a_valid_model_and_the_ladders_hold_their_profi
             }
         }
         let own = f.profiles.get(run).map(|o| overridden_model(&base, o).unwrap()).unwrap_or_else(|| base.clone());
-        if run != "paper" {
+        // The quick ladder runs the cheaper cylinder scene (docs/fidelity.md): only the
+        // standard ladder is required to hold its own model and the quick one.
+        if run == "standard" {
             assert!(rungs.contains(&own), "{run}: no rung equals the {run} profile's own model");
         }
         if run == "standard" {

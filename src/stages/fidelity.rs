@@ -415,9 +415,16 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
         .map(|r| ParetoPoint { x: r.mean_of(|c| c.wall_s), y: r.error(refr).0, label: r.name.clone() })
         .collect();
     let front = pareto_front(&points);
+    // The same against CPU time: on a loaded machine wall time is noisy (a larger run can
+    // take less wall time than a smaller one), CPU time much less so.
+    let cpu_points: Vec<ParetoPoint> = results
+        .iter()
+        .map(|r| ParetoPoint { x: r.mean_of(|c| c.cpu_s), y: r.error(refr).0, label: r.name.clone() })
+        .collect();
+    let cpu_front = pareto_front(&cpu_points);
 
     let mut csv = String::from(
-        "rung,overrides,seeds,aor_mean_deg,aor_sd_deg,abs_error_deg,error_se_deg,wall_s_per_run,cpu_s_per_run,particle_steps_per_run,spheres,dt_s,at_rest_runs,iso_readings,failed_runs,on_pareto_front,profile,failure\n",
+        "rung,overrides,seeds,aor_mean_deg,aor_sd_deg,abs_error_deg,error_se_deg,wall_s_per_run,cpu_s_per_run,particle_steps_per_run,spheres,dt_s,at_rest_runs,iso_readings,failed_runs,on_front_wall,on_front_cpu,profile,failure\n",
     );
     let mut runs_csv =
         String::from("rung,seed,aor_deg,wall_s,cpu_s,particle_steps,spheres,dt_s,at_rest,iso_reading,error\n");
@@ -427,7 +434,7 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
         let seeds: Vec<String> = r.runs.iter().map(|c| c.seed.to_string()).collect();
         writeln!(
             csv,
-            "{},\"{}\",{},{m},{s},{e},{se},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+            "{},\"{}\",{},{m},{s},{e},{se},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
             r.name,
             overrides_text(&r.overrides).replace('"', "'"),
             seeds.join(" "),
@@ -440,6 +447,7 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
             r.runs.iter().filter(|c| c.iso).count(),
             r.failures().0,
             front.contains(&i),
+            cpu_front.contains(&i),
             profile_of(i),
             r.failures().1.unwrap_or("")
         )?;
@@ -463,26 +471,33 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
     }
     std::fs::write(ctx.out("fidelity.csv")?, csv)?;
     std::fs::write(ctx.out("fidelity_runs.csv")?, runs_csv)?;
-    pareto_figure(results, &points, &front, &marks)?.write_svg(&ctx.out("fidelity_pareto.svg")?)?;
-    std::fs::write(ctx.out("report_notes.md")?, notes(results, &points, &front, &marks))?;
+    let wall_panel = pareto_panel(results, &points, &front, &marks, "wall time per run (s)")?;
+    let cpu_panel = pareto_panel(results, &cpu_points, &cpu_front, &marks, "CPU time per run (s, all threads)")?;
+    Figure::new(vec![Panel::Xy(wall_panel), Panel::Xy(cpu_panel)], 2).write_svg(&ctx.out("fidelity_pareto.svg")?)?;
+    let mut text = notes(results, &points, &front, &marks, "wall time");
+    text.push_str(&profile_lines(results, &cpu_points, &cpu_front, &marks, "CPU time"));
+    std::fs::write(ctx.out("report_notes.md")?, text)?;
     Ok(())
 }
 
-fn pareto_figure(
+fn pareto_panel(
     results: &[RungResult],
     points: &[ParetoPoint],
     front: &[usize],
     marks: &[(String, Option<usize>)],
-) -> anyhow::Result<Figure> {
+    x_label: &str,
+) -> anyhow::Result<XyChart> {
     let refr = &results[0];
     let (_, sr) = refr.aor();
     let n = refr.runs.len() as f64;
     // Error bars: ± the standard error of the difference, drawn as vertical segments.
-    let xs: Vec<f64> = points.iter().map(|q| q.x).filter(|x| x.is_finite() && *x > 0.0).collect();
+    // Only rungs with an error (no stopped run) are drawn; they set the axis range.
+    let xs: Vec<f64> =
+        points.iter().filter(|q| q.y.is_finite()).map(|q| q.x).filter(|x| x.is_finite() && *x > 0.0).collect();
     let (xlo, xhi) = xs.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
     let mut c = XyChart::new(
-        "AOR scene: |AOR error| vs the reference against wall time per run",
-        Axis::log("wall time per run (s)").with_range(xlo / 1.5, xhi * 1.5),
+        format!("AOR scene: |AOR error| vs the reference against {}", x_label.split(" (").next().unwrap_or(x_label)),
+        Axis::log(x_label).with_range(xlo / 1.5, xhi * 1.5),
         Axis::linear("|mean AOR - reference mean| (°)"),
     )
     .with_series(
@@ -494,13 +509,17 @@ fn pareto_figure(
             .with_colour(1),
     );
     for (i, q) in points.iter().enumerate() {
+        if !q.y.is_finite() {
+            continue;
+        }
         let (_, se) = results[i].error(refr);
         if se.is_finite() && se > 0.0 {
             c = c.with_series(
                 Series::new("", vec![(q.x, (q.y - se).max(0.0)), (q.x, q.y + se)], SeriesStyle::Line).with_colour(0),
             );
         }
-        c = c.with_annotation((q.x, q.y), q.label.clone());
+        let tags: Vec<String> = marks.iter().filter(|(_, h)| *h == Some(i)).map(|(n, _)| format!("[{n}]")).collect();
+        c = c.with_annotation((q.x, q.y), format!("{} {}", q.label, tags.join(" ")).trim_end().to_string());
     }
     let noise = 2.0 * sr * (2.0 / n).sqrt();
     if noise.is_finite() {
@@ -519,10 +538,9 @@ fn pareto_figure(
                 Series::new(format!("{name} profile's model"), vec![(points[*i].x, points[*i].y)], SeriesStyle::Paper)
                     .with_colour(4 + k),
             );
-            c = c.with_annotation((points[*i].x, points[*i].y), format!("[{name}]"));
         }
     }
-    Ok(Figure::new(vec![Panel::Xy(c)], 1))
+    Ok(c)
 }
 
 /// Where a point sits relative to the front: on it, or the first rung that dominates it.
@@ -540,7 +558,13 @@ fn front_status(points: &[ParetoPoint], front: &[usize], i: usize) -> String {
     format!("OFF the front: dominated by {}", dom.join(", "))
 }
 
-fn notes(results: &[RungResult], points: &[ParetoPoint], front: &[usize], marks: &[(String, Option<usize>)]) -> String {
+fn notes(
+    results: &[RungResult],
+    points: &[ParetoPoint],
+    front: &[usize],
+    marks: &[(String, Option<usize>)],
+    measure: &str,
+) -> String {
     let refr = &results[0];
     let (mr, sr) = refr.aor();
     let mut s = String::from("Speed against accuracy of the AOR scene (stage `fidelity`, docs/fidelity.md).\n\n");
@@ -550,7 +574,10 @@ fn notes(results: &[RungResult], points: &[ParetoPoint], front: &[usize], marks:
         overrides_text(&refr.overrides),
         refr.runs.len()
     );
-    s.push_str("| rung | overrides | AOR (°) | abs(error) (°) | wall (s/run) | CPU (s/run) | particle-steps | front |\n|---|---|---:|---:|---:|---:|---:|---|\n");
+    let _ = writeln!(
+        s,
+        "| rung | overrides | AOR (°) | abs(error) (°) | wall (s/run) | CPU (s/run) | particle-steps | front ({measure}) |\n|---|---|---:|---:|---:|---:|---:|---|"
+    );
     for (i, r) in results.iter().enumerate() {
         let (m, sd) = r.aor();
         let (e, se) = r.error(refr);
@@ -569,14 +596,26 @@ fn notes(results: &[RungResult], points: &[ParetoPoint], front: &[usize], marks:
             }
         );
     }
-    s.push_str("\nThe profiles' own models:\n\n");
+    s.push_str(&profile_lines(results, points, front, marks, measure));
+    s
+}
+
+fn profile_lines(
+    results: &[RungResult],
+    points: &[ParetoPoint],
+    front: &[usize],
+    marks: &[(String, Option<usize>)],
+    measure: &str,
+) -> String {
+    let refr = &results[0];
+    let mut s = format!("\nThe profiles' own models, error against {measure} per run:\n\n");
     for (name, hit) in marks {
         match hit {
             Some(i) => {
                 let (e, se) = results[*i].error(refr);
                 let _ = writeln!(
                     s,
-                    "- **{name}**: rung `{}`, error {e:.2} ± {se:.2}°, {:.2} s per run: {}.",
+                    "- **{name}**: rung `{}`, error {e:.2} ± {se:.2}°, {:.2} s {measure} per run: {}.",
                     results[*i].name,
                     points[*i].x,
                     front_status(points, front, *i)

@@ -494,7 +494,10 @@ fn pareto_panel(
     // Only rungs with an error (no stopped run) are drawn; they set the axis range.
     let xs: Vec<f64> =
         points.iter().filter(|q| q.y.is_finite()).map(|q| q.x).filter(|x| x.is_finite() && *x > 0.0).collect();
-    let (xlo, xhi) = xs.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    let (xlo, xhi) = match xs.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x))) {
+        (a, b) if a.is_finite() && b > 0.0 => (a, b),
+        _ => (0.1, 10.0),
+    };
     let mut c = XyChart::new(
         format!("AOR scene: |AOR error| vs the reference against {}", x_label.split(" (").next().unwrap_or(x_label)),
         Axis::log(x_label).with_range(xlo / 1.5, xhi * 1.5),

@@ -1,0 +1,140 @@
+//! The `fidelity` stage end to end through the real executor, on toy `pb` / `ga`
+//! upstreams (a tiny cylinder-scene model and a contact point): every output is written,
+//! one CSV row per rung and one per run, the reference has zero error, the rung whose
+//! model equals a declared profile model is marked with it, and the AORs are the same on
+//! a forced rebuild (wall times are not: the stated exception).
+
+use repro::error::InputError;
+use repro::pipeline::config::PipelineConfig;
+use repro::pipeline::{Params, Pipeline, RunOptions, Stage, StageContext};
+use repro::scenes::contact_table::{pair_label, PAIRS};
+use repro::stages::calibration::{ModelFile, ModelInputs};
+use repro::stages::pb::PbParams;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+type Writer = fn(&StageContext) -> anyhow::Result<()>;
+struct Toy(&'static str, Writer);
+
+impl Stage for Toy {
+    fn name(&self) -> &'static str {
+        self.0
+    }
+    fn code_deps(&self) -> &'static [&'static str] {
+        &["error.rs"]
+    }
+    fn check(&self, _: &Params) -> Result<(), InputError> {
+        Ok(())
+    }
+    fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
+        (self.1)(ctx)
+    }
+}
+
+fn write_pb(ctx: &StageContext) -> anyhow::Result<()> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cfg = PipelineConfig::load(root)?;
+    let p: PbParams = cfg.stage_params(root, "pb", Some("standard"))?.parse()?;
+    let mut model = p.model;
+    model.scene.particles = 40.0;
+    let m: BTreeMap<String, f64> = PAIRS.iter().map(|&q| (pair_label(q).to_string(), 0.4)).collect();
+    let e: BTreeMap<String, f64> = PAIRS.iter().map(|&q| (pair_label(q).to_string(), 0.5)).collect();
+    let inputs = ModelInputs {
+        solids: p.materials,
+        mu: m,
+        e,
+        peek_diameters_um: (0..50).map(|i| 40.0 + i as f64 * 0.2).collect(),
+        cf_lengths_um: vec![30.0; 20],
+    };
+    ModelFile { model, inputs }.write(&ctx.out("model.json")?)
+}
+
+fn write_ga(_: &StageContext) -> anyhow::Result<()> {
+    Ok(())
+}
+
+const PARAMS: &str = r#"
+cf_mass_fraction = 0.0
+seeds = [1, 2]
+point = "centre"
+[reference]
+"scene.method" = "cylinder"
+"scene.max_time" = 0.05
+"scene.min_time" = 0.01
+"reduction.dt_rayleigh_fraction" = 0.2
+[[rungs]]
+name = "tiny"
+overrides = { "scene.method" = "cylinder", "scene.max_time" = 0.05, "scene.min_time" = 0.01 }
+[[rungs]]
+name = "tiny N 25"
+overrides = { "scene.method" = "cylinder", "scene.max_time" = 0.05, "scene.min_time" = 0.01, "scene.particles" = 25.0 }
+[profiles.toy]
+"scene.method" = "cylinder"
+"scene.max_time" = 0.05
+"scene.min_time" = 0.01
+"#;
+
+fn load(dir: &Path) -> Pipeline {
+    let reg: Vec<Box<dyn Stage>> =
+        vec![Box::new(Toy("pb", write_pb)), Box::new(Toy("ga", write_ga)), Box::new(repro::stages::fidelity::Fidelity)];
+    Pipeline::load(dir, None, reg).unwrap().with_options(RunOptions { quiet: true, wait_for_lock: true })
+}
+
+#[test]
+fn stage_writes_the_ladder_table_chart_and_notes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::fs::create_dir_all(dir.join("stages")).unwrap();
+    std::fs::create_dir_all(dir.join("paper_tables")).unwrap();
+    std::fs::copy(src.join("paper_tables/table02_pb_factors.csv"), dir.join("paper_tables/table02_pb_factors.csv"))
+        .unwrap();
+    std::fs::write(
+        dir.join("pipeline.toml"),
+        "[stage.pb]\ninputs = []\n[stage.ga]\ninputs = []\n[stage.fidelity]\ninputs = [\"pb\", \"ga\", \"paper_tables\"]\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("stages/fidelity.toml"), PARAMS).unwrap();
+    let r = load(dir).run_all().unwrap();
+    assert!(r.is_ok(), "{:?}", r.failures());
+    let out = dir.join("results/fidelity");
+    let csv = std::fs::read_to_string(out.join("fidelity.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    assert!(rows[0].starts_with("reference,"));
+    let runs = std::fs::read_to_string(out.join("fidelity_runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 3 * 2, "{runs}");
+    // Reference error is exactly 0; the "tiny" rung is the declared toy profile's model.
+    let hdr: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| hdr.iter().position(|h| *h == name).unwrap();
+    let cells = |row: &str| -> Vec<String> {
+        // overrides are quoted and contain no commas inside quotes except '; ' separators
+        let mut v = Vec::new();
+        let mut cur = String::new();
+        let mut q = false;
+        for ch in row.chars() {
+            match ch {
+                '"' => q = !q,
+                ',' if !q => v.push(std::mem::take(&mut cur)),
+                c => cur.push(c),
+            }
+        }
+        v.push(cur);
+        v
+    };
+    let r0 = cells(rows[0]);
+    assert_eq!(r0[col("abs_error_deg")], "0");
+    let r1 = cells(rows[1]);
+    assert_eq!(r1[col("profile")], "toy", "{csv}");
+    let svg = std::fs::read_to_string(out.join("fidelity_pareto.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("Pareto front") && svg.contains("CPU time"));
+    let notes = std::fs::read_to_string(out.join("report_notes.md")).unwrap();
+    assert!(notes.contains("| tiny N 25 |") && notes.contains("**toy**: rung `tiny`"), "{notes}");
+    // The AORs (not the times) are identical on a forced rebuild.
+    let aor = |s: &str| -> Vec<String> { s.lines().skip(1).map(|l| cells(l)[2].clone()).collect() };
+    let before = aor(&runs);
+    let r = load(dir).run(&["fidelity".into()], true).unwrap();
+    assert!(r.built("fidelity"));
+    let again = std::fs::read_to_string(out.join("fidelity_runs.csv")).unwrap();
+    assert_eq!(aor(&again), before);
+}

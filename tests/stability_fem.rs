@@ -30,7 +30,12 @@ fn fem_mesh_refinement_approaches_hertz() {
     assert!(f[2] < f[0], "peak force error did not fall with refinement: {f:?}");
     assert!(f[2] < 0.06, "peak force {f:?} not within 6 % of Hertz at a/h = 6");
     for q in &r.mesh_points {
-        assert!((q.duration_ratio - 1.0).abs() < 0.03, "t_c/t_Hertz = {} at a/h = {}", q.duration_ratio, q.contact_elements);
+        assert!(
+            (q.duration_ratio - 1.0).abs() < 0.03,
+            "t_c/t_Hertz = {} at a/h = {}",
+            q.duration_ratio,
+            q.contact_elements
+        );
         assert!((q.e - 1.0).abs() < 0.01, "e = {} at a/h = {}", q.e, q.contact_elements);
         assert!(q.energy_error < 1e-4);
     }

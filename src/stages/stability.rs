@@ -350,26 +350,34 @@ fn fem_dt_figure(r: &fem::FemResult) -> Figure {
     ))
     .with_series(Series::new("blow-up detected (drawn at 1)", blown, SeriesStyle::Scatter))
     .with_series(Series::new("CFL limit (refused above)", vec![(1.0, 1e-6), (1.0, 1.0)], SeriesStyle::Dashed));
-    let e = XyChart::new("FEM drop test: restitution vs time step", Axis::linear("dt / dt_CFL"), Axis::linear("e"))
-        .with_series(Series::new(
-            "e (completed runs)",
-            ok.iter().map(|q| (q.fraction, q.e)).collect(),
-            SeriesStyle::LineMarkers,
-        ));
+    let e = XyChart::new(
+        "FEM drop test: restitution loss vs time step",
+        Axis::linear("dt / dt_CFL"),
+        Axis::log("1 - e (elastic: vibration left in the ball)"),
+    )
+    .with_series(Series::new(
+        "1 - e (completed runs)",
+        ok.iter().map(|q| (q.fraction, (1.0 - q.e).max(1e-9))).collect(),
+        SeriesStyle::LineMarkers,
+    ));
     Figure::new(vec![Panel::Xy(err), Panel::Xy(e)], 2)
 }
 
 fn fem_mesh_figure(r: &fem::FemResult) -> Figure {
     let h: Vec<f64> = r.mesh_points.iter().map(|q| q.element_size / r.hertz_radius).collect();
-    let e = XyChart::new("FEM mesh convergence: restitution", Axis::log("element size h / a_Hertz"), Axis::linear("e"))
-        .with_series(Series::new(
-            "e (elastic ball, rigid flat)",
-            h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, q.e)).collect(),
-            SeriesStyle::LineMarkers,
-        ));
+    let e = XyChart::new(
+        "FEM mesh convergence: restitution loss",
+        Axis::linear("element size h / a_Hertz"),
+        Axis::linear("1 - e (exact: vibration only)"),
+    )
+    .with_series(Series::new(
+        "1 - e (elastic ball, rigid flat)",
+        h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, (1.0 - q.e).max(1e-9))).collect(),
+        SeriesStyle::LineMarkers,
+    ));
     let t = XyChart::new(
         "FEM mesh convergence: contact duration and peak force",
-        Axis::log("element size h / a_Hertz"),
+        Axis::linear("element size h / a_Hertz"),
         Axis::linear("FEM / Hertz"),
     )
     .with_series(Series::new(
@@ -382,7 +390,7 @@ fn fem_mesh_figure(r: &fem::FemResult) -> Figure {
         h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, q.force_ratio)).collect(),
         SeriesStyle::LineMarkers,
     ));
-    let c = XyChart::new("FEM cost", Axis::log("element size h / a_Hertz"), Axis::log("element-steps")).with_series(
+    let c = XyChart::new("FEM cost", Axis::linear("element size h / a_Hertz"), Axis::log("element-steps")).with_series(
         Series::new(
             "elements x steps",
             h.iter().zip(&r.mesh_points).map(|(&x, q)| (x, q.element_steps)).collect(),

@@ -31,6 +31,7 @@ use super::contact_table::{ContactTable, Phase};
 use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder};
 use crate::dem::clump::Bodies;
 use crate::dem::insertion::Region;
+use crate::dem::material::{InteractionTable, Material, PairCoefficients};
 use crate::dem::{Particles, SimParams, Wall, WallShape, World, V3};
 use crate::error::{check_closed, check_non_negative, FieldError, Validate};
 use crate::measure::{angle_of_repose, AorParams};
@@ -135,6 +136,33 @@ impl FunnelGeometry {
     }
 }
 
+/// Material index of the catch floor and cylinder: an absorbing surface (e = 0.05, μ = 1,
+/// μ_r = 1, no adhesion), so that grains that fell off the dish stay caught instead of
+/// bouncing back up (the FEM restitution is near 1). It is not part of the test: nothing
+/// caught is read.
+pub const CATCH: u16 = 3;
+
+/// Contact coefficients of any grain with the catch surfaces.
+pub const CATCH_COEFFICIENTS: PairCoefficients =
+    PairCoefficients { restitution: 0.05, sliding_friction: 1.0, rolling_friction: 1.0, surface_energy: 0.0 };
+
+/// The engine's table for materials `[peek, cf, glass]` (already scaled) plus the catch
+/// material (a copy of glass), with every powder surface energy × `gamma_scale`.
+pub fn funnel_table(contacts: &ContactTable, materials: [Material; 3], gamma_scale: f64) -> InteractionTable {
+    let phases = [Phase::Peek, Phase::Cf, Phase::Glass];
+    let mut m = materials.to_vec();
+    m.push(Material { name: "catch".into(), ..materials[2].clone() });
+    InteractionTable::new(m, |i, j| {
+        if i == CATCH as usize || j == CATCH as usize {
+            CATCH_COEFFICIENTS
+        } else {
+            let mut c = contacts.get((phases[i], phases[j]));
+            c.surface_energy *= gamma_scale;
+            c
+        }
+    })
+}
+
 /// A finite vertical cylinder of radius `r` from z0 to z1 (a cone with equal radii).
 fn tube(r: f64, z0: f64, z1: f64, until_step: Option<u64>) -> Wall {
     Wall {
@@ -153,13 +181,15 @@ fn disc(r: f64, z: f64, until_step: Option<u64>) -> Wall {
     }
 }
 
-/// The walls, in order: insertion column, funnel cone, stem, dish, catch floor, catch
+/// The walls, in order: insertion column, its lid, funnel cone, stem, dish, catch floor, catch
 /// cylinder, and the plug (last; only when `plug_steps` is `Some`). `column_top` is the
 /// top of the insertion column, m.
 pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>) -> Vec<Wall> {
     let glass = Phase::Glass.index();
     let mut w = vec![
         tube(g.top_radius, g.z_cone_top, column_top, None),
+        // A lid on the column: near-elastic grains (FEM e ≈ 1) would bounce out over the rim.
+        disc(g.top_radius, column_top, None),
         Wall {
             shape: WallShape::Cone {
                 point: V3::zeros(),
@@ -229,6 +259,36 @@ pub fn iso_dish_angle(pos: &[[f64; 3]], radii: &[f64], dish_radius: f64, floor_z
         .map(|(p, r)| p[2] + r - floor_z)
         .fold(0.0, f64::max);
     ((h / dish_radius).atan().to_degrees(), h)
+}
+
+/// The spheres of `idx` (into `pos`, `radii`) supported by the dish at `floor_z`: those
+/// touching it (bottom within `gap` of it) and, transitively, those touching a supported
+/// one (surface gap ≤ `gap`). A slow grain at the top of a bounce, in the air, is not part
+/// of the heap.
+pub fn supported(pos: &[[f64; 3]], radii: &[f64], idx: &[usize], floor_z: f64, gap: f64) -> Vec<usize> {
+    let mut inside = vec![false; idx.len()];
+    let mut stack: Vec<usize> = Vec::new();
+    for (k, &i) in idx.iter().enumerate() {
+        if pos[i][2] - radii[i] - floor_z <= gap {
+            inside[k] = true;
+            stack.push(k);
+        }
+    }
+    while let Some(k) = stack.pop() {
+        let i = idx[k];
+        for (m, &j) in idx.iter().enumerate() {
+            if inside[m] {
+                continue;
+            }
+            let dx = [pos[i][0] - pos[j][0], pos[i][1] - pos[j][1], pos[i][2] - pos[j][2]];
+            let dist = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt();
+            if dist <= radii[i] + radii[j] + gap {
+                inside[m] = true;
+                stack.push(m);
+            }
+        }
+    }
+    idx.iter().zip(&inside).filter(|(_, &b)| b).map(|(&i, _)| i).collect()
 }
 
 /// Largest speed of the spheres that have not fallen off the dish (centre above −d), m/s.
@@ -302,7 +362,7 @@ pub fn funnel_world(
     let dt = red.time_step(&particles, &materials);
     let plug_steps = (scene.plug_time > 0.0).then(|| (scene.plug_time / dt).ceil() as u64);
     let walls = funnel_walls(&g, column_top, plug_steps);
-    let table = contacts.interaction_table(materials, red.gamma_scale(mix.coarse_graining));
+    let table = funnel_table(contacts, materials, red.gamma_scale(mix.coarse_graining));
     let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let world = World::with_bodies(particles, bodies, walls, table, params)?;
     Ok(FunnelWorld { world, geometry: g, placed })
@@ -350,7 +410,10 @@ pub fn run_funnel(
         let x = &pos_all[i];
         x[2] >= -p.radius[i] && x[2] < g.z_outlet && x[0].hypot(x[1]) <= g.dish_radius + d
     };
-    let heap: Vec<usize> = (0..p.len()).filter(|&i| on_dish(i) && p.vel[i].norm() < lim.measure_speed).collect();
+    let slow: Vec<usize> = (0..p.len()).filter(|&i| on_dish(i) && p.vel[i].norm() < lim.measure_speed).collect();
+    // Only the grains resting on the dish or on each other (a bouncing grain is slow at
+    // the top of its flight): surface gaps up to 5 % of d count as contact.
+    let heap = supported(&pos_all, &p.radius, &slow, 0.0, 0.05 * d);
     let pos: Vec<[f64; 3]> = heap.iter().map(|&i| pos_all[i]).collect();
     let rad: Vec<f64> = heap.iter().map(|&i| p.radius[i]).collect();
     let (iso_deg, iso_h) = iso_dish_angle(&pos, &rad, g.dish_radius, 0.0);

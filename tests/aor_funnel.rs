@@ -62,6 +62,7 @@ fn funnel(plug_time: f64) -> FunnelScene {
         dish_diameter: 3.0,
         catch_depth: 0.3,
         plug_time,
+        dish_surface: "glass".into(),
     }
 }
 
@@ -247,4 +248,12 @@ fn only_grains_resting_on_the_dish_or_on_each_other_are_read() {
     let rad = [a; 4];
     let s = repro::scenes::funnel::supported(&pos, &rad, &[0, 1, 2, 3], 0.0, 0.05 * a);
     assert_eq!(s, vec![0, 1, 2]);
+}
+
+#[test]
+fn dish_surface_is_glass_or_powder() {
+    use repro::error::Validate;
+    assert!(FunnelScene { dish_surface: "powder".into(), ..funnel(0.0) }.validate().is_ok());
+    let err = FunnelScene { dish_surface: "wood".into(), ..funnel(0.0) }.validate().unwrap_err();
+    assert!(err.to_string().contains("dish_surface"), "{err}");
 }

@@ -67,6 +67,7 @@ fn probe() {
             dish_diameter: env("PROBE_DISH", 3.0),
             catch_depth: 0.3,
             plug_time: 0.0,
+            dish_surface: "glass".into(),
         }),
         cylinder: Some(CylinderScene { column_aspect: 3.0, tray_half_width: 6.0, settle_time: 0.12 }),
     };

@@ -60,6 +60,18 @@ pub struct FunnelScene {
     pub catch_depth: f64,
     /// The outlet is closed by a plug until this time, s (0: no plug).
     pub plug_time: f64,
+    /// What the dish surface is made of for the grains that land on it: `"glass"` (the
+    /// bare dish, PEEK–glass μ = 0.14) or `"powder"` (the first, adhered powder layer of
+    /// the real test: the dish takes the PEEK phase's contact parameters, so the grains
+    /// meet PEEK–PEEK / PEEK–CF friction, rolling friction and surface energy). Real
+    /// PEEK at Bo ~ 10³ sticks where it lands; our coarse grains at Bo ≲ 2 slide off bare
+    /// glass (docs/aor.md).
+    #[serde(default = "default_dish_surface")]
+    pub dish_surface: String,
+}
+
+fn default_dish_surface() -> String {
+    "glass".into()
 }
 
 impl Validate for FunnelScene {
@@ -71,7 +83,14 @@ impl Validate for FunnelScene {
         check_closed("fall_height", self.fall_height, 0.5, 100.0)?;
         check_closed("dish_diameter", self.dish_diameter, 1.0, 100.0)?;
         check_closed("catch_depth", self.catch_depth, 0.05, 10.0)?;
-        check_non_negative("plug_time", self.plug_time)
+        check_non_negative("plug_time", self.plug_time)?;
+        if !matches!(self.dish_surface.as_str(), "glass" | "powder") {
+            return Err(FieldError::new(
+                "dish_surface",
+                format!("must be \"glass\" or \"powder\", got {:?}", self.dish_surface),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -184,7 +203,7 @@ fn disc(r: f64, z: f64, until_step: Option<u64>) -> Wall {
 /// The walls, in order: insertion column, its lid, funnel cone, stem, dish, catch floor, catch
 /// cylinder, and the plug (last; only when `plug_steps` is `Some`). `column_top` is the
 /// top of the insertion column, m.
-pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>) -> Vec<Wall> {
+pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>, dish: u16) -> Vec<Wall> {
     let glass = Phase::Glass.index();
     let mut w = vec![
         tube(g.top_radius, g.z_cone_top, column_top, None),
@@ -203,7 +222,7 @@ pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>
             until_step: None,
         },
         tube(g.outlet_radius, g.z_outlet, g.z_stem_top, None),
-        disc(g.dish_radius, 0.0, None),
+        Wall { material: dish, ..disc(g.dish_radius, 0.0, None) },
         Wall {
             shape: WallShape::Plane { point: V3::new(0.0, 0.0, g.z_catch), normal: V3::z() },
             material: glass,
@@ -361,7 +380,8 @@ pub fn funnel_world(
     let materials = red.materials(solids);
     let dt = red.time_step(&particles, &materials);
     let plug_steps = (scene.plug_time > 0.0).then(|| (scene.plug_time / dt).ceil() as u64);
-    let walls = funnel_walls(&g, column_top, plug_steps);
+    let dish = if scene.dish_surface == "powder" { Phase::Peek.index() } else { Phase::Glass.index() };
+    let walls = funnel_walls(&g, column_top, plug_steps, dish);
     let table = funnel_table(contacts, materials, red.gamma_scale(mix.coarse_graining));
     let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let world = World::with_bodies(particles, bodies, walls, table, params)?;

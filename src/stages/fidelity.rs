@@ -6,7 +6,7 @@
 //! coarse-graining, CF size cut-off, time-step fraction of
 //! the Rayleigh time, CDT vs EPSD rolling resistance — each rung a set of JSON-path
 //! overrides of the chain's own DEM model (`pb`'s `model.json`), run on the AOR case
-//! through [`calibration::run_cases`](super::calibration::run_cases) from several packing
+//! (the case kind [`calibration::AorCase`](super::calibration::AorCase), run in this process) from several packing
 //! seeds, against a reference (the most faithful model the profile affords, itself
 //! overrides of the same model). A rung's model is `model.json + rung.overrides` (or, with
 //! `profile = "quick"`, the declared quick model + overrides), the reference's
@@ -24,7 +24,7 @@
 //! outputs of this stage are not bit-reproducible, and only the report reads them (it
 //! already shows wall times). Everything else (AOR, particle-steps) is deterministic.
 
-use super::calibration::{read_factors, run_cases, Case, DemModel, Factor, ModelFile};
+use super::calibration::{read_factors, AorCase, AorCaseInput, DemModel, Factor, ModelFile};
 use super::pb::{aor_value, validate_model};
 use crate::error::{check_closed, FieldError, InputError, Validate};
 use crate::pipeline::{Params, Stage, StageContext};
@@ -340,17 +340,23 @@ impl Stage for Fidelity {
         }
         let total = (ladder.len() * p.seeds.len()) as u64;
         let bar = ctx.progress(total, "fidelity: AOR runs");
-        let hidden = indicatif::ProgressBar::hidden();
         let mut results = Vec::new();
         for (name, o, m) in &ladder {
             let mf = ModelFile { model: m.clone(), inputs: file.inputs.clone() };
             let mut runs = Vec::new();
-            // One case at a time, so that each run's wall and CPU time are its own (the
-            // engine parallelises inside a run).
+            // One case at a time, in this process and past the case store, so that each
+            // run's wall and CPU time are its own (a cached or remote case would time
+            // nothing; the engine parallelises inside a run).
             for &seed in &p.seeds {
-                let case = Case { cf_mass_fraction: p.cf_mass_fraction, values: values.clone(), seed };
+                let input = AorCaseInput {
+                    model: mf.clone(),
+                    factors: factors.clone(),
+                    cf_mass_fraction: p.cf_mass_fraction,
+                    values: values.clone(),
+                    seed,
+                };
                 let (c0, t0) = (process_cpu_seconds(), Instant::now());
-                let r = run_cases(&mf, &factors, std::slice::from_ref(&case), &hidden);
+                let r = <AorCase as crate::pipeline::CaseKind>::run(&input).map(|r| vec![r]);
                 let wall = t0.elapsed().as_secs_f64();
                 let cpu = process_cpu_seconds() - c0;
                 // A run the engine stops (blow-up, NaN) is a result of the rung, not a

@@ -122,11 +122,11 @@ fn bad_parameters_are_input_errors() {
         repro::pipeline::Params::new(t, "stages/fidelity.toml").parse::<FidelityParams>()
     };
     assert!(parse(&good).is_ok());
-    let e = parse(&good.replace("seeds = [5001, 5002, 5003]", "seeds = [5001]")).unwrap_err();
+    let e = parse(&good.replace("seeds = [5001, 5002]", "seeds = [5001]")).unwrap_err();
     assert_eq!(e.key, "seeds");
     let e = parse(&good.replace("point = \"ga\"", "point = \"gaa\"")).unwrap_err();
     assert_eq!(e.key, "point");
-    let e = parse(&good.replace("name = \"N 1500\"", "name = \"N 5000\"")).unwrap_err();
+    let e = parse(&good.replace("name = \"N 1500\"", "name = \"k 60\"")).unwrap_err();
     assert!(e.key.starts_with("rungs["), "{e}");
     let e = parse(&good.replace("profile = \"quick\"", "profile = \"quik\"")).unwrap_err();
     assert!(e.key.ends_with("profile"), "{e}");

@@ -6,7 +6,7 @@ use repro::dem::material::PairCoefficients;
 use repro::measure::AorParams;
 use repro::scenes::aor::{run_aor, AorMethod, AorScene, CylinderScene, DemReduction, Solid, Solids};
 use repro::scenes::contact_table::ContactTable;
-use repro::scenes::powder_bulk_density::{run_bulk_density, BulkScene};
+use repro::scenes::powder_bulk_density::{run_bulk_density, BulkFill, BulkFunnel, BulkScene};
 use repro::scenes::powder_mix::{MixScaling, Powder};
 
 fn solids() -> Solids {
@@ -137,6 +137,8 @@ fn poured_bulk_density_is_a_loose_random_packing() {
         max_time: 0.4,
         min_time: 0.1,
         rest_speed: 0.01,
+        fill: BulkFill::Column,
+        funnel: BulkFunnel::default(),
     };
     let r = run_bulk_density(&s, &red(), &mix(), &solids(), &powder(0.0), &contacts(0.1), 5).unwrap();
     eprintln!("bulk: {:?}", r.reading);

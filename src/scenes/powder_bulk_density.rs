@@ -1,14 +1,19 @@
-//! Poured bulk density (paper §3.1 (3), Fig. 5), scaled down: the powder is inserted
-//! loose and at rest in a column above a cylindrical cup (a vertical glass cylinder of
-//! radius R_cup standing on a glass floor), falls into it, settles, and is "struck off"
-//! at the cup's rim height H_cup: the bulk density is the solid mass inside
-//! r < R_cup, 0 ≤ z < H_cup (spheres cut exactly by the rim plane, see
-//! `crate::measure::bulk_density`) divided by the cup volume. The funnel above the
-//! cylinder of Fig. 5 is emulated by the free fall from the insertion column (no cone
-//! walls in the engine yet). Lengths are in units of d, the median scaled PEEK diameter.
+//! Poured bulk density (paper §3.1 (3), Fig. 5), scaled down: "place the funnel at a
+//! certain height directly above the cylinder; the powder falls freely from the funnel
+//! mouth and fills the cylinder; screed the surface". The cup is a glass cylinder of radius
+//! R_cup and height H_cup with a glass floor; the powder is "struck off" at the rim: the
+//! bulk density is the solid mass inside r < R_cup, 0 ≤ z < H_cup (spheres cut exactly by
+//! the rim plane, see `crate::measure::bulk_density`) divided by the cup volume.
+//!
+//! Two fills ([`BulkFill`]): `funnel` (Fig. 5, the default) pours the powder from a loose
+//! column through a glass funnel cone whose outlet is `drop_height` above the rim, the
+//! overflow rolls off the rim onto an absorbing catch floor below the cup (never read);
+//! `column` (session 1) drops a loose column of the cup's radius straight into the cup.
+//! Lengths are in units of d, the median scaled PEEK diameter.
 
 use super::aor::{max_speed, DemReduction, PlacedSummary, Solids};
 use super::contact_table::{ContactTable, Phase};
+use super::funnel::{funnel_table, CATCH};
 use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Powder};
 use crate::dem::clump::Bodies;
 use crate::dem::insertion::Region;
@@ -17,6 +22,46 @@ use crate::error::{check_closed, check_positive, FieldError, Validate};
 use crate::measure::{bulk_density, BulkDensityParams, BulkDensityReading, CylinderRegion};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// How the cup is filled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BulkFill {
+    /// Through a funnel whose outlet is `drop_height` above the rim (paper Fig. 5).
+    #[default]
+    Funnel,
+    /// A loose column of the cup's radius dropped from `drop_height` above the rim.
+    Column,
+}
+
+/// The funnel of [`BulkFill::Funnel`] (lengths in d).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BulkFunnel {
+    /// Outlet diameter, in d (a cohesionless flow arches below ≈ 5–6 d, docs/aor.md).
+    pub outlet_diameter: f64,
+    /// Half-angle of the cone from the vertical, degrees (a 60° glass funnel: 30).
+    pub half_angle_deg: f64,
+    /// Top radius of the cone (and of the loose column above it), in d.
+    pub top_radius: f64,
+    /// Depth of the catch floor below the cup's floor, in d.
+    pub catch_depth: f64,
+}
+
+impl Default for BulkFunnel {
+    fn default() -> Self {
+        BulkFunnel { outlet_diameter: 6.0, half_angle_deg: 30.0, top_radius: 8.0, catch_depth: 4.0 }
+    }
+}
+
+impl Validate for BulkFunnel {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_closed("outlet_diameter", self.outlet_diameter, 2.0, 1000.0)?;
+        check_closed("half_angle_deg", self.half_angle_deg, 5.0, 80.0)?;
+        check_closed("top_radius", self.top_radius, 0.5 * self.outlet_diameter + 1.0, 1000.0)?;
+        check_closed("catch_depth", self.catch_depth, 1.0, 1000.0)
+    }
+}
 
 /// Geometry and schedule of the poured-bulk-density scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -30,8 +75,15 @@ pub struct BulkScene {
     pub overfill: f64,
     /// Solid fraction of the loose insertion column.
     pub insert_fraction: f64,
-    /// Drop height of the column's bottom above the cup rim, in d.
+    /// Height above the cup rim of the funnel outlet (`funnel`) or of the column's bottom
+    /// (`column`), in d.
     pub drop_height: f64,
+    /// How the cup is filled (default: through the funnel, Fig. 5).
+    #[serde(default)]
+    pub fill: BulkFill,
+    /// The funnel (used when `fill = "funnel"`).
+    #[serde(default)]
+    pub funnel: BulkFunnel,
     /// Longest simulated time, s.
     pub max_time: f64,
     /// Shortest simulated time, s.
@@ -49,7 +101,8 @@ impl Validate for BulkScene {
         check_closed("drop_height", self.drop_height, 0.0, 1000.0)?;
         check_positive("max_time", self.max_time)?;
         check_closed("min_time", self.min_time, 0.0, self.max_time)?;
-        check_positive("rest_speed", self.rest_speed)
+        check_positive("rest_speed", self.rest_speed)?;
+        self.funnel.validate().map_err(|e| e.within("funnel"))
     }
 }
 
@@ -64,6 +117,8 @@ pub struct BulkRun {
     pub steps: u64,
     /// Whether the rest criterion was met.
     pub at_rest: bool,
+    /// Spheres left above the funnel outlet at the end (0 for `column`; > 0: the funnel arched).
+    pub left_in_funnel: usize,
     /// Grains placed.
     pub placed: PlacedSummary,
 }
@@ -86,43 +141,109 @@ pub fn run_bulk_density(
     let solid_volume = scene.overfill * 0.6 * PI * rc * rc * hc;
     let grains = draw_grains(powder, mix, solid_volume, seed)?;
     let rmax = grains.iter().map(|g| g.bounding_radius()).fold(0.0, f64::max);
-    let z0 = hc + scene.drop_height * d;
-    let region_h = super::aor::bounding_volume(&grains) / (scene.insert_fraction * PI * rc * rc);
-    let region = Region::Cylinder { center: V3::zeros(), radius: rc, z_min: z0, z_max: z0 + region_h + 2.0 * rmax };
+    let materials = red.materials(solids);
+    let glass = Phase::Glass.index();
+    let cup = vec![
+        // The cup: a glass floor disc and a finite glass cylinder up to the rim.
+        Wall {
+            shape: WallShape::Cone { point: V3::zeros(), axis: V3::z(), s0: 0.0, r0: 0.0, s1: 0.0, r1: rc },
+            material: glass,
+            until_step: None,
+        },
+        vertical_tube(rc, 0.0, hc, glass),
+    ];
+    let (region, walls, z_outlet, table) = match scene.fill {
+        BulkFill::Column => {
+            let z0 = hc + scene.drop_height * d;
+            let region_h = super::aor::bounding_volume(&grains) / (scene.insert_fraction * PI * rc * rc);
+            let region =
+                Region::Cylinder { center: V3::zeros(), radius: rc, z_min: z0, z_max: z0 + region_h + 2.0 * rmax };
+            // Session 1's scene: an infinite floor and an infinite cylinder.
+            let walls = vec![
+                Wall {
+                    shape: WallShape::Plane { point: V3::zeros(), normal: V3::z() },
+                    material: glass,
+                    until_step: None,
+                },
+                Wall {
+                    shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::z(), radius: rc },
+                    material: glass,
+                    until_step: None,
+                },
+            ];
+            let table = contacts.interaction_table(materials.clone(), red.gamma_scale(mix.coarse_graining));
+            (region, walls, f64::INFINITY, table)
+        }
+        BulkFill::Funnel => {
+            let f = &scene.funnel;
+            let (ro, rt) = (0.5 * f.outlet_diameter * d, f.top_radius * d);
+            let z_out = hc + scene.drop_height * d;
+            let z_top = z_out + (rt - ro) / f.half_angle_deg.to_radians().tan();
+            let region_h = super::aor::bounding_volume(&grains) / (scene.insert_fraction * PI * rt * rt);
+            let z_lid = z_top + region_h + 2.0 * rmax;
+            let region = Region::Cylinder { center: V3::zeros(), radius: rt, z_min: z_top, z_max: z_lid - rmax };
+            let z_catch = -f.catch_depth * d;
+            let mut walls = cup;
+            walls.extend([
+                // The loose column above the funnel, with a lid (near-elastic grains bounce out otherwise).
+                vertical_tube(rt, z_top, z_lid, glass),
+                Wall {
+                    shape: WallShape::Cone { point: V3::zeros(), axis: V3::z(), s0: z_lid, r0: 0.0, s1: z_lid, r1: rt },
+                    material: glass,
+                    until_step: None,
+                },
+                // The funnel cone from the outlet up to the column.
+                Wall {
+                    shape: WallShape::Cone { point: V3::zeros(), axis: V3::z(), s0: z_out, r0: ro, s1: z_top, r1: rt },
+                    material: glass,
+                    until_step: None,
+                },
+                // The absorbing catch floor for the overflow.
+                Wall {
+                    shape: WallShape::Plane { point: V3::new(0.0, 0.0, z_catch), normal: V3::z() },
+                    material: CATCH,
+                    until_step: None,
+                },
+            ]);
+            let m = [materials[0].clone(), materials[1].clone(), materials[2].clone()];
+            let table = funnel_table(contacts, m, red.gamma_scale(mix.coarse_graining));
+            (region, walls, z_out, table)
+        }
+    };
     let mut particles = Particles::default();
     let mut bodies = Bodies::default();
     let placed =
         place_grains(&grains, &region, (powder.peek_density, powder.cf_density), seed, &mut particles, &mut bodies)?;
-    let materials = red.materials(solids);
     let dt = red.time_step(&particles, &materials);
-    let g = Phase::Glass.index();
-    let walls = vec![
-        Wall { shape: WallShape::Plane { point: V3::zeros(), normal: V3::z() }, material: g, until_step: None },
-        Wall {
-            shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::z(), radius: rc },
-            material: g,
-            until_step: None,
-        },
-    ];
-    let table = contacts.interaction_table(materials.clone(), red.gamma_scale(mix.coarse_graining));
     let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let mut w = World::with_bodies(particles, bodies, walls, table, params)?;
     let (max_steps, min_steps) = ((scene.max_time / dt).ceil() as u64, (scene.min_time / dt).ceil() as u64);
+    let in_funnel = |w: &World| w.particles.pos.iter().filter(|x| x.z > z_outlet).count();
     let mut at_rest = false;
     let mut k = 0u64;
     while k < max_steps {
         w.step()?;
         k += 1;
-        if k >= min_steps && k.is_multiple_of(200) && max_speed(&w) < scene.rest_speed {
+        if k >= min_steps && k.is_multiple_of(200) && max_speed(&w) < scene.rest_speed && in_funnel(&w) == 0 {
             at_rest = true;
             break;
         }
     }
     w.check()?;
+    let left_in_funnel = in_funnel(&w);
     let p = &w.particles;
     let pos: Vec<[f64; 3]> = p.pos.iter().map(|x| [x.x, x.y, x.z]).collect();
     let dens: Vec<f64> = p.material.iter().map(|&m| materials[m as usize].density).collect();
     let region = CylinderRegion { centre: [0.0, 0.0], radius: rc, z_bottom: 0.0, z_top: hc };
     let reading = bulk_density(&pos, &p.radius, &dens, &region, &BulkDensityParams::default())?;
-    Ok(BulkRun { reading, d, steps: w.step_count(), at_rest, placed: PlacedSummary::from(&placed) })
+    Ok(BulkRun { reading, d, steps: w.step_count(), at_rest, left_in_funnel, placed: PlacedSummary::from(&placed) })
+}
+
+/// A finite vertical glass cylinder of radius `r` from z0 to z1 (a cone with equal radii).
+fn vertical_tube(r: f64, z0: f64, z1: f64, material: u16) -> Wall {
+    Wall {
+        shape: WallShape::Cone { point: V3::zeros(), axis: V3::z(), s0: z0, r0: r, s1: z1, r1: r },
+        material,
+        until_step: None,
+    }
 }

@@ -1,6 +1,6 @@
 //! `bulk_density` stage: Table 5 — the measured bulk densities recomputed from the
 //! printed masses ((full − empty)/volume), and the DEM's own poured bulk density of the
-//! three powders with the calibrated model (cup filled by free fall and struck off, see
+//! three powders with the calibrated model (cup filled through a funnel and struck off, Fig. 5, see
 //! `crate::scenes::powder_bulk_density`).
 //!
 //! Outputs: `bulk_density.csv`, `bulk_density.svg`, `verify.json`
@@ -115,7 +115,7 @@ impl Stage for BulkDensity {
         bar.finish_and_clear();
         let runs: Vec<BulkRun> = runs.into_iter().collect::<anyhow::Result<_>>()?;
         let mut csv = String::from(
-            "powder,paper_g_cm3,from_masses_g_cm3,dem_g_cm3,dem_packing_fraction,dem_particles_kept,at_rest\n",
+            "powder,paper_g_cm3,from_masses_g_cm3,dem_g_cm3,dem_packing_fraction,dem_particles_kept,at_rest,left_in_funnel\n",
         );
         let mut records = Vec::new();
         for (row, run) in t5.iter().zip(&runs) {
@@ -123,8 +123,13 @@ impl Stage for BulkDensity {
             let dem = run.reading.mass_bulk_density * 1e-3; // kg/m³ → g/cm³
             writeln!(
                 csv,
-                "{},{},{from_masses},{dem},{},{},{}",
-                row.powder, row.bulk_density_g_cm3, run.reading.packing_fraction, run.reading.kept, run.at_rest
+                "{},{},{from_masses},{dem},{},{},{},{}",
+                row.powder,
+                row.bulk_density_g_cm3,
+                run.reading.packing_fraction,
+                run.reading.kept,
+                run.at_rest,
+                run.left_in_funnel
             )?;
             records.push(VerifyRecord::new(
                 format!("Table 5 / {} / Bulk density (from masses)", row.powder),

@@ -274,7 +274,11 @@ pub fn run_batch(
         );
     }
     if !submit.is_empty() {
-        jobs.insert(submit_array(opts, store, kind, &submit, quiet)?);
+        // A job array's indices must stay below the cluster's MaxArraySize: split larger batches.
+        let max = max_array_size().unwrap_or(DEFAULT_MAX_ARRAY_SIZE);
+        for (i, chunk) in submit.chunks(max).enumerate() {
+            jobs.insert(submit_array(opts, store, kind, chunk, i, quiet)?);
+        }
     }
     let finished = |h: &String| {
         let d = store.case_dir(h);
@@ -335,17 +339,38 @@ pub fn run_batch(
     Ok(failed)
 }
 
+/// Slurm's default `MaxArraySize` (slurm.conf): array indices run from 0 to this minus one.
+pub const DEFAULT_MAX_ARRAY_SIZE: usize = 1001;
+
+/// `MaxArraySize` from the text of `scontrol show config` (`MaxArraySize = 1001`).
+pub fn parse_max_array_size(config: &str) -> Option<usize> {
+    config.lines().find_map(|l| {
+        let (k, v) = l.split_once('=')?;
+        if k.trim() != "MaxArraySize" {
+            return None;
+        }
+        v.trim().parse::<usize>().ok().filter(|&n| n > 0)
+    })
+}
+
+/// The cluster's `MaxArraySize` (`None` when `scontrol` cannot tell).
+fn max_array_size() -> Option<usize> {
+    let out = Command::new("scontrol").args(["show", "config"]).output().ok()?;
+    parse_max_array_size(&String::from_utf8_lossy(&out.stdout))
+}
+
 /// Write the batch's script and case list, `sbatch` it, and record each case's task in
-/// its `slurm.job`; the job id.
+/// its `slurm.job`; the job id. `part` numbers the arrays of one batch split at MaxArraySize.
 fn submit_array(
     opts: &SlurmOptions,
     store: &CaseStore,
     kind: &str,
     hashes: &[&String],
+    part: usize,
     quiet: bool,
 ) -> anyhow::Result<String> {
     let stamp = format!(
-        "{}-{}",
+        "{}-{}-{part}",
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_millis()).unwrap_or(0),
         std::process::id()
     );
@@ -382,4 +407,21 @@ fn submit_array(
         );
     }
     Ok(job)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn max_array_size_is_read_from_scontrol_output() {
+        let text =
+            "Configuration data as of 2026-12-14T03:00:00\nMaxArraySize            = 1001\nMaxJobCount = 10000\n";
+        assert_eq!(parse_max_array_size(text), Some(1001));
+        assert_eq!(parse_max_array_size("MaxArraySize = 4\n"), Some(4));
+        // Absent, zero or garbled: unknown (the caller falls back to Slurm's default).
+        assert_eq!(parse_max_array_size("MaxJobCount = 10000\n"), None);
+        assert_eq!(parse_max_array_size("MaxArraySize = 0\n"), None);
+        assert_eq!(parse_max_array_size("MaxArraySize = lots\n"), None);
+    }
 }

@@ -24,11 +24,14 @@
 //! outputs of this stage are not bit-reproducible, and only the report reads them (it
 //! already shows wall times). Everything else (AOR, particle-steps) is deterministic.
 
+pub mod deposition;
+pub mod ladder;
+
 use super::calibration::{read_factors, AorCase, AorCaseInput, DemModel, Factor, ModelFile};
 use super::pb::{aor_value, validate_model};
 use crate::error::{check_closed, FieldError, InputError, Validate};
 use crate::pipeline::{Params, Stage, StageContext};
-use crate::plots::{pareto_front, Axis, Figure, Panel, ParetoPoint, Series, SeriesStyle, XyChart};
+use crate::plots::{Figure, Panel};
 use serde::Deserialize;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -72,50 +75,69 @@ pub struct FidelityParams {
     /// pipeline.toml).
     #[serde(default)]
     pub profiles: BTreeMap<String, Overrides>,
+    /// The deposition ladder (`[deposition]`; absent: none). It needs `deposition` and
+    /// `psd` among the stage's inputs.
+    #[serde(default)]
+    pub deposition: Option<deposition::DepositionLadderParams>,
+}
+
+/// The checks shared by the AOR and deposition ladders: 2..=64 distinct seeds, at least
+/// one rung, unique names (not `reference`), declared profiles, well-formed paths.
+pub fn validate_rungs(
+    seeds: &[u64],
+    rungs: &[Rung],
+    reference: &Overrides,
+    profiles: &BTreeMap<String, Overrides>,
+) -> Result<(), FieldError> {
+    if seeds.len() < 2 || seeds.len() > 64 {
+        return Err(FieldError::new("seeds", "must hold 2..=64 packing seeds (the error needs a spread)"));
+    }
+    let mut s = seeds.to_vec();
+    s.sort_unstable();
+    s.dedup();
+    if s.len() != seeds.len() {
+        return Err(FieldError::new("seeds", "must be distinct"));
+    }
+    if rungs.is_empty() {
+        return Err(FieldError::new("rungs", "must list at least one rung"));
+    }
+    let mut names = std::collections::BTreeSet::new();
+    for (i, r) in rungs.iter().enumerate() {
+        if r.name.trim().is_empty() || r.name.contains(['"', '\n', ',']) {
+            return Err(FieldError::new(format!("rungs[{i}].name"), "must be non-empty, without quotes, commas"));
+        }
+        if !names.insert(r.name.as_str()) || r.name == "reference" {
+            return Err(FieldError::new(format!("rungs[{i}].name"), format!("duplicate name {:?}", r.name)));
+        }
+        if let Some(p) = &r.profile {
+            if !profiles.contains_key(p) {
+                return Err(FieldError::new(format!("rungs[{i}].profile"), format!("no [profiles.{p}] declared")));
+            }
+        }
+        for k in r.overrides.keys() {
+            check_path(k).map_err(|m| FieldError::new(format!("rungs[{i}].overrides.{k}"), m))?;
+        }
+    }
+    for k in reference.keys() {
+        check_path(k).map_err(|m| FieldError::new(format!("reference.{k}"), m))?;
+    }
+    for (p, o) in profiles {
+        for k in o.keys() {
+            check_path(k).map_err(|m| FieldError::new(format!("profiles.{p}.{k}"), m))?;
+        }
+    }
+    Ok(())
 }
 
 impl Validate for FidelityParams {
     fn validate(&self) -> Result<(), FieldError> {
         check_closed("cf_mass_fraction", self.cf_mass_fraction, 0.0, 1.0)?;
-        if self.seeds.len() < 2 || self.seeds.len() > 64 {
-            return Err(FieldError::new("seeds", "must hold 2..=64 packing seeds (the error needs a spread)"));
-        }
-        let mut s = self.seeds.clone();
-        s.sort_unstable();
-        s.dedup();
-        if s.len() != self.seeds.len() {
-            return Err(FieldError::new("seeds", "must be distinct"));
-        }
         if !matches!(self.point.as_str(), "ga" | "centre") {
             return Err(FieldError::new("point", format!("must be \"ga\" or \"centre\", got {:?}", self.point)));
         }
-        if self.rungs.is_empty() {
-            return Err(FieldError::new("rungs", "must list at least one rung"));
-        }
-        let mut names = std::collections::BTreeSet::new();
-        for (i, r) in self.rungs.iter().enumerate() {
-            if r.name.trim().is_empty() || r.name.contains(['"', '\n', ',']) {
-                return Err(FieldError::new(format!("rungs[{i}].name"), "must be non-empty, without quotes, commas"));
-            }
-            if !names.insert(r.name.as_str()) || r.name == "reference" {
-                return Err(FieldError::new(format!("rungs[{i}].name"), format!("duplicate name {:?}", r.name)));
-            }
-            if let Some(p) = &r.profile {
-                if !self.profiles.contains_key(p) {
-                    return Err(FieldError::new(format!("rungs[{i}].profile"), format!("no [profiles.{p}] declared")));
-                }
-            }
-            for k in r.overrides.keys() {
-                check_path(k).map_err(|m| FieldError::new(format!("rungs[{i}].overrides.{k}"), m))?;
-            }
-        }
-        for k in self.reference.keys() {
-            check_path(k).map_err(|m| FieldError::new(format!("reference.{k}"), m))?;
-        }
-        for (p, o) in &self.profiles {
-            for k in o.keys() {
-                check_path(k).map_err(|m| FieldError::new(format!("profiles.{p}.{k}"), m))?;
-            }
+        validate_rungs(&self.seeds, &self.rungs, &self.reference, &self.profiles)?;
+        if let Some(d) = &self.deposition {
+            d.validate().map_err(|e| e.within("deposition"))?;
         }
         Ok(())
     }
@@ -246,11 +268,6 @@ impl RungResult {
         (f.len(), f.first().and_then(|r| r.error.as_deref()))
     }
 
-    /// Mean of `f` over the runs.
-    fn mean_of(&self, f: impl Fn(&RunCost) -> f64) -> f64 {
-        self.runs.iter().map(f).sum::<f64>() / self.runs.len() as f64
-    }
-
     /// |mean − reference mean| and its standard error sqrt(sd²/n + sd_ref²/n_ref).
     pub fn error(&self, reference: &RungResult) -> (f64, f64) {
         let (m, s) = self.aor();
@@ -273,7 +290,7 @@ fn point_values(ctx: &StageContext, point: &str, factors: &[Factor]) -> anyhow::
     }
 }
 
-fn overrides_text(o: &Overrides) -> String {
+pub(crate) fn overrides_text(o: &Overrides) -> String {
     if o.is_empty() {
         return "—".into();
     }
@@ -289,7 +306,17 @@ impl Stage for Fidelity {
     }
 
     fn code_deps(&self) -> &'static [&'static str] {
-        &["stages/fidelity.rs", "stages/calibration.rs", "stages/pb.rs", "scenes", "dem", "measure", "plots"]
+        &[
+            "stages/fidelity",
+            "stages/calibration.rs",
+            "stages/pb.rs",
+            "stages/psd.rs",
+            "stages/materials.rs",
+            "scenes",
+            "dem",
+            "measure",
+            "plots",
+        ]
     }
 
     fn check(&self, params: &Params) -> Result<(), InputError> {
@@ -395,7 +422,11 @@ impl Stage for Fidelity {
             results.push(RungResult { name: name.clone(), overrides: o.clone(), model: m.clone(), runs });
         }
         bar.finish_and_clear();
-        write_outputs(ctx, &results, &profiles)
+        let depo = match &p.deposition {
+            Some(d) => Some(run_deposition_ladder(ctx, d, &src)?),
+            None => None,
+        };
+        write_outputs(ctx, &results, &profiles, depo.as_ref())
     }
 }
 
@@ -410,53 +441,61 @@ pub fn profile_rungs(results: &[RungResult], profiles: &[(String, DemModel)]) ->
         .collect()
 }
 
-fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String, DemModel)]) -> anyhow::Result<()> {
-    let refr = &results[0];
+/// The AOR ladder as a generic [`ladder::Ladder`] (profiles marked by model equality).
+pub fn aor_ladder(results: &[RungResult], profiles: &[(String, DemModel)]) -> ladder::Ladder {
     let marks = profile_rungs(results, profiles);
-    let profile_of = |i: usize| -> String {
-        marks.iter().filter(|(_, h)| *h == Some(i)).map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(" ")
-    };
-    let points: Vec<ParetoPoint> = results
-        .iter()
-        .map(|r| ParetoPoint { x: r.mean_of(|c| c.wall_s), y: r.error(refr).0, label: r.name.clone() })
-        .collect();
-    let front = pareto_front(&points);
-    // The same against CPU time: on a loaded machine wall time is noisy (a larger run can
-    // take less wall time than a smaller one), CPU time much less so.
-    let cpu_points: Vec<ParetoPoint> = results
-        .iter()
-        .map(|r| ParetoPoint { x: r.mean_of(|c| c.cpu_s), y: r.error(refr).0, label: r.name.clone() })
-        .collect();
-    let cpu_front = pareto_front(&cpu_points);
+    ladder::Ladder {
+        quantity: ladder::Quantity {
+            scene: "AOR scene".into(),
+            name: "AOR".into(),
+            unit: "°".into(),
+            csv_stem: "aor".into(),
+            csv_unit: "deg".into(),
+        },
+        rows: results
+            .iter()
+            .enumerate()
+            .map(|(i, r)| ladder::Row {
+                name: r.name.clone(),
+                overrides: r.overrides.clone(),
+                runs: r
+                    .runs
+                    .iter()
+                    .map(|c| ladder::Run {
+                        seed: c.seed,
+                        value: c.aor_deg,
+                        wall_s: c.wall_s,
+                        cpu_s: c.cpu_s,
+                        particle_steps: c.particle_steps,
+                        error: c.error.clone(),
+                    })
+                    .collect(),
+                profiles: marks.iter().filter(|(_, h)| *h == Some(i)).map(|(n, _)| n.clone()).collect(),
+            })
+            .collect(),
+    }
+}
 
-    let mut csv = String::from(
-        "rung,overrides,seeds,aor_mean_deg,aor_sd_deg,abs_error_deg,error_se_deg,wall_s_per_run,cpu_s_per_run,particle_steps_per_run,spheres,dt_s,at_rest_runs,iso_readings,failed_runs,on_front_wall,on_front_cpu,profile,failure\n",
-    );
+fn write_outputs(
+    ctx: &StageContext,
+    results: &[RungResult],
+    profiles: &[(String, DemModel)],
+    depo: Option<&ladder::Ladder>,
+) -> anyhow::Result<()> {
+    let lad = aor_ladder(results, profiles);
+    let extra = |row: &ladder::Row| -> Vec<(String, String)> {
+        let r = results.iter().find(|r| r.name == row.name).expect("every row is a rung");
+        vec![
+            ("spheres".into(), r.runs[0].spheres.to_string()),
+            ("dt_s".into(), r.runs[0].dt.to_string()),
+            ("at_rest_runs".into(), r.runs.iter().filter(|c| c.at_rest).count().to_string()),
+            ("iso_readings".into(), r.runs.iter().filter(|c| c.iso).count().to_string()),
+        ]
+    };
+    std::fs::write(ctx.out("fidelity.csv")?, lad.csv(&extra))?;
     let mut runs_csv =
         String::from("rung,seed,aor_deg,wall_s,cpu_s,particle_steps,spheres,dt_s,at_rest,iso_reading,error\n");
-    for (i, r) in results.iter().enumerate() {
-        let (m, s) = r.aor();
-        let (e, se) = r.error(refr);
-        let seeds: Vec<String> = r.runs.iter().map(|c| c.seed.to_string()).collect();
-        writeln!(
-            csv,
-            "{},\"{}\",{},{m},{s},{e},{se},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
-            r.name,
-            overrides_text(&r.overrides).replace('"', "'"),
-            seeds.join(" "),
-            r.mean_of(|c| c.wall_s),
-            r.mean_of(|c| c.cpu_s),
-            r.mean_of(|c| c.particle_steps),
-            r.runs[0].spheres,
-            r.runs[0].dt,
-            r.runs.iter().filter(|c| c.at_rest).count(),
-            r.runs.iter().filter(|c| c.iso).count(),
-            r.failures().0,
-            front.contains(&i),
-            cpu_front.contains(&i),
-            profile_of(i),
-            r.failures().1.unwrap_or("")
-        )?;
+    for r in results {
         for c in &r.runs {
             writeln!(
                 runs_csv,
@@ -475,165 +514,82 @@ fn write_outputs(ctx: &StageContext, results: &[RungResult], profiles: &[(String
             )?;
         }
     }
-    std::fs::write(ctx.out("fidelity.csv")?, csv)?;
     std::fs::write(ctx.out("fidelity_runs.csv")?, runs_csv)?;
-    let wall_panel = pareto_panel(results, &points, &front, &marks, "wall time per run (s)")?;
-    let cpu_panel = pareto_panel(results, &cpu_points, &cpu_front, &marks, "CPU time per run (s, all threads)")?;
-    Figure::new(vec![Panel::Xy(wall_panel), Panel::Xy(cpu_panel)], 2).write_svg(&ctx.out("fidelity_pareto.svg")?)?;
-    let mut text = notes(results, &points, &front, &marks, "wall time");
-    text.push_str(&profile_lines(results, &cpu_points, &cpu_front, &marks, "CPU time"));
+    Figure::new(vec![Panel::Xy(lad.panel(ladder::Cost::Wall)), Panel::Xy(lad.panel(ladder::Cost::Cpu))], 2)
+        .write_svg(&ctx.out("fidelity_pareto.svg")?)?;
+    let names: Vec<String> = profiles.iter().map(|(n, _)| n.clone()).collect();
+    let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds one at a time in this process; wall and CPU time per run are measured (they vary with the machine's load: the outputs of this stage are not bit-reproducible). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n\n## AOR scene\n\nEach rung is the chain's model (`pb/model.json`, this profile's) with its overrides.\n\n");
+    text.push_str(&lad.notes(&names));
+    if let Some(d) = depo {
+        text.push_str("\n## Deposition scene\n\nEach rung is the deposition stage's model (its `scene` and `layer` parameters, read from its manifest, with its contacts.json and the psd samples) with its overrides, on one powder; the quantity is the layer-surface σ (mean over the sections of a run; mean ± sd over seeds).\n\n");
+        text.push_str(&d.notes(&d.rows.iter().flat_map(|r| r.profiles.clone()).collect::<std::collections::BTreeSet<_>>().into_iter().collect::<Vec<_>>()));
+    }
     std::fs::write(ctx.out("report_notes.md")?, text)?;
     Ok(())
 }
 
-fn pareto_panel(
-    results: &[RungResult],
-    points: &[ParetoPoint],
-    front: &[usize],
-    marks: &[(String, Option<usize>)],
-    x_label: &str,
-) -> anyhow::Result<XyChart> {
-    let refr = &results[0];
-    let (_, sr) = refr.aor();
-    let n = refr.runs.len() as f64;
-    // Error bars: ± the standard error of the difference, drawn as vertical segments.
-    // Only rungs with an error (no stopped run) are drawn; they set the axis range.
-    let xs: Vec<f64> =
-        points.iter().filter(|q| q.y.is_finite()).map(|q| q.x).filter(|x| x.is_finite() && *x > 0.0).collect();
-    let (xlo, xhi) = match xs.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x))) {
-        (a, b) if a.is_finite() && b > 0.0 => (a, b),
-        _ => (0.1, 10.0),
+/// Run the deposition ladder (module [`deposition`]) and write its CSVs and chart;
+/// returns the ladder for the notes.
+fn run_deposition_ladder(
+    ctx: &StageContext,
+    d: &deposition::DepositionLadderParams,
+    src: &str,
+) -> anyhow::Result<ladder::Ladder> {
+    use deposition as dp;
+    let bad = |key: &str, m: String| anyhow::Error::new(InputError::new(src, key, m));
+    let mpath = ctx.input("deposition", crate::pipeline::manifest::MANIFEST).map_err(|e| {
+        bad("deposition", format!("the deposition ladder needs `deposition` (and `psd`) among [stage.fidelity] inputs in pipeline.toml: {e}"))
+    })?;
+    let manifest: crate::pipeline::manifest::Manifest = serde_json::from_str(&std::fs::read_to_string(&mpath)?)?;
+    let sp = &manifest.params;
+    let base = dp::deposition_base(sp).map_err(|m| bad("deposition", m))?;
+    let contacts: Value = serde_json::from_str(&std::fs::read_to_string(ctx.input("deposition", "contacts.json")?)?)?;
+    let inputs = dp::DepositionInputs {
+        solids: dp::solids_from_params(sp).map_err(|m| bad("deposition", m))?,
+        contacts: dp::contacts_from_json(&contacts).map_err(|m| bad("deposition", m))?,
+        powder: dp::powder_from_params(sp, &d.powder).map_err(|m| bad("deposition.powder", m))?,
+        peek_diameters_um: crate::stages::psd::read_samples(&ctx.input("psd", "peek_samples.csv")?)?,
+        cf_lengths_um: crate::stages::psd::read_samples(&ctx.input("psd", "cf_samples.csv")?)?,
     };
-    let mut c = XyChart::new(
-        format!("AOR scene: |AOR error| vs the reference against {}", x_label.split(" (").next().unwrap_or(x_label)),
-        Axis::log(x_label).with_range(xlo / 1.5, xhi * 1.5),
-        Axis::linear("|mean AOR - reference mean| (°)"),
-    )
-    .with_series(
-        Series::new("rungs (mean over seeds)", points.iter().map(|q| (q.x, q.y)).collect(), SeriesStyle::Scatter)
-            .with_colour(0),
-    )
-    .with_series(
-        Series::new("Pareto front", front.iter().map(|&i| (points[i].x, points[i].y)).collect(), SeriesStyle::Dashed)
-            .with_colour(1),
-    );
-    for (i, q) in points.iter().enumerate() {
-        if !q.y.is_finite() {
-            continue;
-        }
-        let (_, se) = results[i].error(refr);
-        if se.is_finite() && se > 0.0 {
-            c = c.with_series(
-                Series::new("", vec![(q.x, (q.y - se).max(0.0)), (q.x, q.y + se)], SeriesStyle::Line).with_colour(0),
-            );
-        }
-        let tags: Vec<String> = marks.iter().filter(|(_, h)| *h == Some(i)).map(|(n, _)| format!("[{n}]")).collect();
-        c = c.with_annotation((q.x, q.y), format!("{} {}", q.label, tags.join(" ")).trim_end().to_string());
+    let reference = dp::deposition_model(&base, &d.reference).map_err(|m| bad("deposition.reference", m))?;
+    let mut ladder: Vec<(String, Overrides, dp::DepositionModel)> =
+        vec![("reference".into(), d.reference.clone(), reference)];
+    for (i, r) in d.rungs.iter().enumerate() {
+        let (m, o) =
+            dp::deposition_rung_model(&base, d, r).map_err(|m| bad(&format!("deposition.rungs[{i}]"), m))?;
+        ladder.push((r.name.clone(), o, m));
     }
-    let noise = 2.0 * sr * (2.0 / n).sqrt();
-    if noise.is_finite() {
-        c = c.with_series(
-            Series::new(
-                "2 x packing noise of a difference (reference sd)",
-                vec![(xlo / 1.5, noise), (xhi * 1.5, noise)],
-                SeriesStyle::Dashed,
-            )
-            .with_colour(3),
+    let mut profiles = Vec::new();
+    for (name, o) in &d.profiles {
+        profiles.push((
+            name.clone(),
+            dp::deposition_model(&base, o).map_err(|m| bad(&format!("deposition.profiles.{name}"), m))?,
+        ));
+    }
+    let total = (ladder.len() * d.seeds.len()) as u64;
+    if !ctx.quiet() {
+        eprintln!(
+            "  fidelity: deposition ladder ({}): {} rungs x {} seeds = {total} deposition runs",
+            d.powder,
+            ladder.len(),
+            d.seeds.len()
         );
     }
-    for (k, (name, hit)) in marks.iter().enumerate() {
-        if let Some(i) = hit {
-            c = c.with_series(
-                Series::new(format!("{name} profile's model"), vec![(points[*i].x, points[*i].y)], SeriesStyle::Paper)
-                    .with_colour(4 + k),
-            );
+    let bar = ctx.progress(total, "fidelity: deposition runs");
+    let mut rungs = Vec::new();
+    for (name, o, m) in ladder {
+        let mut runs = Vec::new();
+        for &seed in &d.seeds {
+            runs.push(dp::run_one(&m, &inputs, seed));
+            bar.inc(1);
         }
+        rungs.push(dp::DepositionRung { name, overrides: o, model: m, runs });
     }
-    Ok(c)
-}
-
-/// Where a point sits relative to the front: on it, or the first rung that dominates it.
-fn front_status(points: &[ParetoPoint], front: &[usize], i: usize) -> String {
-    if front.contains(&i) {
-        return "on the Pareto front".into();
-    }
-    let q = &points[i];
-    let dom: Vec<&str> = points
-        .iter()
-        .enumerate()
-        .filter(|(j, o)| *j != i && o.x <= q.x && o.y <= q.y && (o.x < q.x || o.y < q.y))
-        .map(|(_, o)| o.label.as_str())
-        .collect();
-    format!("OFF the front: dominated by {}", dom.join(", "))
-}
-
-fn notes(
-    results: &[RungResult],
-    points: &[ParetoPoint],
-    front: &[usize],
-    marks: &[(String, Option<usize>)],
-    measure: &str,
-) -> String {
-    let refr = &results[0];
-    let (mr, sr) = refr.aor();
-    let mut s = String::from("Speed against accuracy of the AOR scene (stage `fidelity`, docs/fidelity.md).\n\n");
-    let _ = writeln!(
-        s,
-        "Reference: {} ({} seeds): AOR {mr:.2} ± {sr:.2}° (mean ± sd over packing seeds). Each rung is the chain's model (`pb/model.json`, this profile's) with its overrides; error = |mean − reference mean|, ± its standard error. Wall time and CPU time per run are measured (they vary with the machine's load; the outputs of this stage are not bit-reproducible).\n",
-        overrides_text(&refr.overrides),
-        refr.runs.len()
-    );
-    let _ = writeln!(
-        s,
-        "| rung | overrides | AOR (°) | abs(error) (°) | wall (s/run) | CPU (s/run) | particle-steps | front ({measure}) |\n|---|---|---:|---:|---:|---:|---:|---|"
-    );
-    for (i, r) in results.iter().enumerate() {
-        let (m, sd) = r.aor();
-        let (e, se) = r.error(refr);
-        let _ = writeln!(
-            s,
-            "| {} | `{}` | {m:.2} ± {sd:.2} | {e:.2} ± {se:.2} | {:.2} | {:.2} | {:.3e} | {} |",
-            r.name,
-            overrides_text(&r.overrides),
-            r.mean_of(|c| c.wall_s),
-            r.mean_of(|c| c.cpu_s),
-            r.mean_of(|c| c.particle_steps),
-            match r.failures() {
-                (0, _) if front.contains(&i) => "yes".to_string(),
-                (0, _) => "no".to_string(),
-                (n, m) => format!("— ({n} run(s) stopped: {})", m.unwrap_or("")),
-            }
-        );
-    }
-    s.push_str(&profile_lines(results, points, front, marks, measure));
-    s
-}
-
-fn profile_lines(
-    results: &[RungResult],
-    points: &[ParetoPoint],
-    front: &[usize],
-    marks: &[(String, Option<usize>)],
-    measure: &str,
-) -> String {
-    let refr = &results[0];
-    let mut s = format!("\nThe profiles' own models, error against {measure} per run:\n\n");
-    for (name, hit) in marks {
-        match hit {
-            Some(i) => {
-                let (e, se) = results[*i].error(refr);
-                let _ = writeln!(
-                    s,
-                    "- **{name}**: rung `{}`, error {e:.2} ± {se:.2}°, {:.2} s {measure} per run: {}.",
-                    results[*i].name,
-                    points[*i].x,
-                    front_status(points, front, *i)
-                );
-            }
-            None => {
-                let _ = writeln!(s, "- **{name}**: its model is not on this ladder (no rung equals it).");
-            }
-        }
-    }
-    s
+    bar.finish_and_clear();
+    let lad = dp::depo_ladder(&rungs, &profiles, &d.powder);
+    std::fs::write(ctx.out("deposition_fidelity.csv")?, lad.csv(&|row| dp::extra_columns(&rungs, row)))?;
+    std::fs::write(ctx.out("deposition_fidelity_runs.csv")?, dp::runs_csv(&rungs))?;
+    Figure::new(vec![Panel::Xy(lad.panel(ladder::Cost::Wall)), Panel::Xy(lad.panel(ladder::Cost::Cpu))], 2)
+        .write_svg(&ctx.out("deposition_pareto.svg")?)?;
+    Ok(lad)
 }

@@ -4,10 +4,17 @@
 //! model); every rung of every profile's ladder is a valid model of that profile's chain (so a changed scene is caught here, not at run
 //! time); the standard ladder contains the standard and the quick profiles' models; the JSON-path
 //! overrides refuse unknown paths and wrong types; a "gamma unscaled" rung has
-//! γ_sim = γ k^p exactly; bad parameters are one-line input errors.
+//! γ_sim = γ k^p exactly; bad parameters are one-line input errors. The same for the
+//! deposition ladder: declared deposition models equal pipeline.toml's per profile, every
+//! rung is a valid scene and each profile's ladder holds its own model.
 
 use repro::pipeline::config::PipelineConfig;
 use repro::stages::calibration::DemModel;
+use repro::pipeline::canonical::table_to_json;
+use repro::stages::fidelity::deposition::{
+    contacts_from_json, deposition_base, deposition_model, deposition_rung_model, powder_from_params,
+    solids_from_params,
+};
 use repro::stages::fidelity::{apply_overrides, mean_sd, overridden_model, rung_model, FidelityParams, Overrides};
 use repro::stages::pb::PbParams;
 use std::path::Path;
@@ -130,4 +137,113 @@ fn bad_parameters_are_input_errors() {
     assert!(e.key.starts_with("rungs["), "{e}");
     let e = parse(&good.replace("profile = \"quick\"", "profile = \"quik\"")).unwrap_err();
     assert!(e.key.ends_with("profile"), "{e}");
+}
+
+// ---- the deposition ladder ----
+
+fn depo_base(cfg: &PipelineConfig, profile: &str) -> serde_json::Value {
+    let p = cfg.stage_params(root(), "deposition", Some(profile)).unwrap();
+    deposition_base(&table_to_json(p.table())).unwrap()
+}
+
+#[test]
+fn declared_deposition_profile_models_equal_the_deposition_models_of_pipeline_toml() {
+    let cfg = PipelineConfig::load(root()).unwrap();
+    for run in ["quick", "standard", "paper"] {
+        let base = depo_base(&cfg, run);
+        let d = fidelity(&cfg, run).deposition.unwrap_or_else(|| panic!("{run}: no deposition ladder"));
+        assert!(d.profiles.contains_key("quick") && d.profiles.contains_key("standard"), "{run}");
+        for (q, o) in &d.profiles {
+            let want = deposition_model(&depo_base(&cfg, q), &Overrides::new()).unwrap();
+            let got = deposition_model(&base, o).unwrap();
+            assert_eq!(got, want, "running {run}: declared deposition model of {q} differs from pipeline.toml's");
+        }
+    }
+}
+
+#[test]
+fn every_deposition_rung_is_valid_and_the_ladders_hold_their_profiles() {
+    let cfg = PipelineConfig::load(root()).unwrap();
+    for run in ["quick", "standard", "paper"] {
+        let base = depo_base(&cfg, run);
+        let d = fidelity(&cfg, run).deposition.unwrap();
+        // The powder is one of the deposition stage's.
+        let sp = table_to_json(cfg.stage_params(root(), "deposition", Some(run)).unwrap().table());
+        powder_from_params(&sp, &d.powder).unwrap();
+        let reference = deposition_model(&base, &d.reference).unwrap();
+        let rungs: Vec<_> = d
+            .rungs
+            .iter()
+            .map(|r| deposition_rung_model(&base, &d, r).unwrap_or_else(|e| panic!("{run} / {}: {e}", r.name)).0)
+            .collect();
+        for (r, m) in d.rungs.iter().zip(&rungs) {
+            assert!(*m != reference, "{run} / {}: identical to the reference", r.name);
+        }
+        let own = deposition_model(&base, &Overrides::new()).unwrap();
+        assert!(rungs.contains(&own), "{run}: no deposition rung equals the {run} profile's own model");
+        if run != "paper" {
+            for q in ["quick", "standard"] {
+                let m = deposition_model(&base, &d.profiles[q]).unwrap();
+                assert!(rungs.contains(&m), "{run}: the deposition ladder lacks the {q} model");
+            }
+        }
+    }
+}
+
+#[test]
+fn deposition_overrides_set_scene_and_layer_keys_and_refuse_unknown_ones() {
+    let cfg = PipelineConfig::load(root()).unwrap();
+    let base = depo_base(&cfg, "standard");
+    let mut o = Overrides::new();
+    o.insert("scene.width_mm".into(), serde_json::json!(0.3));
+    o.insert("scene.rolling".into(), serde_json::json!("epsd"));
+    o.insert("layer.sections".into(), serde_json::json!(7));
+    let m = deposition_model(&base, &o).unwrap();
+    let b = deposition_model(&base, &Overrides::new()).unwrap();
+    assert_eq!(m.scene.width_mm, 0.3);
+    assert_eq!(m.layer.sections, 7);
+    assert_ne!(m.scene.rolling, b.scene.rolling);
+    assert_eq!(m.scene.groove_depth_mm, b.scene.groove_depth_mm);
+    let mut bad = Overrides::new();
+    bad.insert("scene.widht_mm".into(), serde_json::json!(0.3));
+    assert!(deposition_model(&base, &bad).unwrap_err().contains("scene.widht_mm"));
+    let mut bad = Overrides::new();
+    bad.insert("scene.rolling".into(), serde_json::json!("spring"));
+    assert!(deposition_model(&base, &bad).is_err());
+    // An invalid value is refused by the scene's own validation.
+    let mut bad = Overrides::new();
+    bad.insert("scene.width_mm".into(), serde_json::json!(-1.0));
+    assert!(deposition_model(&base, &bad).is_err());
+}
+
+#[test]
+fn deposition_inputs_are_read_from_the_stage_records_or_refused() {
+    let cfg = PipelineConfig::load(root()).unwrap();
+    let sp = table_to_json(cfg.stage_params(root(), "deposition", Some("standard")).unwrap().table());
+    assert!(powder_from_params(&sp, "PEEK/CF_99wt%").unwrap_err().contains("PEEK/CF_99wt%"));
+    let s = solids_from_params(&sp).unwrap();
+    assert!(s.cf.youngs_modulus > s.peek.youngs_modulus);
+    let pair = |mu: f64| serde_json::json!({"mu": mu, "e": 0.5, "rolling_friction": 0.1, "surface_energy": 0.002});
+    let mut j = serde_json::json!({"pairs": {"PEEK-PEEK": pair(0.1), "CF-PEEK": pair(0.2), "CF-CF": pair(0.3),
+        "PEEK-glass": pair(0.4), "CF-glass": pair(0.5)}});
+    let c = contacts_from_json(&j).unwrap();
+    assert_eq!((c.peek_peek.mu, c.peek_cf.mu, c.cf_cf.mu, c.peek_glass.mu, c.cf_glass.mu), (0.1, 0.2, 0.3, 0.4, 0.5));
+    assert_eq!(c.cf_cf.gamma, 0.002);
+    j["pairs"]["CF-CF"]["e"] = serde_json::json!("high");
+    assert!(contacts_from_json(&j).unwrap_err().contains("CF-CF.e"));
+}
+
+#[test]
+fn a_bad_deposition_ladder_is_an_input_error() {
+    let good = std::fs::read_to_string(root().join("stages/fidelity.toml")).unwrap();
+    let parse = |text: &str| {
+        let t: toml::Table = toml::from_str(text).unwrap();
+        repro::pipeline::Params::new(t, "stages/fidelity.toml").parse::<FidelityParams>()
+    };
+    let e = parse(&good.replace("seeds = [1, 2, 3]", "seeds = [1]")).unwrap_err();
+    assert_eq!(e.key, "deposition.seeds");
+    let e = parse(&good.replace("name = \"E x 2e-5\"", "name = \"EPSD\"")).unwrap_err();
+    assert!(e.key.starts_with("deposition.rungs["), "{e}");
+    let e = parse(&good.replace("powder = \"PEEK/CF_30wt%\"", "powder = \" \"")).unwrap_err();
+    assert_eq!(e.key, "deposition.powder");
 }

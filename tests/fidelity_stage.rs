@@ -138,3 +138,109 @@ fn stage_writes_the_ladder_table_chart_and_notes() {
     let again = std::fs::read_to_string(out.join("fidelity_runs.csv")).unwrap();
     assert_eq!(aor(&again), before);
 }
+
+// ---- the deposition ladder on toy `deposition` / `psd` upstreams ----
+
+fn write_psd(ctx: &StageContext) -> anyhow::Result<()> {
+    let peek: String = (0..200).map(|i| format!("{}\n", 40.0 + (i % 20) as f64)).collect();
+    std::fs::write(ctx.out("peek_samples.csv")?, format!("size_um\n{peek}"))?;
+    std::fs::write(ctx.out("cf_samples.csv")?, "size_um\n40\n60\n")?;
+    Ok(())
+}
+
+fn write_contacts(ctx: &StageContext) -> anyhow::Result<()> {
+    let pair = serde_json::json!({"mu": 0.5, "e": 0.5, "rolling_friction": 0.1, "surface_energy": 0.0});
+    let j = serde_json::json!({"pairs": {"PEEK-PEEK": pair, "CF-PEEK": pair, "CF-CF": pair, "PEEK-glass": pair, "CF-glass": pair}});
+    std::fs::write(ctx.out("contacts.json")?, j.to_string())?;
+    Ok(())
+}
+
+/// A tiny PEEK deposition (0.1 mm groove, short relaxation): the stage's own scene
+/// parameters (stages/deposition.toml, shrunk), so that the run takes about a second.
+fn toy_deposition_params() -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cfg = PipelineConfig::load(root).unwrap();
+    let mut t = cfg.stage_params(root, "deposition", Some("quick")).unwrap().table().clone();
+    let scene = t.get_mut("scene").unwrap().as_table_mut().unwrap();
+    for (k, v) in [
+        ("groove_depth_mm", 0.1),
+        ("groove_length_mm", 0.2),
+        ("relax_max_time_s", 0.002),
+        ("settle_time_s", 0.001),
+    ] {
+        scene.insert(k.into(), toml::Value::Float(v));
+    }
+    toml::to_string(&t).unwrap()
+}
+
+const DEPO_LADDER: &str = r#"
+[deposition]
+powder = "PEEK"
+seeds = [1, 2]
+reference = { "scene.dt_rayleigh_fraction" = 0.2 }
+rungs = [
+    { name = "toy depo", profile = "toy" },
+    { name = "toy E x 4", overrides = { "scene.youngs_scale" = 2.0e-5 } },
+]
+[deposition.profiles.toy]
+"scene.groove_depth_mm" = 0.1
+"#;
+
+#[test]
+fn stage_writes_the_deposition_ladder_from_the_deposition_stage_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::fs::create_dir_all(dir.join("stages")).unwrap();
+    std::fs::create_dir_all(dir.join("paper_tables")).unwrap();
+    std::fs::copy(src.join("paper_tables/table02_pb_factors.csv"), dir.join("paper_tables/table02_pb_factors.csv"))
+        .unwrap();
+    std::fs::write(
+        dir.join("pipeline.toml"),
+        "[stage.pb]\ninputs = []\n[stage.ga]\ninputs = []\n[stage.psd]\ninputs = []\n[stage.deposition]\ninputs = []\n[stage.fidelity]\ninputs = [\"pb\", \"ga\", \"paper_tables\", \"deposition\", \"psd\"]\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("stages/fidelity.toml"), format!("{PARAMS}{DEPO_LADDER}")).unwrap();
+    std::fs::write(dir.join("stages/deposition.toml"), toy_deposition_params()).unwrap();
+    let reg: Vec<Box<dyn Stage>> = vec![
+        Box::new(Toy("pb", write_pb)),
+        Box::new(Toy("ga", write_ga)),
+        Box::new(Toy("psd", write_psd)),
+        Box::new(Toy("deposition", write_contacts)),
+        Box::new(repro::stages::fidelity::Fidelity),
+    ];
+    let p = Pipeline::load(dir, None, reg).unwrap().with_options(RunOptions { quiet: true, wait_for_lock: true });
+    let r = p.run_all().unwrap();
+    assert!(r.is_ok(), "{:?}", r.failures());
+    let out = dir.join("results/fidelity");
+    let csv = std::fs::read_to_string(out.join("deposition_fidelity.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    let hdr: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| hdr.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    assert_eq!(rows[0][0], "reference");
+    let runs = std::fs::read_to_string(out.join("deposition_fidelity_runs.csv")).unwrap();
+    assert_eq!(rows[0][col("abs_error_um")], "0", "{runs}");
+    // The toy profile's declared model (groove 0.1 mm) is the base model: rung "toy depo".
+    assert_eq!(rows[1][0], "toy depo");
+    assert_eq!(rows[1][col("profile")], "toy", "{csv}");
+    assert_eq!(rows[2][col("profile")], "", "{csv}");
+    // Every run produced a finite, positive sigma and a cost.
+    let runs = std::fs::read_to_string(out.join("deposition_fidelity_runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 3 * 2, "{runs}");
+    for l in runs.lines().skip(1) {
+        let c: Vec<&str> = l.split(',').collect();
+        let sigma: f64 = c[2].parse().unwrap();
+        let steps: f64 = c[5].parse().unwrap();
+        assert!(sigma.is_finite() && sigma > 0.0 && steps > 0.0, "{l}");
+    }
+    // A 4x stiffer scene takes more steps (T_R ∝ E^-1/2) from the same seed.
+    let steps_of = |rung: &str| -> f64 {
+        runs.lines().find(|l| l.starts_with(&format!("{rung},1,"))).unwrap().split(',').nth(7).unwrap().parse().unwrap()
+    };
+    assert!(steps_of("toy E x 4") > 1.5 * steps_of("toy depo"), "{runs}");
+    let svg = std::fs::read_to_string(out.join("deposition_pareto.svg")).unwrap();
+    assert!(svg.contains("Deposition scene") && svg.contains("Pareto front"));
+    let notes = std::fs::read_to_string(out.join("report_notes.md")).unwrap();
+    assert!(notes.contains("## Deposition scene") && notes.contains("**toy**: rung `toy depo`"), "{notes}");
+}

@@ -8,9 +8,9 @@
 //! deposition ladder: declared deposition models equal pipeline.toml's per profile, every
 //! rung is a valid scene and each profile's ladder holds its own model.
 
+use repro::pipeline::canonical::table_to_json;
 use repro::pipeline::config::PipelineConfig;
 use repro::stages::calibration::DemModel;
-use repro::pipeline::canonical::table_to_json;
 use repro::stages::fidelity::deposition::{
     contacts_from_json, deposition_base, deposition_model, deposition_rung_model, powder_from_params,
     solids_from_params,
@@ -135,6 +135,12 @@ fn bad_parameters_are_input_errors() {
     assert_eq!(e.key, "point");
     let e = parse(&good.replace("name = \"N 1500\"", "name = \"k 60\"")).unwrap_err();
     assert!(e.key.starts_with("rungs["), "{e}");
+    // A rung's own seeds: 2..=64 distinct, like the ladder's.
+    let e = parse(&good.replace("name = \"N 1500\"", "name = \"N 1500\"\nseeds = [7]")).unwrap_err();
+    assert_eq!(e.key, "rungs[2].seeds", "{e}");
+    let p = parse(&good.replace("name = \"N 1500\"", "name = \"N 1500\"\nseeds = [7, 8, 9]")).unwrap();
+    assert_eq!(p.rungs[2].seeds(&p.seeds), &[7, 8, 9]);
+    assert_eq!(p.rungs[1].seeds(&p.seeds), &p.seeds[..]);
     let e = parse(&good.replace("profile = \"quick\"", "profile = \"quik\"")).unwrap_err();
     assert!(e.key.ends_with("profile"), "{e}");
 }

@@ -162,12 +162,9 @@ fn toy_deposition_params() -> String {
     let cfg = PipelineConfig::load(root).unwrap();
     let mut t = cfg.stage_params(root, "deposition", Some("quick")).unwrap().table().clone();
     let scene = t.get_mut("scene").unwrap().as_table_mut().unwrap();
-    for (k, v) in [
-        ("groove_depth_mm", 0.1),
-        ("groove_length_mm", 0.2),
-        ("relax_max_time_s", 0.002),
-        ("settle_time_s", 0.001),
-    ] {
+    for (k, v) in
+        [("groove_depth_mm", 0.1), ("groove_length_mm", 0.2), ("relax_max_time_s", 0.002), ("settle_time_s", 0.001)]
+    {
         scene.insert(k.into(), toml::Value::Float(v));
     }
     toml::to_string(&t).unwrap()
@@ -242,5 +239,5 @@ fn stage_writes_the_deposition_ladder_from_the_deposition_stage_model() {
     let svg = std::fs::read_to_string(out.join("deposition_pareto.svg")).unwrap();
     assert!(svg.contains("Deposition scene") && svg.contains("Pareto front"));
     let notes = std::fs::read_to_string(out.join("report_notes.md")).unwrap();
-    assert!(notes.contains("## Deposition scene") && notes.contains("**toy**: rung `toy depo`"), "{notes}");
+    assert!(notes.contains("### Deposition scene") && notes.contains("**toy**: rung `toy depo`"), "{notes}");
 }

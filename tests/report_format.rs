@@ -50,3 +50,14 @@ fn svg_embedding_strips_namespaces_and_refuses_external_resources() {
     let script = "<svg><script>alert(1)</script></svg>";
     assert!(matches!(embed_svg(script), Embedded::Refused(_)));
 }
+
+#[test]
+fn notes_headings_become_h4_and_hashes_without_a_space_stay_text() {
+    let h = repro::report::format::markdown_to_html(
+        "intro line\n### AOR scene\n| a | b |\n|---|---|\n| 1 | 2 |\n#hashtag <x>\n",
+    );
+    assert!(h.contains("<p>intro line</p>"), "{h}");
+    assert!(h.contains("<h4>AOR scene</h4>"), "{h}");
+    assert!(h.find("<h4>").unwrap() < h.find("<table>").unwrap(), "{h}");
+    assert!(h.contains("#hashtag &lt;x&gt;") && !h.contains("<h4>hashtag"), "{h}");
+}

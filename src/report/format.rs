@@ -221,7 +221,8 @@ fn md_inline(s: &str) -> String {
 
 /// A small Markdown subset to HTML, for the notes stages write for the report:
 /// paragraphs, `|`-tables (the `|---|` rule line dropped, the first row a header),
-/// `- ` lists, `` `code` `` and `**bold**`. Everything else is escaped text.
+/// `- ` lists, `#` headings (any level, rendered as `<h4>`: they sit under the stage's
+/// own heading), `` `code` `` and `**bold**`. Everything else is escaped text.
 pub fn markdown_to_html(md: &str) -> String {
     let mut o = String::new();
     let mut para: Vec<String> = Vec::new();
@@ -274,8 +275,12 @@ pub fn markdown_to_html(md: &str) -> String {
     };
     for line in md.lines() {
         let t = line.trim();
+        let heading = t.strip_prefix('#').map(|h| h.trim_start_matches('#'));
         if t.is_empty() {
             flush(&mut o, &mut para, &mut table, &mut list);
+        } else if let Some(h) = heading.filter(|h| h.starts_with(' ')) {
+            flush(&mut o, &mut para, &mut table, &mut list);
+            o.push_str(&format!("<h4>{}</h4>\n", md_inline(h.trim())));
         } else if t.starts_with('|') {
             if !para.is_empty() || !list.is_empty() {
                 let mut tb = std::mem::take(&mut table);

@@ -306,11 +306,8 @@ pub fn runs_csv(rungs: &[DepositionRung]) -> String {
 pub fn extra_columns(rungs: &[DepositionRung], row: &Row) -> Vec<(String, String)> {
     let r = rungs.iter().find(|r| r.name == row.name).expect("every row is a rung");
     let ok: Vec<&DepositionRun> = r.runs.iter().filter(|c| c.run.error.is_none()).collect();
-    let strays = if ok.is_empty() {
-        f64::NAN
-    } else {
-        ok.iter().map(|c| c.strays as f64).sum::<f64>() / ok.len() as f64
-    };
+    let strays =
+        if ok.is_empty() { f64::NAN } else { ok.iter().map(|c| c.strays as f64).sum::<f64>() / ok.len() as f64 };
     vec![
         ("spheres".into(), r.runs[0].spheres.to_string()),
         ("dt_s".into(), r.runs[0].dt.to_string()),

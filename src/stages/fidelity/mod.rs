@@ -53,6 +53,30 @@ pub struct Rung {
     /// Overrides of `model.json` (after `profile`; empty: the running profile's model).
     #[serde(default)]
     pub overrides: Overrides,
+    /// This rung's packing seeds instead of the ladder's (more seeds on the rungs that
+    /// decide where a profile's model sits; 2..=64, distinct).
+    #[serde(default)]
+    pub seeds: Option<Vec<u64>>,
+}
+
+impl Rung {
+    /// The seeds this rung runs: its own, else the ladder's.
+    pub fn seeds<'a>(&'a self, ladder: &'a [u64]) -> &'a [u64] {
+        self.seeds.as_deref().unwrap_or(ladder)
+    }
+}
+
+fn check_seeds(key: &str, seeds: &[u64]) -> Result<(), FieldError> {
+    if seeds.len() < 2 || seeds.len() > 64 {
+        return Err(FieldError::new(key, "must hold 2..=64 packing seeds (the error needs a spread)"));
+    }
+    let mut s = seeds.to_vec();
+    s.sort_unstable();
+    s.dedup();
+    if s.len() != seeds.len() {
+        return Err(FieldError::new(key, "must be distinct"));
+    }
+    Ok(())
 }
 
 /// Parameters (`stages/fidelity.toml`).
@@ -89,15 +113,7 @@ pub fn validate_rungs(
     reference: &Overrides,
     profiles: &BTreeMap<String, Overrides>,
 ) -> Result<(), FieldError> {
-    if seeds.len() < 2 || seeds.len() > 64 {
-        return Err(FieldError::new("seeds", "must hold 2..=64 packing seeds (the error needs a spread)"));
-    }
-    let mut s = seeds.to_vec();
-    s.sort_unstable();
-    s.dedup();
-    if s.len() != seeds.len() {
-        return Err(FieldError::new("seeds", "must be distinct"));
-    }
+    check_seeds("seeds", seeds)?;
     if rungs.is_empty() {
         return Err(FieldError::new("rungs", "must list at least one rung"));
     }
@@ -108,6 +124,9 @@ pub fn validate_rungs(
         }
         if !names.insert(r.name.as_str()) || r.name == "reference" {
             return Err(FieldError::new(format!("rungs[{i}].name"), format!("duplicate name {:?}", r.name)));
+        }
+        if let Some(s) = &r.seeds {
+            check_seeds(&format!("rungs[{i}].seeds"), s)?;
         }
         if let Some(p) = &r.profile {
             if !profiles.contains_key(p) {
@@ -331,11 +350,11 @@ impl Stage for Fidelity {
         let values = point_values(ctx, &p.point, &factors)?;
         let bad = |key: &str, m: String| anyhow::Error::new(InputError::new(&src, key, m));
         let reference = overridden_model(&file.model, &p.reference).map_err(|m| bad("reference", m))?;
-        let mut ladder: Vec<(String, Overrides, DemModel)> =
-            vec![("reference".into(), p.reference.clone(), reference.clone())];
+        let mut ladder: Vec<(String, Overrides, DemModel, Vec<u64>)> =
+            vec![("reference".into(), p.reference.clone(), reference.clone(), p.seeds.clone())];
         for (i, r) in p.rungs.iter().enumerate() {
             let (m, o) = rung_model(&file.model, &p, r).map_err(|m| bad(&format!("rungs[{i}]"), m))?;
-            ladder.push((r.name.clone(), o, m));
+            ladder.push((r.name.clone(), o, m, r.seeds(&p.seeds).to_vec()));
         }
         let mut profiles: Vec<(String, DemModel)> = Vec::new();
         for (name, o) in &p.profiles {
@@ -348,33 +367,32 @@ impl Stage for Fidelity {
         if !ctx.quiet() {
             let est: f64 = ladder
                 .iter()
-                .map(|(_, _, m)| {
+                .map(|(_, _, m, seeds)| {
                     let mf = ModelFile { model: m.clone(), inputs: file.inputs.clone() };
                     super::calibration::estimated_seconds(
                         &mf,
-                        p.seeds.len(),
+                        seeds.len(),
                         p.cf_mass_fraction,
                         rayon::current_num_threads(),
                     )
                 })
                 .sum();
             eprintln!(
-                "  fidelity: {} rungs x {} seeds = {} DEM AOR runs, estimated {est:.0} s (upper bound)",
+                "  fidelity: {} rungs, {} DEM AOR runs, estimated {est:.0} s (upper bound)",
                 ladder.len(),
-                p.seeds.len(),
-                ladder.len() * p.seeds.len()
+                ladder.iter().map(|l| l.3.len()).sum::<usize>()
             );
         }
-        let total = (ladder.len() * p.seeds.len()) as u64;
+        let total = ladder.iter().map(|l| l.3.len()).sum::<usize>() as u64;
         let bar = ctx.progress(total, "fidelity: AOR runs");
         let mut results = Vec::new();
-        for (name, o, m) in &ladder {
+        for (name, o, m, seeds) in &ladder {
             let mf = ModelFile { model: m.clone(), inputs: file.inputs.clone() };
             let mut runs = Vec::new();
             // One case at a time, in this process and past the case store, so that each
             // run's wall and CPU time are its own (a cached or remote case would time
             // nothing; the engine parallelises inside a run).
-            for &seed in &p.seeds {
+            for &seed in seeds {
                 let input = AorCaseInput {
                     model: mf.clone(),
                     factors: factors.clone(),
@@ -518,11 +536,20 @@ fn write_outputs(
     Figure::new(vec![Panel::Xy(lad.panel(ladder::Cost::Wall)), Panel::Xy(lad.panel(ladder::Cost::Cpu))], 2)
         .write_svg(&ctx.out("fidelity_pareto.svg")?)?;
     let names: Vec<String> = profiles.iter().map(|(n, _)| n.clone()).collect();
-    let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds one at a time in this process; wall and CPU time per run are measured (they vary with the machine's load: the outputs of this stage are not bit-reproducible). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n\n## AOR scene\n\nEach rung is the chain's model (`pb/model.json`, this profile's) with its overrides.\n\n");
+    let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds one at a time in this process; wall and CPU time per run are measured (they vary with the machine's load: the outputs of this stage are not bit-reproducible). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n\n### AOR scene\n\nEach rung is the chain's model (`pb/model.json`, this profile's) with its overrides.\n\n");
     text.push_str(&lad.notes(&names));
     if let Some(d) = depo {
-        text.push_str("\n## Deposition scene\n\nEach rung is the deposition stage's model (its `scene` and `layer` parameters, read from its manifest, with its contacts.json and the psd samples) with its overrides, on one powder; the quantity is the layer-surface σ (mean over the sections of a run; mean ± sd over seeds).\n\n");
-        text.push_str(&d.notes(&d.rows.iter().flat_map(|r| r.profiles.clone()).collect::<std::collections::BTreeSet<_>>().into_iter().collect::<Vec<_>>()));
+        text.push_str("\n### Deposition scene\n\nEach rung is the deposition stage's model (its `scene` and `layer` parameters, read from its manifest, with its contacts.json and the psd samples) with its overrides, on one powder; the quantity is the layer-surface σ (mean over the sections of a run; mean ± sd over seeds).\n\n");
+        text.push_str(
+            &d.notes(
+                &d.rows
+                    .iter()
+                    .flat_map(|r| r.profiles.clone())
+                    .collect::<std::collections::BTreeSet<_>>()
+                    .into_iter()
+                    .collect::<Vec<_>>(),
+            ),
+        );
     }
     std::fs::write(ctx.out("report_notes.md")?, text)?;
     Ok(())
@@ -552,12 +579,11 @@ fn run_deposition_ladder(
         cf_lengths_um: crate::stages::psd::read_samples(&ctx.input("psd", "cf_samples.csv")?)?,
     };
     let reference = dp::deposition_model(&base, &d.reference).map_err(|m| bad("deposition.reference", m))?;
-    let mut ladder: Vec<(String, Overrides, dp::DepositionModel)> =
-        vec![("reference".into(), d.reference.clone(), reference)];
+    let mut ladder: Vec<(String, Overrides, dp::DepositionModel, Vec<u64>)> =
+        vec![("reference".into(), d.reference.clone(), reference, d.seeds.clone())];
     for (i, r) in d.rungs.iter().enumerate() {
-        let (m, o) =
-            dp::deposition_rung_model(&base, d, r).map_err(|m| bad(&format!("deposition.rungs[{i}]"), m))?;
-        ladder.push((r.name.clone(), o, m));
+        let (m, o) = dp::deposition_rung_model(&base, d, r).map_err(|m| bad(&format!("deposition.rungs[{i}]"), m))?;
+        ladder.push((r.name.clone(), o, m, r.seeds(&d.seeds).to_vec()));
     }
     let mut profiles = Vec::new();
     for (name, o) in &d.profiles {
@@ -566,20 +592,15 @@ fn run_deposition_ladder(
             dp::deposition_model(&base, o).map_err(|m| bad(&format!("deposition.profiles.{name}"), m))?,
         ));
     }
-    let total = (ladder.len() * d.seeds.len()) as u64;
+    let total = ladder.iter().map(|l| l.3.len()).sum::<usize>() as u64;
     if !ctx.quiet() {
-        eprintln!(
-            "  fidelity: deposition ladder ({}): {} rungs x {} seeds = {total} deposition runs",
-            d.powder,
-            ladder.len(),
-            d.seeds.len()
-        );
+        eprintln!("  fidelity: deposition ladder ({}): {} rungs, {total} deposition runs", d.powder, ladder.len());
     }
     let bar = ctx.progress(total, "fidelity: deposition runs");
     let mut rungs = Vec::new();
-    for (name, o, m) in ladder {
+    for (name, o, m, seeds) in ladder {
         let mut runs = Vec::new();
-        for &seed in &d.seeds {
+        for &seed in &seeds {
             runs.push(dp::run_one(&m, &inputs, seed));
             bar.inc(1);
         }

@@ -253,3 +253,16 @@ fn a_bad_deposition_ladder_is_an_input_error() {
     let e = parse(&good.replace("powder = \"PEEK/CF_30wt%\"", "powder = \" \"")).unwrap_err();
     assert_eq!(e.key, "deposition.powder");
 }
+
+#[test]
+fn an_empty_aor_ladder_is_allowed_only_beside_a_deposition_ladder() {
+    let parse = |text: &str| {
+        let t: toml::Table = toml::from_str(text).unwrap();
+        repro::pipeline::Params::new(t, "stages/fidelity.toml").parse::<FidelityParams>()
+    };
+    let head = "cf_mass_fraction = 0.3\nseeds = [1, 2]\npoint = \"ga\"\nrungs = []\n";
+    assert_eq!(parse(head).unwrap_err().key, "rungs");
+    let depo = "[deposition]\npowder = \"PEEK\"\nseeds = [1, 2]\nrungs = [{ name = \"a\", overrides = { \"scene.width_mm\" = 0.3 } }]\n";
+    let p = parse(&format!("{head}{depo}")).unwrap();
+    assert!(p.rungs.is_empty() && p.deposition.is_some());
+}

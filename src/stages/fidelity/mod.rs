@@ -154,7 +154,12 @@ impl Validate for FidelityParams {
         if !matches!(self.point.as_str(), "ga" | "centre") {
             return Err(FieldError::new("point", format!("must be \"ga\" or \"centre\", got {:?}", self.point)));
         }
-        validate_rungs(&self.seeds, &self.rungs, &self.reference, &self.profiles)?;
+        if self.rungs.is_empty() && self.deposition.is_some() {
+            // The AOR ladder is off (`rungs = []`): only the deposition ladder runs.
+            check_seeds("seeds", &self.seeds)?;
+        } else {
+            validate_rungs(&self.seeds, &self.rungs, &self.reference, &self.profiles)?;
+        }
         if let Some(d) = &self.deposition {
             d.validate().map_err(|e| e.within("deposition"))?;
         }
@@ -345,15 +350,31 @@ impl Stage for Fidelity {
     fn run(&self, ctx: &StageContext) -> anyhow::Result<()> {
         let p: FidelityParams = ctx.params().parse()?;
         let src = ctx.params().source().to_string();
+        // `rungs = []` (allowed with a deposition ladder) turns the AOR ladder off: pb, ga
+        // and paper_tables are then not read.
+        let aor = if p.rungs.is_empty() { None } else { Some(run_aor_ladder(ctx, &p, &src)?) };
+        let depo = match &p.deposition {
+            Some(d) => Some(run_deposition_ladder(ctx, d, &src)?),
+            None => None,
+        };
+        write_outputs(ctx, aor.as_ref(), depo.as_ref())
+    }
+}
+
+/// The AOR ladder's measured rungs and the declared profile models.
+type AorOutcome = (Vec<RungResult>, Vec<(String, DemModel)>);
+
+fn run_aor_ladder(ctx: &StageContext, p: &FidelityParams, src: &str) -> anyhow::Result<AorOutcome> {
+    {
         let file = ModelFile::read(&ctx.input("pb", "model.json")?)?;
         let factors = read_factors(&ctx.paper_table("table02_pb_factors.csv"))?;
         let values = point_values(ctx, &p.point, &factors)?;
-        let bad = |key: &str, m: String| anyhow::Error::new(InputError::new(&src, key, m));
+        let bad = |key: &str, m: String| anyhow::Error::new(InputError::new(src, key, m));
         let reference = overridden_model(&file.model, &p.reference).map_err(|m| bad("reference", m))?;
         let mut ladder: Vec<(String, Overrides, DemModel, Vec<u64>)> =
             vec![("reference".into(), p.reference.clone(), reference.clone(), p.seeds.clone())];
         for (i, r) in p.rungs.iter().enumerate() {
-            let (m, o) = rung_model(&file.model, &p, r).map_err(|m| bad(&format!("rungs[{i}]"), m))?;
+            let (m, o) = rung_model(&file.model, p, r).map_err(|m| bad(&format!("rungs[{i}]"), m))?;
             ladder.push((r.name.clone(), o, m, r.seeds(&p.seeds).to_vec()));
         }
         let mut profiles: Vec<(String, DemModel)> = Vec::new();
@@ -440,11 +461,7 @@ impl Stage for Fidelity {
             results.push(RungResult { name: name.clone(), overrides: o.clone(), model: m.clone(), runs });
         }
         bar.finish_and_clear();
-        let depo = match &p.deposition {
-            Some(d) => Some(run_deposition_ladder(ctx, d, &src)?),
-            None => None,
-        };
-        write_outputs(ctx, &results, &profiles, depo.as_ref())
+        Ok((results, profiles))
     }
 }
 
@@ -496,10 +513,27 @@ pub fn aor_ladder(results: &[RungResult], profiles: &[(String, DemModel)]) -> la
 
 fn write_outputs(
     ctx: &StageContext,
+    aor: Option<&AorOutcome>,
+    depo: Option<&(ladder::Ladder, Vec<String>)>,
+) -> anyhow::Result<()> {
+    let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds one at a time in this process; wall and CPU time per run are measured (they vary with the machine's load: the outputs of this stage are not bit-reproducible). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n");
+    if let Some((results, profiles)) = aor {
+        text.push_str(&write_aor_outputs(ctx, results, profiles)?);
+    }
+    if let Some(d) = depo {
+        text.push_str("\n### Deposition scene\n\nEach rung is the deposition stage's model (its `scene` and `layer` parameters, read from its manifest, with its contacts.json and the psd samples) with its overrides, on one powder; the quantity is the layer-surface σ (mean over the sections of a run; mean ± sd over seeds).\n\n");
+        text.push_str(&d.0.notes(&d.1));
+    }
+    std::fs::write(ctx.out("report_notes.md")?, text)?;
+    Ok(())
+}
+
+/// Writes the AOR ladder's CSVs and chart; returns its notes section.
+fn write_aor_outputs(
+    ctx: &StageContext,
     results: &[RungResult],
     profiles: &[(String, DemModel)],
-    depo: Option<&ladder::Ladder>,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<String> {
     let lad = aor_ladder(results, profiles);
     let extra = |row: &ladder::Row| -> Vec<(String, String)> {
         let r = results.iter().find(|r| r.name == row.name).expect("every row is a rung");
@@ -536,32 +570,20 @@ fn write_outputs(
     Figure::new(vec![Panel::Xy(lad.panel(ladder::Cost::Wall)), Panel::Xy(lad.panel(ladder::Cost::Cpu))], 2)
         .write_svg(&ctx.out("fidelity_pareto.svg")?)?;
     let names: Vec<String> = profiles.iter().map(|(n, _)| n.clone()).collect();
-    let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds one at a time in this process; wall and CPU time per run are measured (they vary with the machine's load: the outputs of this stage are not bit-reproducible). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n\n### AOR scene\n\nEach rung is the chain's model (`pb/model.json`, this profile's) with its overrides.\n\n");
+    let mut text = String::from(
+        "\n### AOR scene\n\nEach rung is the chain's model (`pb/model.json`, this profile's) with its overrides.\n\n",
+    );
     text.push_str(&lad.notes(&names));
-    if let Some(d) = depo {
-        text.push_str("\n### Deposition scene\n\nEach rung is the deposition stage's model (its `scene` and `layer` parameters, read from its manifest, with its contacts.json and the psd samples) with its overrides, on one powder; the quantity is the layer-surface σ (mean over the sections of a run; mean ± sd over seeds).\n\n");
-        text.push_str(
-            &d.notes(
-                &d.rows
-                    .iter()
-                    .flat_map(|r| r.profiles.clone())
-                    .collect::<std::collections::BTreeSet<_>>()
-                    .into_iter()
-                    .collect::<Vec<_>>(),
-            ),
-        );
-    }
-    std::fs::write(ctx.out("report_notes.md")?, text)?;
-    Ok(())
+    Ok(text)
 }
 
 /// Run the deposition ladder (module [`deposition`]) and write its CSVs and chart;
-/// returns the ladder for the notes.
+/// returns the ladder and the declared profiles' names, for the notes.
 fn run_deposition_ladder(
     ctx: &StageContext,
     d: &deposition::DepositionLadderParams,
     src: &str,
-) -> anyhow::Result<ladder::Ladder> {
+) -> anyhow::Result<(ladder::Ladder, Vec<String>)> {
     use deposition as dp;
     let bad = |key: &str, m: String| anyhow::Error::new(InputError::new(src, key, m));
     let mpath = ctx.input("deposition", crate::pipeline::manifest::MANIFEST).map_err(|e| {
@@ -612,5 +634,5 @@ fn run_deposition_ladder(
     std::fs::write(ctx.out("deposition_fidelity_runs.csv")?, dp::runs_csv(&rungs))?;
     Figure::new(vec![Panel::Xy(lad.panel(ladder::Cost::Wall)), Panel::Xy(lad.panel(ladder::Cost::Cpu))], 2)
         .write_svg(&ctx.out("deposition_pareto.svg")?)?;
-    Ok(lad)
+    Ok((lad, d.profiles.keys().cloned().collect()))
 }

@@ -128,6 +128,16 @@ fn stage_writes_the_ladder_table_chart_and_notes() {
     assert_eq!(r1[col("profile")], "toy", "{csv}");
     let svg = std::fs::read_to_string(out.join("fidelity_pareto.svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("Pareto front") && svg.contains("CPU time"));
+    assert!(svg.contains("particle-steps per run"), "the deterministic cost panel");
+    // Cost counts every simulated sphere, not only those the reading keeps.
+    let rh: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+    let rc = |name: &str| rh.iter().position(|h| *h == name).unwrap();
+    for l in runs.lines().skip(1) {
+        let c = cells(l);
+        let (n, heap): (usize, usize) = (c[rc("spheres")].parse().unwrap(), c[rc("heap_spheres")].parse().unwrap());
+        let steps: f64 = c[rc("particle_steps")].parse().unwrap();
+        assert!(n >= heap && n > 0 && steps >= n as f64, "{l}");
+    }
     let notes = std::fs::read_to_string(out.join("report_notes.md")).unwrap();
     assert!(notes.contains("| tiny N 25 |") && notes.contains("**toy**: rung `tiny`"), "{notes}");
     // The AORs (not the times) are identical on a forced rebuild.

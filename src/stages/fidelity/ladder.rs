@@ -102,14 +102,21 @@ pub enum Cost {
     Wall,
     /// CPU time per run (all threads).
     Cpu,
+    /// Particle-steps per run (spheres × steps): deterministic, free of the machine's
+    /// load, blind to per-contact costs (clumps, EPSD springs).
+    Work,
 }
 
 impl Cost {
+    /// Every measure, in the chart's panel order.
+    pub const ALL: [Cost; 3] = [Cost::Wall, Cost::Cpu, Cost::Work];
+
     /// Label of the axis.
     pub fn axis_label(self) -> &'static str {
         match self {
             Cost::Wall => "wall time per run (s)",
             Cost::Cpu => "CPU time per run (s, all threads)",
+            Cost::Work => "particle-steps per run",
         }
     }
 
@@ -118,6 +125,7 @@ impl Cost {
         match self {
             Cost::Wall => "wall time",
             Cost::Cpu => "CPU time",
+            Cost::Work => "particle-steps",
         }
     }
 }
@@ -136,6 +144,7 @@ impl Ladder {
                 x: r.mean_of(|c| match cost {
                     Cost::Wall => c.wall_s,
                     Cost::Cpu => c.cpu_s,
+                    Cost::Work => c.particle_steps,
                 }),
                 y: r.error(self.reference()).0,
                 label: r.name.clone(),
@@ -193,17 +202,17 @@ impl Ladder {
         let extra_hdr: Vec<String> =
             self.rows.first().map(|r| extra(r).into_iter().map(|(h, _)| h).collect()).unwrap_or_default();
         let mut s = format!(
-            "rung,overrides,seeds,{st}_mean_{u},{st}_sd_{u},abs_error_{u},error_se_{u},wall_s_per_run,cpu_s_per_run,particle_steps_per_run,{}failed_runs,on_front_wall,on_front_cpu,profile,failure\n",
+            "rung,overrides,seeds,{st}_mean_{u},{st}_sd_{u},abs_error_{u},error_se_{u},wall_s_per_run,cpu_s_per_run,particle_steps_per_run,{}failed_runs,on_front_wall,on_front_cpu,on_front_particle_steps,profile,failure\n",
             extra_hdr.iter().map(|h| format!("{h},")).collect::<String>()
         );
-        let (fw, fc) = (self.front(Cost::Wall), self.front(Cost::Cpu));
+        let (fw, fc, fk) = (self.front(Cost::Wall), self.front(Cost::Cpu), self.front(Cost::Work));
         for (i, r) in self.rows.iter().enumerate() {
             let (m, sd) = r.value();
             let (e, se) = r.error(self.reference());
             let seeds: Vec<String> = r.runs.iter().map(|c| c.seed.to_string()).collect();
             let _ = writeln!(
                 s,
-                "{},\"{}\",{},{m},{sd},{e},{se},{},{},{},{}{},{},{},{},\"{}\"",
+                "{},\"{}\",{},{m},{sd},{e},{se},{},{},{},{}{},{},{},{},{},\"{}\"",
                 r.name,
                 overrides_text(&r.overrides).replace('"', "'"),
                 seeds.join(" "),
@@ -214,6 +223,7 @@ impl Ladder {
                 r.failures().0,
                 fw.contains(&i),
                 fc.contains(&i),
+                fk.contains(&i),
                 r.profiles.join(" "),
                 r.failures().1.unwrap_or("")
             );
@@ -305,6 +315,7 @@ impl Ladder {
         let (mr, sr) = refr.value();
         let fw = self.front(Cost::Wall);
         let fc = self.front(Cost::Cpu);
+        let fk = self.front(Cost::Work);
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -315,7 +326,7 @@ impl Ladder {
         );
         let _ = writeln!(
             s,
-            "| rung | overrides | seeds | {n} ({u}) | abs(error) ({u}) | wall (s/run) | CPU (s/run) | particle-steps | front (wall / CPU) | profile |\n|---|---|---:|---:|---:|---:|---:|---:|---|---|",
+            "| rung | overrides | seeds | {n} ({u}) | abs(error) ({u}) | wall (s/run) | CPU (s/run) | particle-steps | front (wall / CPU / particle-steps) | profile |\n|---|---|---:|---:|---:|---:|---:|---:|---|---|",
             n = q.name
         );
         for (i, r) in self.rows.iter().enumerate() {
@@ -332,7 +343,7 @@ impl Ladder {
                 r.mean_of(|c| c.cpu_s),
                 r.mean_of(|c| c.particle_steps),
                 match r.failures() {
-                    (0, _) => format!("{} / {}", yes(&fw), yes(&fc)),
+                    (0, _) => format!("{} / {} / {}", yes(&fw), yes(&fc), yes(&fk)),
                     (n, m) => format!("— ({n} run(s) stopped: {})", m.unwrap_or("")),
                 },
                 r.profiles.join(" ")
@@ -345,12 +356,14 @@ impl Ladder {
                     let (e, se) = self.rows[i].error(refr);
                     let _ = writeln!(
                         s,
-                        "- **{name}**: rung `{}`, error {e:.2} ± {se:.2} {u}, {:.2} s wall and {:.2} s CPU per run; wall time: {}; CPU time: {}.",
+                        "- **{name}**: rung `{}`, error {e:.2} ± {se:.2} {u}, {:.2} s wall, {:.2} s CPU, {:.3e} particle-steps per run; wall time: {}; CPU time: {}; particle-steps: {}.",
                         self.rows[i].name,
                         self.rows[i].mean_of(|c| c.wall_s),
                         self.rows[i].mean_of(|c| c.cpu_s),
+                        self.rows[i].mean_of(|c| c.particle_steps),
                         self.front_status(Cost::Wall, i),
-                        self.front_status(Cost::Cpu, i)
+                        self.front_status(Cost::Cpu, i),
+                        self.front_status(Cost::Work, i)
                     );
                 }
                 None => {

@@ -17,10 +17,17 @@
 //! The contact parameters are those of the chain at `point` (`"ga"`: ga's chosen values;
 //! `"centre"`: the centre of the Table 2 box).
 //!
+//! The deposition scene has its own ladder (`[deposition]`, module [`deposition`]): the
+//! layer-surface σ of the deposition stage's own model under reductions; both ladders
+//! share the measuring, charting and notes code (module [`ladder`]). `rungs = []` turns
+//! the AOR ladder off (then pb, ga and paper_tables are not read).
+//!
 //! Outputs: `fidelity.csv` (one row per rung), `fidelity_runs.csv` (one row per run),
-//! `fidelity_pareto.svg` (|AOR error| vs wall time per run, log time, Pareto front, the
-//! profiles' own models marked), `report_notes.md` (the table and where each profile
-//! sits). **Wall and CPU times are measured and therefore differ run to run**: the
+//! `fidelity_pareto.svg` (|AOR error| vs wall and CPU time per run, log time, Pareto
+//! front, the profiles' own models marked), the same for the deposition ladder
+//! (`deposition_fidelity.csv`, `deposition_fidelity_runs.csv`, `deposition_pareto.svg`),
+//! `report_notes.md` (the tables and where each profile sits, with whether a rung that
+//! dominates it is resolved by the packing noise). **Wall and CPU times are measured and therefore differ run to run**: the
 //! outputs of this stage are not bit-reproducible, and only the report reads them (it
 //! already shows wall times). Everything else (AOR, particle-steps) is deterministic.
 
@@ -256,6 +263,8 @@ pub struct RunCost {
     pub particle_steps: f64,
     /// Spheres in the scene.
     pub spheres: usize,
+    /// Spheres the run's figures keep (funnel: those on the dish, i.e. the heap read).
+    pub heap_spheres: usize,
     /// Time step, s.
     pub dt: f64,
     /// Whether the heap came to rest before the time limit.
@@ -435,8 +444,11 @@ fn run_aor_ladder(ctx: &StageContext, p: &FidelityParams, src: &str) -> anyhow::
                             aor_deg: aor_value(run),
                             wall_s: wall,
                             cpu_s: cpu,
-                            particle_steps: run.spheres.len() as f64 * run.steps as f64,
-                            spheres: run.spheres.len(),
+                            // Every simulated sphere (`run.spheres` holds only the dish's
+                            // in the funnel scene: not the cost).
+                            particle_steps: (run.placed.peek_spheres + run.placed.cf_spheres) as f64 * run.steps as f64,
+                            spheres: run.placed.peek_spheres + run.placed.cf_spheres,
+                            heap_spheres: run.spheres.len(),
                             dt: run.dt,
                             at_rest: run.at_rest,
                             iso: run.reading.is_none(),
@@ -450,6 +462,7 @@ fn run_aor_ladder(ctx: &StageContext, p: &FidelityParams, src: &str) -> anyhow::
                         cpu_s: cpu,
                         particle_steps: f64::NAN,
                         spheres: 0,
+                        heap_spheres: 0,
                         dt: f64::NAN,
                         at_rest: false,
                         iso: false,
@@ -539,19 +552,24 @@ fn write_aor_outputs(
         let r = results.iter().find(|r| r.name == row.name).expect("every row is a rung");
         vec![
             ("spheres".into(), r.runs[0].spheres.to_string()),
+            (
+                "heap_spheres_mean".into(),
+                format!("{}", r.runs.iter().map(|c| c.heap_spheres as f64).sum::<f64>() / r.runs.len() as f64),
+            ),
             ("dt_s".into(), r.runs[0].dt.to_string()),
             ("at_rest_runs".into(), r.runs.iter().filter(|c| c.at_rest).count().to_string()),
             ("iso_readings".into(), r.runs.iter().filter(|c| c.iso).count().to_string()),
         ]
     };
     std::fs::write(ctx.out("fidelity.csv")?, lad.csv(&extra))?;
-    let mut runs_csv =
-        String::from("rung,seed,aor_deg,wall_s,cpu_s,particle_steps,spheres,dt_s,at_rest,iso_reading,error\n");
+    let mut runs_csv = String::from(
+        "rung,seed,aor_deg,wall_s,cpu_s,particle_steps,spheres,heap_spheres,dt_s,at_rest,iso_reading,error\n",
+    );
     for r in results {
         for c in &r.runs {
             writeln!(
                 runs_csv,
-                "{},{},{},{},{},{},{},{},{},{},\"{}\"",
+                "{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
                 r.name,
                 c.seed,
                 c.aor_deg,
@@ -559,6 +577,7 @@ fn write_aor_outputs(
                 c.cpu_s,
                 c.particle_steps,
                 c.spheres,
+                c.heap_spheres,
                 c.dt,
                 c.at_rest,
                 c.iso,
@@ -567,7 +586,7 @@ fn write_aor_outputs(
         }
     }
     std::fs::write(ctx.out("fidelity_runs.csv")?, runs_csv)?;
-    Figure::new(vec![Panel::Xy(lad.panel(ladder::Cost::Wall)), Panel::Xy(lad.panel(ladder::Cost::Cpu))], 2)
+    Figure::new(ladder::Cost::ALL.iter().map(|&c| Panel::Xy(lad.panel(c))).collect(), 2)
         .write_svg(&ctx.out("fidelity_pareto.svg")?)?;
     let names: Vec<String> = profiles.iter().map(|(n, _)| n.clone()).collect();
     let mut text = String::from(
@@ -632,7 +651,7 @@ fn run_deposition_ladder(
     let lad = dp::depo_ladder(&rungs, &profiles, &d.powder);
     std::fs::write(ctx.out("deposition_fidelity.csv")?, lad.csv(&|row| dp::extra_columns(&rungs, row)))?;
     std::fs::write(ctx.out("deposition_fidelity_runs.csv")?, dp::runs_csv(&rungs))?;
-    Figure::new(vec![Panel::Xy(lad.panel(ladder::Cost::Wall)), Panel::Xy(lad.panel(ladder::Cost::Cpu))], 2)
+    Figure::new(ladder::Cost::ALL.iter().map(|&c| Panel::Xy(lad.panel(c))).collect(), 2)
         .write_svg(&ctx.out("deposition_pareto.svg")?)?;
     Ok((lad, d.profiles.keys().cloned().collect()))
 }

@@ -250,4 +250,11 @@ fn stage_writes_the_deposition_ladder_from_the_deposition_stage_model() {
     assert!(svg.contains("Deposition scene") && svg.contains("Pareto front"));
     let notes = std::fs::read_to_string(out.join("report_notes.md")).unwrap();
     assert!(notes.contains("### Deposition scene") && notes.contains("**toy**: rung `toy depo`"), "{notes}");
+    // The summary names the toy profile's position on the deposition ladder, per cost measure.
+    assert!(notes.contains("### Where the profiles sit"), "{notes}");
+    let line = notes
+        .lines()
+        .find(|l| l.starts_with("- Deposition scene (PEEK) — **toy** (`toy depo`)"))
+        .expect("summary line");
+    assert!(line.contains("wall time: ") && line.contains("CPU time: ") && line.contains("particle-steps: "), "{line}");
 }

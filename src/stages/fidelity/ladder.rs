@@ -195,6 +195,55 @@ impl Ladder {
         format!("OFF the front in the means: dominated by {}", parts.join("; "))
     }
 
+    /// One line per declared profile: its rung, error and, per cost measure, "on the
+    /// front" or the rungs dominating it with "resolved" / "not resolved" (the summary
+    /// the report shows first).
+    pub fn summary(&self, profiles: &[String]) -> String {
+        let mut s = String::new();
+        for name in profiles {
+            let Some(i) = self.rows.iter().position(|r| r.profiles.contains(name)) else {
+                continue;
+            };
+            let (e, se) = self.rows[i].error(self.reference());
+            let per: Vec<String> = Cost::ALL
+                .iter()
+                .map(|&c| {
+                    let st = self.front_status(c, i);
+                    let short = if st.starts_with("on the") {
+                        "on the front".to_string()
+                    } else if st.starts_with("not placed") {
+                        "not placed".to_string()
+                    } else {
+                        let pts = self.points(c);
+                        let q = &pts[i];
+                        let dom: Vec<String> = pts
+                            .iter()
+                            .enumerate()
+                            .filter(|(j, o)| *j != i && o.x <= q.x && o.y <= q.y && (o.x < q.x || o.y < q.y))
+                            .map(|(_, o)| o.label.clone())
+                            .collect();
+                        let resolved = st.contains(": resolved");
+                        format!(
+                            "off (dominated by {}; {})",
+                            dom.join(", "),
+                            if resolved { "resolved by the noise" } else { "not resolved by the noise" }
+                        )
+                    };
+                    format!("{}: {short}", c.name())
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "- {} — **{name}** (`{}`): error {e:.2} ± {se:.2} {}; {}.",
+                self.quantity.scene,
+                self.rows[i].name,
+                self.quantity.unit,
+                per.join("; ")
+            );
+        }
+        s
+    }
+
     /// The table as CSV. `extra` gives per row additional (header, value) columns.
     pub fn csv(&self, extra: &dyn Fn(&Row) -> Vec<(String, String)>) -> String {
         let q = &self.quantity;

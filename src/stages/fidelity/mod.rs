@@ -530,6 +530,18 @@ fn write_outputs(
     depo: Option<&(ladder::Ladder, Vec<String>)>,
 ) -> anyhow::Result<()> {
     let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds one at a time in this process; wall and CPU time per run are measured (they vary with the machine's load: the outputs of this stage are not bit-reproducible). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n");
+    let mut summary = String::new();
+    if let Some((results, profiles)) = aor {
+        let names: Vec<String> = profiles.iter().map(|(n, _)| n.clone()).collect();
+        summary.push_str(&aor_ladder(results, profiles).summary(&names));
+    }
+    if let Some((d, names)) = depo {
+        summary.push_str(&d.summary(names));
+    }
+    if !summary.is_empty() {
+        text.push_str("\n### Where the profiles sit\n\n");
+        text.push_str(&summary);
+    }
     if let Some((results, profiles)) = aor {
         text.push_str(&write_aor_outputs(ctx, results, profiles)?);
     }

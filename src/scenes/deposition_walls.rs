@@ -139,6 +139,16 @@ pub fn blade_feature(b: &Blade, x: f64, z: f64) -> Option<(f64, (f64, f64))> {
     (th > 0.0).then_some((-depth, n))
 }
 
+/// Point mass of a rigid body (mass `mass`, principal moments `inertia`, orientation `q`:
+/// principal frame → world) for a force along the unit vector `dir` applied at `lever` from
+/// its centre of mass: 1/m = 1/M + (ρ×d)ᵀ I⁻¹ (ρ×d). The effective mass a contact at that
+/// point sees (a rod's tip, force across it: M/4; the centre of mass: M).
+pub fn point_mass(mass: f64, inertia: &V3, q: &nalgebra::UnitQuaternion<f64>, lever: &V3, dir: &V3) -> f64 {
+    let u = q.inverse() * lever.cross(dir);
+    let inv = 1.0 / mass + u.x * u.x / inertia.x + u.y * u.y / inertia.y + u.z * u.z / inertia.z;
+    1.0 / inv
+}
+
 /// The scene's analytic walls and their per-(particle, feature) contact history.
 #[derive(Debug, Clone)]
 pub struct SceneWalls {
@@ -198,6 +208,7 @@ impl SceneWalls {
         let (plate, blade, mat) = (self.plate, self.blade, self.material as usize);
         let p = &w.particles;
         let table = &w.table;
+        let bodies = &w.bodies;
         let slots = &self.slots;
         let counts: Vec<([u8; FEATURES], V3)> = self
             .hist
@@ -231,10 +242,19 @@ impl SceneWalls {
                         }
                         continue;
                     };
-                    let m = p.mass[s];
                     // signed lever arm: the contact point is at −arm·n from the centre (on
                     // the face, also for a centre inside the solid, arm < 0)
                     let arm = r - delta;
+                    // m*: the sphere's mass, or for a clump member the body's point mass at
+                    // the contact along the normal (a member stores the whole body's mass;
+                    // at a fibre's tip the point mass is ~M/4, and a damper sized with M
+                    // over-damps the tip and blows up with Table 4's e: docs, the jam)
+                    let m = if p.body[s] == FREE {
+                        p.mass[s]
+                    } else {
+                        let b = p.body[s] as usize;
+                        point_mass(bodies.mass[b], &bodies.inertia[b], &bodies.q[b], &(x - nrm * arm - bodies.pos[b]), &nrm)
+                    };
                     let (v, om) = (p.vel[s], p.omega[s]);
                     let v_rel = v - (om * arm).cross(&nrm) - v_wall;
                     let inertia = if p.body[s] == FREE { p.inertia[s] } else { 0.4 * m * r * r };

@@ -160,7 +160,15 @@ fn main() -> anyhow::Result<()> {
         }
     }
     match res {
-        Ok(r) => println!("finished: {} steps, max blade force {:.3e} N", r.steps, r.max_blade_force),
+        Ok(r) => println!(
+            "finished: {} steps, max blade force {:.3e} N, press force {:.3e} N, max lift {:.2} um, lifted {} steps, at_rest {}",
+            r.steps,
+            r.max_blade_force,
+            r.press_force,
+            r.max_blade_lift * 1e6,
+            r.lifted_steps,
+            r.at_rest
+        ),
         Err(e) => println!("ERROR {e}"),
     }
     Ok(())

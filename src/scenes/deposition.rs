@@ -59,6 +59,30 @@ pub enum Rolling {
     Epsd,
 }
 
+/// How the blade is held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum BladeMount {
+    /// Kinematic: the edge height is fixed whatever the powder pushes (session 1–2; a jam
+    /// under the edge is crushed, docs/deposition.md).
+    #[default]
+    Rigid,
+    /// Pressed by hand with a constant force ([`walls::PressedBlade`]): a jam lifts it.
+    Pressed,
+}
+
+fn default_press_factor() -> f64 {
+    10.0
+}
+
+fn default_lift_speed() -> f64 {
+    0.2
+}
+
+fn default_response_time() -> f64 {
+    2.0e-4
+}
+
 /// Every knob of the deposition scene (lengths in the units their names say).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -91,6 +115,20 @@ pub struct DepositionParams {
     pub blade_length_mm: f64,
     /// Blade thickness, mm (a glass slide: ~1 mm); the blade is a slab, see [`walls::Blade`].
     pub blade_thickness_mm: f64,
+    /// How the blade is held (absent: `rigid`).
+    #[serde(default)]
+    pub blade_mount: BladeMount,
+    /// `pressed`: the hand's downward force as a multiple of the weight of the powder
+    /// charge (the blade drags the heap without riding up, but a jam under the edge lifts
+    /// it; the real hand's force is not printed, docs/deposition.md).
+    #[serde(default = "default_press_factor")]
+    pub blade_press_weight_factor: f64,
+    /// `pressed`: the blade's terminal lift speed under a push of twice the press force, m/s.
+    #[serde(default = "default_lift_speed")]
+    pub blade_lift_speed_m_s: f64,
+    /// `pressed`: response time of the mount (its mass over its dashpot), s.
+    #[serde(default = "default_response_time")]
+    pub blade_response_time_s: f64,
     /// After `relax_time_s`, the relaxation goes on until no sphere over the groove moves
     /// faster than this, m/s (the layer is read at rest, as under the microscope) ...
     pub rest_speed_m_s: f64,
@@ -114,6 +152,12 @@ pub struct DepositionParams {
     pub rolling: Rolling,
     /// Time step as a fraction of the smallest Rayleigh time (standard form).
     pub dt_rayleigh_fraction: f64,
+    /// Shrink the step by the damped oscillator's stability factor √(1+ζ²) − ζ of the most
+    /// damped pair present (ζ = √(5/6)|β(e)|, Eq. 6; [`damped_step_factor`]): the explicit
+    /// limit 2/ω of an undamped contact is 2/ω·(√(1+ζ²) − ζ) with damping, so the same
+    /// `dt_rayleigh_fraction` keeps the same margin for any e (absent: false).
+    #[serde(default)]
+    pub dt_damping_rule: bool,
     /// Smallest PEEK diameter kept, µm (smaller samples are dropped).
     pub peek_min_diameter_um: f64,
     /// Largest PEEK diameter kept, µm.
@@ -144,6 +188,9 @@ impl Validate for DepositionParams {
             ("settle_gravity_factor", self.settle_gravity_factor),
             ("peek_min_diameter_um", self.peek_min_diameter_um),
             ("fibre_diameter_um", self.fibre_diameter_um),
+            ("blade_press_weight_factor", self.blade_press_weight_factor),
+            ("blade_lift_speed_m_s", self.blade_lift_speed_m_s),
+            ("blade_response_time_s", self.blade_response_time_s),
         ] {
             check_positive(k, v)?;
         }
@@ -277,6 +324,8 @@ pub struct DepositionScene {
     pub relax_max_steps: u64,
     /// Rest criterion: largest speed over the groove, m/s.
     pub rest_speed: f64,
+    /// The hand's mount of a `pressed` blade (None: rigid).
+    pub mount: Option<walls::PressedBlade>,
 }
 
 /// The final state of a deposition run.
@@ -302,6 +351,12 @@ pub struct DepositionResult {
     pub final_max_speed: f64,
     /// Whether that speed was below the rest speed (false: stopped by `relax_max_time_s`).
     pub at_rest: bool,
+    /// Largest lift of a pressed blade's edge above its rest height, m (0 for a rigid blade).
+    pub max_blade_lift: f64,
+    /// Steps a pressed blade spent lifted off its rest height.
+    pub lifted_steps: u64,
+    /// The press force of a pressed blade, N (0 for a rigid blade).
+    pub press_force: f64,
 }
 
 /// Steps between two checks of the rest criterion during the relaxation.
@@ -359,6 +414,18 @@ impl Piece {
 /// Scale a material's Young's modulus.
 fn scaled(m: &Material, s: f64) -> Material {
     Material { youngs_modulus: m.youngs_modulus * s, ..m.clone() }
+}
+
+/// Stability factor of an explicit step for a contact of restitution `e`: the damping
+/// ratio of the Hertz–Mindlin dashpot (Eq. 6) relative to the tangent stiffness S_n is
+/// ζ = √(5/6)|β|, β = ln e / √(ln² e + π²), and the stable step of a damped oscillator is
+/// 2/ω · (√(1+ζ²) − ζ) (central differences); returns √(1+ζ²) − ζ (1 for e ≥ 1).
+pub fn damped_step_factor(e: f64) -> f64 {
+    if e >= 1.0 {
+        return 1.0;
+    }
+    let z = (5.0f64 / 6.0).sqrt() * crate::dem::material::damping_ratio(e).abs();
+    (1.0 + z * z).sqrt() - z
 }
 
 /// The surface-energy factor γ_sim/γ of a rule at stiffness scale `s`.
@@ -467,13 +534,22 @@ pub fn build(
         }
     }
     let n = particles.len();
+    let charge_mass: f64 = pieces.iter().map(|pc| pc.volume() * mats[pc.material as usize].density).sum();
+    let g_abs = SimParams::default().gravity.norm();
     // Time step.
     let mut t_r = f64::INFINITY;
     for i in 0..n {
         let m = &mats[particles.material[i] as usize];
         t_r = t_r.min(crate::dem::timestep::rayleigh_time(particles.radius[i], m.density, m.youngs_modulus, m.poisson));
     }
-    let dt = p.dt_rayleigh_fraction * t_r;
+    let mut dt = p.dt_rayleigh_fraction * t_r;
+    if p.dt_damping_rule {
+        let mut es = vec![c.peek_peek.e, c.peek_glass.e];
+        if n_fibre > 0 {
+            es.extend([c.peek_cf.e, c.cf_cf.e, c.cf_glass.e]);
+        }
+        dt *= es.iter().map(|&e| damped_step_factor(e)).fold(1.0, f64::min);
+    }
     let rolling = match p.rolling {
         Rolling::Cdt => RollingModel::Cdt,
         Rolling::Epsd => RollingModel::Epsd { damping_ratio: 0.3 },
@@ -526,6 +602,15 @@ pub fn build(
         blade_speed: p.blade_speed_m_s,
         relax_max_steps: (p.relax_max_time_s / dt).ceil() as u64,
         rest_speed: p.rest_speed_m_s,
+        mount: match p.blade_mount {
+            BladeMount::Rigid => None,
+            BladeMount::Pressed => Some(walls::PressedBlade::new(
+                p.blade_press_weight_factor * charge_mass * g_abs,
+                p.blade_lift_speed_m_s,
+                p.blade_response_time_s,
+                p.blade_gap_um * um,
+            )),
+        },
     })
 }
 
@@ -664,6 +749,7 @@ impl DepositionScene {
         let dt = self.world.params.dt;
         let [settle, sweep, _] = self.phase_steps;
         let mut max_f: f64 = 0.0;
+        let (mut max_lift, mut lifted) = (0.0f64, 0u64);
         let mut x_edge = self.blade_x_start;
         let g = self.world.params.gravity;
         let (gx0, gx1) = (self.plate.x0, self.plate.x1);
@@ -679,7 +765,7 @@ impl DepositionScene {
             steps_run = s + 1;
             let moving = s >= settle && s < settle + sweep;
             self.world.params.gravity = if s < settle { g * self.settle_gravity_factor } else { g };
-            self.walls.blade.velocity = if moving { V3::new(speed, 0.0, 0.0) } else { V3::zeros() };
+            self.walls.blade.velocity.x = if moving { speed } else { 0.0 };
             self.world.step().map_err(|e| anyhow::anyhow!("deposition run: {e}"))?;
             if moving {
                 x_edge += speed * dt;
@@ -687,6 +773,13 @@ impl DepositionScene {
             self.walls.blade.x_edge = x_edge;
             self.walls.apply(&mut self.world);
             max_f = max_f.max(self.walls.blade_force.norm());
+            if let Some(m) = self.mount.as_mut() {
+                m.update(&mut self.walls.blade, &self.walls.blade_force, dt);
+                max_lift = max_lift.max(m.lift);
+                if m.lift > 0.0 {
+                    lifted += 1;
+                }
+            }
             if every > 0 && (s + 1) % every == 0 {
                 let phase = if s < settle {
                     Phase::Settle
@@ -722,6 +815,9 @@ impl DepositionScene {
             max_blade_force: max_f,
             final_max_speed: final_speed,
             at_rest: final_speed < self.rest_speed,
+            max_blade_lift: max_lift,
+            lifted_steps: lifted,
+            press_force: self.mount.map_or(0.0, |m| m.press_force),
         })
     }
 }

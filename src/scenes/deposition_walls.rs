@@ -71,6 +71,56 @@ impl Blade {
     }
 }
 
+/// The hand that holds the blade: it moves the blade along x at the prescribed speed and
+/// presses it down with a constant force `press_force` P; vertically the blade is a mass M
+/// on a dashpot c (the hand's give): M ẇ = F_up − P − c w, with its edge never below
+/// `gap0` (it lands on the plate and stops). When the powder pushes up harder than P, the
+/// blade rides up (a jam under the edge lifts it instead of being crushed) and it comes back
+/// down onto the plate when the push ends. c = P / `lift_speed` (the terminal lift speed
+/// when the push is 2 P), M = c · `response_time` (the time it takes to reach it). While
+/// the blade climbs at a steady w the force it carries is P (1 + w / lift_speed).
+/// The dashpot is integrated implicitly and the blade is much heavier than a particle
+/// (its frequency on a contact is far below the particles'), so the mount is stable at
+/// the particles' time step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PressedBlade {
+    /// Downward force of the hand on the blade, N.
+    pub press_force: f64,
+    /// Terminal lift speed under a push of twice the press force, m/s.
+    pub lift_speed: f64,
+    /// Response time M/c of the mount, s.
+    pub response_time: f64,
+    /// Rest height of the edge (the declared gap), m.
+    pub gap0: f64,
+    /// Current lift of the edge above `gap0`, m.
+    pub lift: f64,
+    /// Current vertical velocity of the blade, m/s.
+    pub w: f64,
+}
+
+impl PressedBlade {
+    /// A mount at rest on the plate.
+    pub fn new(press_force: f64, lift_speed: f64, response_time: f64, gap0: f64) -> Self {
+        Self { press_force, lift_speed, response_time, gap0, lift: 0.0, w: 0.0 }
+    }
+
+    /// One step: from the force the powder exerts on the blade (`force_on_blade`, N), update
+    /// the blade's vertical velocity and its edge height (the blade's x motion is the caller's).
+    pub fn update(&mut self, blade: &mut Blade, force_on_blade: &V3, dt: f64) {
+        let c = self.press_force / self.lift_speed;
+        let m = c * self.response_time;
+        // M (w' − w)/dt = F − P − c w': implicit in the dashpot
+        self.w = (self.w + dt * (force_on_blade.z - self.press_force) / m) / (1.0 + dt * c / m);
+        self.lift += self.w * dt;
+        if self.lift <= 0.0 {
+            self.lift = 0.0;
+            self.w = self.w.max(0.0);
+        }
+        blade.gap = self.gap0 + self.lift;
+        blade.velocity.z = self.w;
+    }
+}
+
 /// Number of contact features per particle: plate top (upstream), upstream edge,
 /// upstream side, bottom, downstream side, downstream edge, plate top (downstream), blade.
 pub const FEATURES: usize = 8;

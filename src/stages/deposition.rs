@@ -29,9 +29,13 @@ use std::fmt::Write as _;
 /// Blade deposition over a groove.
 pub struct Deposition;
 
-/// Throughput used for the printed cost estimate: sphere-steps per second of this scene
-/// (clumps, analytic walls) measured on the 2-core machine under load (docs/deposition.md).
-pub const SPHERE_STEPS_PER_S: f64 = 1.0e6;
+/// Throughput used for the printed cost estimate: sphere-steps per CPU-second of this scene
+/// (clumps, analytic walls), measured with `/usr/bin/time` on the quick scene (session 3:
+/// 2.1–2.2e6 for PEEK and CF50; docs/deposition.md, costs).
+pub const SPHERE_STEPS_PER_CPU_S: f64 = 2.0e6;
+
+/// Cores the stage keeps busy on an idle 2-core machine (idle wall ≈ CPU time / 1.8).
+pub const IDLE_CORES: f64 = 1.8;
 
 /// One powder of the study.
 #[derive(Debug, Clone, Deserialize)]
@@ -404,14 +408,17 @@ impl Stage for Deposition {
         let work: f64 = scenes.iter().map(|s| s.2.max_steps() as f64 * s.2.world.particles.len() as f64).sum();
         let low: f64 = scenes.iter().map(|s| s.2.total_steps() as f64 * s.2.world.particles.len() as f64).sum();
         if !ctx.quiet() {
+            let cpu_min = |w: f64| w / SPHERE_STEPS_PER_CPU_S / 60.0;
             eprintln!(
-                "  deposition: {} runs, {:.2e}–{:.2e} sphere-steps: estimated {:.1}–{:.1} min at {:.1e} sphere-steps/s",
+                "  deposition: {} runs, {:.2e}–{:.2e} sphere-steps: estimated {:.1}–{:.1} CPU-min at {:.1e} sphere-steps per CPU-s, i.e. {:.1}–{:.1} min on an idle 2-core machine (longer when it is shared)",
                 scenes.len(),
                 low,
                 work,
-                low / SPHERE_STEPS_PER_S / 60.0,
-                work / SPHERE_STEPS_PER_S / 60.0,
-                SPHERE_STEPS_PER_S
+                cpu_min(low),
+                cpu_min(work),
+                SPHERE_STEPS_PER_CPU_S,
+                cpu_min(low) / IDLE_CORES,
+                cpu_min(work) / IDLE_CORES
             );
         }
         let pb = ctx.progress(total, "deposition runs");
@@ -519,7 +526,7 @@ fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut
     }
     std::fs::write(ctx.out("deposition.csv")?, csv)?;
     let mut rcsv = String::from(
-        "powder,seed,section,y_um,sigma_um,sigma_detrended_um,mean_height_um,covered_fraction,packing_fraction,above_plate,peek_spheres,fibres,spheres,steps,dt_s,max_blade_force_n,sigma_with_strays_um,strays,at_rest,final_max_speed_m_s\n",
+        "powder,seed,section,y_um,sigma_um,sigma_detrended_um,mean_height_um,covered_fraction,packing_fraction,above_plate,peek_spheres,fibres,spheres,steps,dt_s,max_blade_force_n,sigma_with_strays_um,strays,at_rest,final_max_speed_m_s,blade_press_force_n,max_blade_lift_um,blade_lifted_steps\n",
     );
     let mut prof = String::from("powder,seed,section,x_um,height_um\n");
     let mut pack = String::from("powder,seed,z_um,fraction\n");
@@ -528,7 +535,7 @@ fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut
         for (k, s) in r.reading.sections.iter().enumerate() {
             writeln!(
                 rcsv,
-                "{name},{},{k},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{name},{},{k},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.seed,
                 s.y * 1e6,
                 s.std * 1e6,
@@ -546,7 +553,10 @@ fn write_outputs(ctx: &StageContext, prm: &DepositionStageParams, runs: &[RunOut
                 s.std_with_strays * 1e6,
                 r.reading.strays,
                 r.result.at_rest,
-                r.result.final_max_speed
+                r.result.final_max_speed,
+                r.result.press_force,
+                r.result.max_blade_lift * 1e6,
+                r.result.lifted_steps
             )?;
             for (x, h) in s.x.iter().zip(&s.height) {
                 writeln!(prof, "{name},{},{k},{},{}", r.seed, x * 1e6, h * 1e6)?;

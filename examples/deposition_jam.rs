@@ -21,7 +21,10 @@ struct Row {
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    anyhow::ensure!(args.len() >= 6, "usage: deposition_jam PSD_DIR CF_FRACTION SEED ID FROM_STEP [scene.key=value ...]");
+    anyhow::ensure!(
+        args.len() >= 6,
+        "usage: deposition_jam PSD_DIR CF_FRACTION SEED ID FROM_STEP [scene.key=value ...]"
+    );
     let psd = std::path::Path::new(&args[1]);
     let cf: f64 = args[2].parse()?;
     let seed: u64 = args[3].parse()?;

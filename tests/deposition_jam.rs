@@ -182,7 +182,8 @@ fn a_blade_pressed_by_hand_rides_over_a_sphere_pinched_at_the_groove_edge() {
     let press = 50.0 * weight();
     let dt_fraction = 0.3 * repro::scenes::deposition::damped_step_factor(0.084);
     let mount = PressedBlade::new(press, 0.2, 2.0e-4, 0.0);
-    let (vmax, fz_max, lift, fz_mean) = pinch(0.084, dt_fraction, Some(mount)).expect("blow-up under the pressed blade");
+    let (vmax, fz_max, lift, fz_mean) =
+        pinch(0.084, dt_fraction, Some(mount)).expect("blow-up under the pressed blade");
     // the blade rides over the R/2 the sphere stands above the plate (less the overlap it keeps)
     assert!(lift > 0.4 * R && lift < R, "largest lift {} µm", lift * 1e6);
     // riding over it, the blade carries F = P (1 + w/w_max) on average (the steepest climb

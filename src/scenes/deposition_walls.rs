@@ -303,7 +303,13 @@ impl SceneWalls {
                         p.mass[s]
                     } else {
                         let b = p.body[s] as usize;
-                        point_mass(bodies.mass[b], &bodies.inertia[b], &bodies.q[b], &(x - nrm * arm - bodies.pos[b]), &nrm)
+                        point_mass(
+                            bodies.mass[b],
+                            &bodies.inertia[b],
+                            &bodies.q[b],
+                            &(x - nrm * arm - bodies.pos[b]),
+                            &nrm,
+                        )
                     };
                     let (v, om) = (p.vel[s], p.omega[s]);
                     let v_rel = v - (om * arm).cross(&nrm) - v_wall;

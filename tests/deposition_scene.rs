@@ -122,12 +122,26 @@ fn tiny_cf_run_is_bit_identical_with_one_and_two_threads() {
 
 #[test]
 fn the_blade_scrapes_and_every_sphere_is_accounted_for() {
+    // a rigid gap-0 blade leaves nothing upstream
+    let (behind, lift) = scrape(dep::BladeMount::Rigid);
+    assert_eq!(behind, 0, "{behind} spheres left behind the groove by the rigid blade");
+    assert_eq!(lift, 0.0);
+    // a blade pressed by hand may ride up over a jam and let a sphere pass under it, never
+    // more than it lifted
+    let (behind, lift) = scrape(dep::BladeMount::Pressed);
+    assert!(behind == 0 || lift > 0.0, "{behind} spheres left behind, the blade never lifted");
+    assert!(lift < 50e-6, "the pressed blade rode up {} µm (more than a diameter)", lift * 1e6);
+}
+
+/// One tiny PEEK run; returns the spheres left upstream and the blade's largest lift.
+fn scrape(mount: dep::BladeMount) -> (usize, f64) {
     // During the sweep no sphere centre lies over the groove within one diameter behind the
     // blade's edge and higher than the edge + one diameter (the blade scrapes; a sphere
     // leaking through or under the blade would be seen there). At the end every sphere is
     // in the groove, carried past it (downstream, ahead of where the blade stopped), left
     // upstream on the plate, or counted as a stray; and the run ends at rest.
-    let p = scene();
+    let mut p = scene();
+    p.blade_mount = mount;
     let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect();
     let powder = Powder { name: "PEEK".into(), cf_mass_fraction: 0.0 };
     let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[40.0], 11).unwrap();
@@ -146,7 +160,7 @@ fn the_blade_scrapes_and_every_sphere_is_accounted_for() {
             for &s in &slots {
                 let x = pp.pos[s];
                 if x.x > geom.x0 && x.x < geom.x1 && x.x < xe && x.x > xe - d_max {
-                    worst = worst.max(x.z - (geom.blade_gap + 2.0 * pp.radius[s]));
+                    worst = worst.max(x.z - (v.walls.blade.gap + 2.0 * pp.radius[s]));
                 }
             }
         })
@@ -178,6 +192,5 @@ fn the_blade_scrapes_and_every_sphere_is_accounted_for() {
     assert_eq!(groove + ahead + behind + stray, res.positions.len());
     assert_eq!(stray, r.strays);
     assert!(groove > 0 && ahead > 0, "groove {groove}, carried {ahead}");
-    // nothing is left on the upstream plate: the gap-0 blade swept it all along
-    assert_eq!(behind, 0, "{behind} spheres left behind the groove");
+    (behind, res.max_blade_lift)
 }

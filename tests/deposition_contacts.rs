@@ -35,3 +35,25 @@ fn shipped_parameters_are_consistent_with_the_shipped_dag() {
     let p = repro::pipeline::Params::new(bad, "stages/deposition.toml");
     assert!(p.parse::<DepositionStageParams>().is_err());
 }
+
+#[test]
+fn ga_factors_reads_the_ga_stages_choice_file() {
+    // the shape src/stages/ga.rs writes (a quick-profile results/ga/ga_choice.json, values
+    // changed so that each factor is distinguishable): the full real vector as parallel
+    // `factors` / `values`, the calibrated subset as `symbols` / `real` (which wins), and
+    // alternatives holding their own `values` that must not be read
+    let v: serde_json::Value = serde_json::from_str(
+        r#"{"alternatives": [{"coded": [0.0, 0.0, 0.0], "values": [9.0, 9.0, 9.0]}],
+            "coded": [1.0, 1.0, 1.0], "dem_aor_deg": 7.16,
+            "factors": ["X0", "X1", "X2", "X3", "X4", "X5", "X6", "X7"],
+            "real": [0.2, 0.19, 0.02], "symbols": ["X0", "X1", "X5"],
+            "values": [0.21, 0.18, 0.011, 0.012, 0.013, 0.03, 0.0011, 0.0012]}"#,
+    )
+    .unwrap();
+    let f = repro::stages::deposition::ga_factors(&v);
+    let want = [(0, 0.2), (1, 0.19), (2, 0.011), (3, 0.012), (4, 0.013), (5, 0.02), (6, 0.0011), (7, 0.0012)];
+    assert_eq!(f.len(), 8, "{f:?}");
+    for (k, x) in want {
+        assert_eq!(f[&k], x, "X{k}");
+    }
+}

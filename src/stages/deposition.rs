@@ -237,14 +237,41 @@ struct Table13Row {
     simulation_improvement_pct: Option<f64>,
 }
 
-/// Read the calibrated factors X0–X7 out of a `ga_choice.json`: any object key `X0`…`X7`
-/// whose value is a number, or an object holding `real`, `real_value` or `value`
-/// (searched recursively). Returns the factors found.
+/// Read the calibrated factors X0–X7 out of a `ga_choice.json`: parallel arrays of names
+/// and real values in one object — `factors` + `values` (the full real vector the ga stage
+/// writes, fixed factors included) and `symbols` + `real` (the calibrated subset, which
+/// wins) — or any object key `X0`…`X7` whose value is a number, or an object holding
+/// `real`, `real_value` or `value`, or rows `{"factor": "X0", "real": …}` (searched
+/// recursively). Returns the factors found.
 pub fn ga_factors(v: &serde_json::Value) -> BTreeMap<usize, f64> {
     let mut out = BTreeMap::new();
+    fn index(name: &str) -> Option<usize> {
+        name.strip_prefix('X')
+            .or_else(|| name.strip_prefix('x'))
+            .and_then(|d| d.parse::<usize>().ok())
+            .filter(|i| *i <= 7)
+    }
+    fn parallel(
+        m: &serde_json::Map<String, serde_json::Value>,
+        names: &str,
+        vals: &str,
+        out: &mut BTreeMap<usize, f64>,
+    ) {
+        if let (Some(n), Some(x)) = (m.get(names).and_then(|a| a.as_array()), m.get(vals).and_then(|a| a.as_array())) {
+            if n.len() == x.len() {
+                for (a, b) in n.iter().zip(x) {
+                    if let (Some(i), Some(y)) = (a.as_str().and_then(index), b.as_f64()) {
+                        out.insert(i, y);
+                    }
+                }
+            }
+        }
+    }
     fn walk(v: &serde_json::Value, out: &mut BTreeMap<usize, f64>) {
         match v {
             serde_json::Value::Object(m) => {
+                parallel(m, "factors", "values", out);
+                parallel(m, "symbols", "real", out);
                 for (k, x) in m {
                     let idx = k
                         .strip_prefix('X')

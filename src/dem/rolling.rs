@@ -9,7 +9,25 @@
 //!   |M_k| ≤ μ_r R* F_el (full mobilisation), plus a dashpot M_d = −η_r 2√(I_r k_r) ω_r
 //!   only below the cap, with I_r = [1/(I_i + m_i r_i²) + 1/(I_j + m_j r_j²)]⁻¹.
 
+use super::particles::FREE;
 use super::V3;
+
+/// Moment of inertia of one contact partner about its contact point, I_i + m_i r_i²
+/// (EPSD's rolling inertia is built from these), kg m².
+///
+/// A free sphere uses its own (2/5) m r². A clump member turns with its body and stores
+/// an infinite sphere inertia (it must never be kicked on its own); the body's inertia
+/// about the contact point depends on the rolling axis, so the member counts as a sphere
+/// of its radius carrying the body's mass m (its `mass` slot): 1.4 m r². For a fibre this
+/// is within a few per cent of rolling the fibre about its own axis (½ m r² + m r²), the
+/// smallest of its rolling inertias, so the dashpot is never more than critical about any
+/// axis. (An infinite value made the dashpot 2η√(I_r k_r) infinite: NaN at the first
+/// clump–wall or clump–clump contact.)
+#[inline]
+pub fn inertia_about_contact(body: u32, inertia: f64, mass: f64, radius: f64) -> f64 {
+    let own = if body == FREE { inertia } else { 0.4 * mass * radius * radius };
+    own + mass * radius * radius
+}
 
 /// CDT torque on particle i (j gets the opposite), N m.
 #[inline]

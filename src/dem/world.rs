@@ -34,6 +34,7 @@ use super::neighbour::{CellGrid, PairForce, PairList, SyncPtr};
 use super::par;
 use super::params::{RollingModel, SimParams};
 use super::particles::{Particles, FREE};
+use super::rolling;
 use super::timestep;
 use super::walls::{MovingWall, Wall};
 use super::V3;
@@ -236,8 +237,11 @@ impl Sweep<'_> {
             m_eff: mi * mj / (mi + mj),
             // Only EPSD reads I_r: skip its three divisions otherwise.
             inertia_roll: if self.epsd {
-                1.0 / (1.0 / (*self.inertia.get_unchecked(i) + mi * ri * ri)
-                    + 1.0 / (*self.inertia.get_unchecked(j) + mj * rj * rj))
+                let ii =
+                    rolling::inertia_about_contact(*self.body.get_unchecked(i), *self.inertia.get_unchecked(i), mi, ri);
+                let ij =
+                    rolling::inertia_about_contact(*self.body.get_unchecked(j), *self.inertia.get_unchecked(j), mj, rj);
+                1.0 / (1.0 / ii + 1.0 / ij)
             } else {
                 0.0
             },
@@ -347,7 +351,13 @@ impl Sweep<'_> {
             let (wv, ww, wp) = &self.wall_kin[k];
             let v_wall = wv + ww.cross(&(x - nrm * arm - wp));
             let v_rel = *v - (*w * arm).cross(&nrm) - v_wall;
-            let geom = ContactGeom { n: nrm, delta, r_eff: r, m_eff: m, inertia_roll: self.inertia[a] + m * r * r };
+            let geom = ContactGeom {
+                n: nrm,
+                delta,
+                r_eff: r,
+                m_eff: m,
+                inertia_roll: rolling::inertia_about_contact(self.body[a], self.inertia[a], m, r),
+            };
             let props = self.table.get(self.material[a] as usize, wall.material as usize);
             let w_rel = *w - ww;
             if let Some(cf) = self.law.evaluate(props, &geom, &v_rel, &w_rel, h) {

@@ -13,10 +13,12 @@
 //!   `first[i]..first[i + 1]` of `pj` (u32), so a pair costs 4 bytes of index, 24 of
 //!   tangential history, one flag and 16 bytes of contact output (plus 24 of rolling
 //!   history under EPSD only).
-//! - The build is parallel and deterministic: a counting pass per particle, a prefix
-//!   sum, then a fill pass writing each particle's pairs into its own range.
-//! - Contact history is keyed by the permanent ids (id_lo, id_hi), carried through
-//!   a sorted table across rebuilds and re-sorts (only established contacts).
+//! - The build visits each particle's half stencil once when serial (straight into the
+//!   list); in parallel it counts, takes a prefix sum and fills each particle's range.
+//! - Contact history (established contacts only) is saved before the re-sort, compressed
+//!   by the old lower slot, and found again through the re-sort's permutation: the new
+//!   pair (a, j) was the old pair (old_of[a], old_of[j]), looked up in the short saved
+//!   row of the lower of the two (no keys, no sort, no binary search).
 
 use super::par;
 use super::V3;
@@ -58,12 +60,16 @@ unsafe impl<T> Sync for SyncPtr<T> {}
 pub struct CellGrid {
     origin: V3,
     inv_h: f64,
+    /// Cells along the grid's axes, fastest-varying first.
     dims: [usize; 3],
+    /// World axis of each grid axis (fastest first): the slowest is the longest extent of
+    /// the particles, so that the work chunks (contiguous slot ranges) are slabs across
+    /// the longest direction and few pairs straddle two chunks. (0, 0, 0): not set yet.
+    axes: [usize; 3],
     /// First slot of each cell (length cells + 1), valid after sorting.
     pub cell_start: Vec<u32>,
     /// New order: slot k of the sorted store holds old slot `order[k]`.
     pub order: Vec<u32>,
-    cell_of: Vec<u32>,
 }
 
 impl CellGrid {
@@ -83,6 +89,21 @@ impl CellGrid {
         }
         let mut h = h;
         let ext = hi - lo;
+        // Slowest axis: z unless x or y is longer; it changes only when another axis
+        // becomes 1.25 times longer (no flip-flop between rebuilds).
+        let slow_now = if self.axes == [0, 0, 0] { 2 } else { self.axes[2] };
+        let mut slow = slow_now;
+        for k in [2, 1, 0] {
+            if ext[k] > 1.25 * ext[slow] {
+                slow = k;
+            }
+        }
+        self.axes = match slow {
+            0 => [1, 2, 0],
+            1 => [0, 2, 1],
+            _ => [0, 1, 2],
+        };
+        let ext = V3::new(ext[self.axes[0]], ext[self.axes[1]], ext[self.axes[2]]);
         let max_cells = 8 * n + 64;
         loop {
             let d = [0, 1, 2].map(|k| ((ext[k] / h).floor() as usize + 1).max(1));
@@ -95,18 +116,16 @@ impl CellGrid {
         self.origin = lo;
         self.inv_h = 1.0 / h;
         let ncell = self.dims[0] * self.dims[1] * self.dims[2];
-        self.cell_of.clear();
-        for p in pos {
-            let c = self.coords(p);
-            self.cell_of.push(self.linear(c) as u32);
-        }
+
         // Counts in cell_start[c + 1]; the fill below uses cell_start[c] as the running
         // cursor of cell c (after it, cell_start[c] holds the end of cell c, i.e. the
         // start of cell c + 1), so one shift restores the starts: no cursor array.
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
+        // Cell indices are computed twice (count, fill) rather than stored: 4 B/particle.
+        for p in pos {
+            let c = self.linear(self.coords(p));
+            self.cell_start[c + 1] += 1;
         }
         for k in 0..ncell {
             self.cell_start[k + 1] += self.cell_start[k];
@@ -114,8 +133,8 @@ impl CellGrid {
         self.order.clear();
         self.order.resize(n, 0);
         // Stable fill.
-        for (k, &c) in self.cell_of.iter().enumerate() {
-            let c = c as usize;
+        for (k, p) in pos.iter().enumerate() {
+            let c = self.linear(self.coords(p));
             self.order[self.cell_start[c] as usize] = k as u32;
             self.cell_start[c] += 1;
         }
@@ -125,10 +144,21 @@ impl CellGrid {
         self.cell_start[0] = 0;
     }
 
+    /// Heap bytes of the grid's buffers.
+    pub fn heap_bytes(&self) -> usize {
+        (self.cell_start.capacity() + self.order.capacity()) * std::mem::size_of::<u32>()
+    }
+
     #[inline]
     fn coords(&self, p: &V3) -> [usize; 3] {
         let r = (p - self.origin) * self.inv_h;
-        [0, 1, 2].map(|k| (r[k].max(0.0) as usize).min(self.dims[k] - 1))
+        let r = [r.x, r.y, r.z];
+        let (a, d) = (&self.axes, &self.dims);
+        [
+            (r[a[0]].max(0.0) as usize).min(d[0] - 1),
+            (r[a[1]].max(0.0) as usize).min(d[1] - 1),
+            (r[a[2]].max(0.0) as usize).min(d[2] - 1),
+        ]
     }
 
     #[inline]
@@ -192,17 +222,17 @@ pub struct PairList {
     pub fn_out: Vec<f64>,
     /// Squared tangential force magnitude of the last evaluation (valid where `bonded`), N².
     pub ft2_out: Vec<f64>,
-    carry: Vec<(u64, V3)>,
-    carry_epsd: Vec<(u64, V3, V3)>,
-    counts: Vec<u32>,
+    /// Saved established contacts, CSR by the lower slot before the re-sort: the contacts
+    /// of old slot a are `carry_first[a]..carry_first[a + 1]` (empty when nothing is saved).
+    carry_first: Vec<u32>,
+    /// Old upper slot of each saved contact.
+    carry_j: Vec<u32>,
+    /// ξ of each saved contact.
+    carry_xi: Vec<V3>,
+    /// EPSD spring of each saved contact (EPSD only).
+    carry_roll: Vec<V3>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
-}
-
-#[inline]
-fn key(a: u32, b: u32) -> u64 {
-    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-    ((lo as u64) << 32) | hi as u64
 }
 
 impl PairList {
@@ -216,31 +246,47 @@ impl PairList {
         self.pj.is_empty()
     }
 
-    /// Remember the history of every established contact, keyed by permanent ids.
-    pub fn save_history(&mut self, id: &[u32]) {
-        self.carry.clear();
-        self.carry_epsd.clear();
+    /// Heap bytes of the saved history (kept between rebuilds for reuse).
+    pub fn carry_bytes(&self) -> usize {
+        (self.carry_first.capacity() + self.carry_j.capacity()) * 4
+            + (self.carry_xi.capacity() + self.carry_roll.capacity()) * std::mem::size_of::<V3>()
+    }
+
+    /// Remember the history of every established contact, by the current (pre-sort)
+    /// slots; [`PairList::build`] maps them through the re-sort's permutation.
+    pub fn save_history(&mut self) {
+        self.carry_first.clear();
+        self.carry_j.clear();
+        self.carry_xi.clear();
+        self.carry_roll.clear();
         let epsd = !self.roll.is_empty();
         let nparticles = self.first.len().saturating_sub(1);
+        let nb = self.bonded.iter().filter(|&&b| b).count();
+        self.carry_first.reserve_exact(nparticles + 1);
+        self.carry_j.reserve_exact(nb);
+        self.carry_xi.reserve_exact(nb);
+        if epsd {
+            self.carry_roll.reserve_exact(nb);
+        }
         for a in 0..nparticles {
+            self.carry_first.push(self.carry_j.len() as u32);
             for p in self.first[a] as usize..self.first[a + 1] as usize {
                 if self.bonded[p] {
-                    let k = key(id[a], id[self.pj[p] as usize]);
+                    self.carry_j.push(self.pj[p]);
+                    self.carry_xi.push(self.xi[p]);
                     if epsd {
-                        self.carry_epsd.push((k, self.xi[p], self.roll[p]));
-                    } else {
-                        self.carry.push((k, self.xi[p]));
+                        self.carry_roll.push(self.roll[p]);
                     }
                 }
             }
         }
-        self.carry.sort_unstable_by_key(|e| e.0);
-        self.carry_epsd.sort_unstable_by_key(|e| e.0);
+        self.carry_first.push(self.carry_j.len() as u32);
     }
 
     /// Rebuild the pairs of particles already sorted into `grid` order, listing pairs
-    /// with surface gap < `margin`, then restore the saved history. Members of the same
-    /// rigid body (`body`, equal and not [`super::particles::FREE`]) are never paired.
+    /// with surface gap < `margin`, then restore the saved history: new slot k held slot
+    /// `old_of[k]` when [`PairList::save_history`] ran. Members of the same rigid body
+    /// (`body`, equal and not [`super::particles::FREE`]) are never paired.
     /// `epsd`: keep per-pair rolling springs.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
@@ -248,10 +294,10 @@ impl PairList {
         grid: &CellGrid,
         pos: &[V3],
         radius: &[f64],
-        id: &[u32],
         body: &[u32],
         margin: f64,
         epsd: bool,
+        old_of: &[u32],
     ) {
         let n = pos.len();
         let visit = |i: usize, f: &mut dyn FnMut(usize)| {
@@ -263,35 +309,45 @@ impl PairList {
                 }
             });
         };
-        self.counts.clear();
-        self.counts.resize(n + 1, 0);
-        par::for_each_mut(&mut self.counts[..n], 64, |i, c| {
-            let mut k = 0u32;
-            visit(i, &mut |_| k += 1);
-            *c = k;
-        });
-        // Exclusive prefix sum (sequential, deterministic).
-        let mut acc = 0u32;
-        for c in self.counts.iter_mut() {
-            let v = *c;
-            *c = acc;
-            acc += v;
-        }
-        std::mem::swap(&mut self.first, &mut self.counts);
-        let np = acc as usize;
+        // Serially: one visit per particle, straight into the list. In parallel: a counting
+        // visit (into `first`), an exclusive prefix sum, then a filling visit writing each
+        // particle's pairs into its own range (no second buffer).
+        self.first.clear();
+        self.first.resize(n + 1, 0);
         self.pj.clear();
-        self.pj.resize(np, 0);
-        let ppj = SyncPtr(self.pj.as_mut_ptr());
-        let first = &self.first;
-        par::for_each_index(n, 64, |i| {
-            let ppj = &ppj;
-            let mut k = first[i] as usize;
-            visit(i, &mut |j| {
-                // SAFETY: particle i writes only into its own range first[i]..first[i+1].
-                unsafe { *ppj.0.add(k) = j as u32 };
-                k += 1;
+        if par::serial() {
+            for i in 0..n {
+                self.first[i] = self.pj.len() as u32;
+                let pj = &mut self.pj;
+                visit(i, &mut |j| pj.push(j as u32));
+            }
+        } else {
+            par::for_each_mut(&mut self.first[..n], 64, |i, c| {
+                let mut k = 0u32;
+                visit(i, &mut |_| k += 1);
+                *c = k;
             });
-        });
+            let mut acc = 0u32;
+            for c in self.first[..n].iter_mut() {
+                let v = *c;
+                *c = acc;
+                acc += v;
+            }
+            self.pj.resize(acc as usize, 0);
+            let ppj = SyncPtr(self.pj.as_mut_ptr());
+            let first = &self.first;
+            par::for_each_index(n, 64, |i| {
+                let ppj = &ppj;
+                let mut k = first[i] as usize;
+                visit(i, &mut |j| {
+                    // SAFETY: particle i writes only into its own range first[i]..first[i+1].
+                    unsafe { *ppj.0.add(k) = j as u32 };
+                    k += 1;
+                });
+            });
+        }
+        let np = self.pj.len();
+        self.first[n] = np as u32;
         // Restore history from the saved table.
         self.xi.clear();
         self.xi.resize(np, V3::zeros());
@@ -305,32 +361,35 @@ impl PairList {
         self.fn_out.resize(np, 0.0);
         self.ft2_out.clear();
         self.ft2_out.resize(np, 0.0);
+        if self.carry_j.is_empty() {
+            self.rebuilds += 1;
+            return;
+        }
         let (pxi, pb, pr) =
             (SyncPtr(self.xi.as_mut_ptr()), SyncPtr(self.bonded.as_mut_ptr()), SyncPtr(self.roll.as_mut_ptr()));
-        let (carry, carry_epsd, pj) = (&self.carry, &self.carry_epsd, &self.pj);
-        if !carry.is_empty() || !carry_epsd.is_empty() {
-            par::for_each_index(n, 256, |a| {
-                let (pxi, pb, pr) = (pxi, pb, pr);
-                for p in first[a] as usize..first[a + 1] as usize {
-                    let k = key(id[a], id[pj[p] as usize]);
-                    // SAFETY (both arms): particle a writes only its own pair range.
-                    if epsd {
-                        if let Ok(ix) = carry_epsd.binary_search_by_key(&k, |e| e.0) {
-                            unsafe {
-                                *pxi.0.add(p) = carry_epsd[ix].1;
-                                *pr.0.add(p) = carry_epsd[ix].2;
-                                *pb.0.add(p) = true;
-                            }
+        let (cf, cj, cx, cr, pj, first) =
+            (&self.carry_first, &self.carry_j, &self.carry_xi, &self.carry_roll, &self.pj, &self.first);
+        let with_roll = epsd && !cr.is_empty();
+        par::for_each_index(n, 256, |a| {
+            let (pxi, pb, pr) = (pxi, pb, pr);
+            let oa = old_of[a];
+            for p in first[a] as usize..first[a + 1] as usize {
+                let oj = old_of[pj[p] as usize];
+                let (lo, hi) = if oa < oj { (oa, oj) } else { (oj, oa) };
+                let row = cf[lo as usize] as usize..cf[lo as usize + 1] as usize;
+                if let Some(q) = cj[row.clone()].iter().position(|&x| x == hi) {
+                    let q = row.start + q;
+                    // SAFETY: particle a writes only its own pair range.
+                    unsafe {
+                        *pxi.0.add(p) = cx[q];
+                        if with_roll {
+                            *pr.0.add(p) = cr[q];
                         }
-                    } else if let Ok(ix) = carry.binary_search_by_key(&k, |e| e.0) {
-                        unsafe {
-                            *pxi.0.add(p) = carry[ix].1;
-                            *pb.0.add(p) = true;
-                        }
+                        *pb.0.add(p) = true;
                     }
                 }
-            });
-        }
+            }
+        });
         self.rebuilds += 1;
     }
 }

@@ -84,19 +84,44 @@ impl Particles {
     }
 
     /// As [`Particles::reorder`], in place: no second copy of the store (`done`: scratch
-    /// flags, one per particle).
+    /// flags, one per particle). One walk over the permutation's cycles swaps every array.
     pub fn reorder_in_place(&mut self, order: &[u32], done: &mut Vec<bool>) {
-        permute_in_place(&mut self.id, 1, order, done);
-        permute_in_place(&mut self.material, 1, order, done);
-        permute_in_place(&mut self.body, 1, order, done);
-        permute_in_place(&mut self.radius, 1, order, done);
-        permute_in_place(&mut self.mass, 1, order, done);
-        permute_in_place(&mut self.inertia, 1, order, done);
-        permute_in_place(&mut self.pos, 1, order, done);
-        permute_in_place(&mut self.vel, 1, order, done);
-        permute_in_place(&mut self.omega, 1, order, done);
-        permute_in_place(&mut self.force, 1, order, done);
-        permute_in_place(&mut self.torque, 1, order, done);
+        let n = order.len();
+        assert_eq!(self.len(), n, "permutation length");
+        done.clear();
+        done.resize(n, false);
+        for k0 in 0..n {
+            if done[k0] {
+                continue;
+            }
+            // As in `permute_in_place`: position k still has to receive old[order[k]].
+            let mut k = k0;
+            loop {
+                done[k] = true;
+                let src = order[k] as usize;
+                if src == k0 {
+                    break;
+                }
+                self.swap(k, src);
+                k = src;
+            }
+        }
+    }
+
+    /// Swap slots a and b in every array.
+    #[inline]
+    fn swap(&mut self, a: usize, b: usize) {
+        self.id.swap(a, b);
+        self.material.swap(a, b);
+        self.body.swap(a, b);
+        self.radius.swap(a, b);
+        self.mass.swap(a, b);
+        self.inertia.swap(a, b);
+        self.pos.swap(a, b);
+        self.vel.swap(a, b);
+        self.omega.swap(a, b);
+        self.force.swap(a, b);
+        self.torque.swap(a, b);
     }
 }
 

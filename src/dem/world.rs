@@ -41,6 +41,9 @@ use super::V3;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
+/// Smallest particle count whose integration pass (half kick + drift) runs in parallel.
+const PAR_INTEGRATE: usize = 20_000;
+
 /// Wall-clock time spent per phase (measurement only; never in outputs).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Timings {
@@ -123,10 +126,11 @@ struct WallList {
     wall: Vec<u8>,
     hist: Vec<ContactHistory>,
     out: Vec<WallOut>,
-    /// Scratch: per particle, the bit set of candidate walls.
-    near: Vec<u64>,
-    /// History of established wall contacts keyed by (id << 8 | wall), sorted.
-    carry: Vec<(u64, ContactHistory)>,
+    /// Saved established wall contacts, CSR by the slot before the re-sort:
+    /// `carry_first[a]..carry_first[a + 1]` (empty when nothing is saved).
+    carry_first: Vec<u32>,
+    /// Wall number and history of each saved contact.
+    carry: Vec<(u8, ContactHistory)>,
 }
 
 /// A DEM system and its time loop.
@@ -476,7 +480,7 @@ impl World {
         // A moving wall is a candidate of every particle: rebuild the wall lists
         // (history carried).
         self.save_wall_history();
-        self.build_walls();
+        self.build_walls(None);
         // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
         self.v_ref += speed;
     }
@@ -567,7 +571,7 @@ impl World {
     /// list pairs, restore history.
     fn rebuild(&mut self) {
         let t0 = Instant::now();
-        self.pairs.save_history(&self.particles.id);
+        self.pairs.save_history();
         self.save_wall_history();
         let r_max = self.particles.radius.iter().cloned().fold(0.0, f64::max);
         let margin = self.skin + self.reach;
@@ -575,84 +579,98 @@ impl World {
         let order = std::mem::take(&mut self.grid.order);
         // Permute the store in place (no second copy).
         self.particles.reorder_in_place(&order, &mut self.perm_done);
-        self.grid.order = order;
         self.slot_of_id.clear();
         self.slot_of_id.resize(self.particles.len(), 0);
         for (s, &id) in self.particles.id.iter().enumerate() {
             self.slot_of_id[id as usize] = s as u32;
         }
-        self.build_walls();
+        self.build_walls(Some(&order));
         // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
         let p = &self.particles;
         let epsd = matches!(self.law.rolling, RollingModel::Epsd { .. });
-        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.id, &p.body, margin, epsd);
+        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.body, margin, epsd, &order);
+        self.grid.order = order;
         self.x_build.clear();
         self.x_build.extend_from_slice(&self.particles.pos);
         self.plan.threads = 0;
         self.timings.neighbour += t0.elapsed();
     }
 
-    /// Save the established wall contacts, keyed by (permanent id, wall).
+    /// Save the established wall contacts by the current slot.
     fn save_wall_history(&mut self) {
         let wl = &mut self.wl;
+        wl.carry_first.clear();
         wl.carry.clear();
-        let id = &self.particles.id;
-        for (a, r) in wl.first.windows(2).enumerate() {
+        for r in wl.first.windows(2) {
+            wl.carry_first.push(wl.carry.len() as u32);
             for en in r[0] as usize..r[1] as usize {
                 if wl.hist[en].bonded {
-                    wl.carry.push((((id[a] as u64) << 8) | wl.wall[en] as u64, wl.hist[en]));
+                    wl.carry.push((wl.wall[en], wl.hist[en]));
                 }
             }
         }
-        wl.carry.sort_unstable_by_key(|e| e.0);
+        wl.carry_first.push(wl.carry.len() as u32);
     }
 
     /// List, per particle, the walls that can reach it before the next rebuild (it moves
-    /// < skin/2: within skin + JKR reach now; moving walls always), restoring history.
-    fn build_walls(&mut self) {
+    /// < skin/2: within skin + JKR reach now; moving walls always; removed walls never),
+    /// restoring the history saved by `save_wall_history`; slot a then was `old_of[a]`
+    /// (`None`: the same slot).
+    fn build_walls(&mut self, old_of: Option<&[u32]>) {
         let (walls, moving) = (&self.walls, &self.wall_motion);
         let wall_reach = self.skin + self.reach;
+        let next_step = self.step + 1;
         let p = &self.particles;
         let n = p.len();
-        let wl = &mut self.wl;
-        wl.near.clear();
-        wl.near.resize(n, 0);
-        par::for_each_mut(&mut wl.near, 256, |i, near| {
+        // Candidate walls of particle i as a bit set.
+        let near = |i: usize| -> u64 {
             let mut m = 0u64;
             for (k, w) in walls.iter().enumerate() {
-                if moving[k].is_some() || w.overlap(&p.pos[i], p.radius[i], wall_reach).is_some() {
+                // A wall past its removal step never acts again.
+                if w.active(next_step)
+                    && (moving[k].is_some() || w.overlap(&p.pos[i], p.radius[i], wall_reach).is_some())
+                {
                     m |= 1 << k;
                 }
             }
-            *near = m;
-        });
+            m
+        };
+        let wl = &mut self.wl;
+        // In parallel, each particle's bit set (into `first`, when the walls fit in 32 bits);
+        // then serially the offsets and the entries, with their saved history.
+        let fits = walls.len() <= 32;
         wl.first.clear();
-        wl.first.reserve(n + 1);
-        wl.first.push(0);
-        let mut acc = 0u32;
-        for &m in &wl.near {
-            acc += m.count_ones();
-            wl.first.push(acc);
+        wl.first.resize(n + 1, 0);
+        if fits {
+            par::for_each_mut(&mut wl.first[..n], 256, |i, c| *c = near(i) as u32);
         }
         wl.wall.clear();
         wl.hist.clear();
         wl.out.clear();
-        for (a, &m) in wl.near.iter().enumerate() {
-            let mut todo = m;
+        let saved = wl.carry_first.len() == n + 1;
+        for a in 0..n {
+            let mut todo = if fits { wl.first[a] as u64 } else { near(a) };
+            wl.first[a] = wl.wall.len() as u32;
+            if todo == 0 {
+                continue;
+            }
+            let row = if saved {
+                let o = old_of.map_or(a, |o| o[a] as usize);
+                &wl.carry[wl.carry_first[o] as usize..wl.carry_first[o + 1] as usize]
+            } else {
+                &[]
+            };
             while todo != 0 {
                 let k = todo.trailing_zeros();
                 todo &= todo - 1;
+                let h = row.iter().find(|e| e.0 as u32 == k).map_or_else(ContactHistory::default, |e| e.1);
                 wl.wall.push(k as u8);
-                let key = ((p.id[a] as u64) << 8) | k as u64;
-                let h = match wl.carry.binary_search_by_key(&key, |e| e.0) {
-                    Ok(ix) => wl.carry[ix].1,
-                    Err(_) => ContactHistory::default(),
-                };
                 wl.hist.push(h);
                 // A carried contact was active in the last evaluation.
                 wl.out.push(WallOut { active: h.bonded, ..WallOut::default() });
             }
         }
+        wl.first[n] = wl.wall.len() as u32;
     }
 
     /// Cut the slots into work chunks for `threads` threads and list the cross pairs.
@@ -662,14 +680,22 @@ impl World {
         let pj = &self.pairs.pj;
         let plan = &mut self.plan;
         let chunks = if threads <= 1 { 1 } else { (4 * threads).min(n / 512).max(1) };
-        // Equal work: a particle costs 2, each of its pairs 1.
-        let total = 2 * n as u64 + pj.len() as u64;
+        // Equal work: a particle costs 2, each of its listed pairs 1 and each established
+        // contact 7 more (callgrind on a collapsing pile: ~60 instructions per particle,
+        // ~30 per listed pair, ~250 per contact). The results do not depend on the cut.
+        let bonded = &self.pairs.bonded;
+        let cost = |a: usize| -> u64 {
+            let r = first[a] as usize..first[a + 1] as usize;
+            2 + r.len() as u64 + 7 * bonded[r].iter().filter(|&&b| b).count() as u64
+        };
+        let total: u64 = if chunks > 1 { (0..n).map(cost).sum() } else { 0 };
         plan.bounds.clear();
         plan.bounds.push(0);
-        let mut a = 0usize;
+        let (mut a, mut acc) = (0usize, 0u64);
         for c in 1..chunks {
             let target = total * c as u64 / chunks as u64;
-            while a < n && 2 * a as u64 + first[a] as u64 <= target {
+            while a < n && acc + cost(a) <= target {
+                acc += cost(a);
                 a += 1;
             }
             plan.bounds.push(a as u32);
@@ -829,7 +855,9 @@ impl World {
             (*x - xb[i]).norm_squared()
         };
         // The largest displacement (max is exact, so the order does not matter).
-        let max_d2 = if par::serial() {
+        // Below PAR_INTEGRATE particles the parallel split costs more than the loop (idle
+        // machine, N = 8000: 1.43 s with 2 threads against 1.08 s serial over 30000 steps).
+        let max_d2 = if par::serial() || pos.len() < PAR_INTEGRATE {
             let mut m = 0.0f64;
             for (i, ((x, v), w)) in pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut()).enumerate() {
                 m = m.max(upd(i, x, v, w));
@@ -1044,6 +1072,51 @@ impl World {
                 }
             }
         }
+    }
+
+    /// Heap bytes held by the engine's buffers (capacity × element size), by buffer:
+    /// a measurement aid for the memory budget (`docs/benchmark.md`).
+    pub fn memory_bytes(&self) -> Vec<(&'static str, usize)> {
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let p = &self.particles;
+        let particles = b(&p.id)
+            + b(&p.material)
+            + b(&p.body)
+            + b(&p.radius)
+            + b(&p.mass)
+            + b(&p.inertia)
+            + b(&p.pos)
+            + b(&p.vel)
+            + b(&p.omega)
+            + b(&p.force)
+            + b(&p.torque);
+        let pl = &self.pairs;
+        let wl = &self.wl;
+        let plan = &self.plan;
+        vec![
+            ("particles", particles),
+            ("x_build, slot_of_id, perm flags", b(&self.x_build) + b(&self.slot_of_id) + b(&self.perm_done)),
+            ("grid", self.grid.heap_bytes()),
+            ("pair list (first, pj)", b(&pl.first) + b(&pl.pj)),
+            ("pair history (xi, roll, bonded)", b(&pl.xi) + b(&pl.roll) + b(&pl.bonded)),
+            ("pair output (fn, ft2)", b(&pl.fn_out) + b(&pl.ft2_out)),
+            ("pair history carry", pl.carry_bytes()),
+            (
+                "wall contacts",
+                b(&wl.first) + b(&wl.wall) + b(&wl.hist) + b(&wl.out) + b(&wl.carry_first) + b(&wl.carry),
+            ),
+            (
+                "chunk plan",
+                b(&plan.bounds)
+                    + b(&plan.cross)
+                    + b(&plan.cross_start)
+                    + b(&plan.incoming)
+                    + b(&plan.incoming_start)
+                    + b(&plan.force),
+            ),
+        ]
     }
 
     /// Slot of each permanent id (`slots[id]`), written into `slots`.

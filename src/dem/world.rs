@@ -72,6 +72,14 @@ pub struct WallOut {
     pub active: bool,
 }
 
+/// Tangential history of one (particle, wall) entry (the EPSD spring is kept apart,
+/// only under EPSD).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct WallHist {
+    xi: V3,
+    bonded: bool,
+}
+
 /// Who particle i touches in a [`ContactRow`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Partner {
@@ -124,7 +132,9 @@ struct ChunkPlan {
 struct WallList {
     first: Vec<u32>,
     wall: Vec<u8>,
-    hist: Vec<ContactHistory>,
+    hist: Vec<WallHist>,
+    /// EPSD rolling spring of each entry (empty unless EPSD).
+    roll: Vec<V3>,
     out: Vec<WallOut>,
     /// Saved established wall contacts, CSR by the slot before the re-sort:
     /// `carry_first[a]..carry_first[a + 1]` (empty when nothing is saved).
@@ -204,7 +214,8 @@ struct Sweep<'a> {
     ft2_out: SyncPtr<f64>,
     wfirst: &'a [u32],
     wwall: &'a [u8],
-    whist: SyncPtr<ContactHistory>,
+    whist: SyncPtr<WallHist>,
+    wroll: SyncPtr<V3>,
     wout: SyncPtr<WallOut>,
 }
 unsafe impl Sync for Sweep<'_> {}
@@ -341,12 +352,15 @@ impl Sweep<'_> {
         for en in self.wfirst[a] as usize..self.wfirst[a + 1] as usize {
             let k = self.wwall[en] as usize;
             let wall = &self.walls[k];
-            let (h, o) = (&mut *self.whist.0.add(en), &mut *self.wout.0.add(en));
+            let (hk, o) = (&mut *self.whist.0.add(en), &mut *self.wout.0.add(en));
             let contact = if wall.active(self.step_next) { wall.overlap(x, r, self.reach) } else { None };
             let Some((delta, nrm)) = contact else {
-                if o.active || h.bonded {
+                if o.active || hk.bonded {
                     o.active = false;
-                    h.reset();
+                    *hk = WallHist::default();
+                    if self.epsd {
+                        *self.wroll.0.add(en) = V3::zeros();
+                    }
                 }
                 continue;
             };
@@ -364,7 +378,17 @@ impl Sweep<'_> {
             };
             let props = self.table.get(self.material[a] as usize, wall.material as usize);
             let w_rel = *w - ww;
-            if let Some(cf) = self.law.evaluate(props, &geom, &v_rel, &w_rel, h) {
+            let mut h = ContactHistory {
+                xi: hk.xi,
+                roll: if self.epsd { *self.wroll.0.add(en) } else { V3::zeros() },
+                bonded: hk.bonded,
+            };
+            let res = self.law.evaluate(props, &geom, &v_rel, &w_rel, &mut h);
+            *hk = WallHist { xi: h.xi, bonded: h.bonded };
+            if self.epsd {
+                *self.wroll.0.add(en) = h.roll;
+            }
+            if let Some(cf) = res {
                 let tw = -nrm.cross(&cf.ft) * arm + cf.roll_torque;
                 fi += cf.force;
                 ti += tw;
@@ -604,8 +628,10 @@ impl World {
         for r in wl.first.windows(2) {
             wl.carry_first.push(wl.carry.len() as u32);
             for en in r[0] as usize..r[1] as usize {
-                if wl.hist[en].bonded {
-                    wl.carry.push((wl.wall[en], wl.hist[en]));
+                let h = wl.hist[en];
+                if h.bonded {
+                    let roll = wl.roll.get(en).copied().unwrap_or_else(V3::zeros);
+                    wl.carry.push((wl.wall[en], ContactHistory { xi: h.xi, roll, bonded: true }));
                 }
             }
         }
@@ -620,6 +646,7 @@ impl World {
         let (walls, moving) = (&self.walls, &self.wall_motion);
         let wall_reach = self.skin + self.reach;
         let next_step = self.step + 1;
+        let epsd = matches!(self.law.rolling, RollingModel::Epsd { .. });
         let p = &self.particles;
         let n = p.len();
         // Candidate walls of particle i as a bit set.
@@ -646,6 +673,7 @@ impl World {
         }
         wl.wall.clear();
         wl.hist.clear();
+        wl.roll.clear();
         wl.out.clear();
         let saved = wl.carry_first.len() == n + 1;
         for a in 0..n {
@@ -665,7 +693,10 @@ impl World {
                 todo &= todo - 1;
                 let h = row.iter().find(|e| e.0 as u32 == k).map_or_else(ContactHistory::default, |e| e.1);
                 wl.wall.push(k as u8);
-                wl.hist.push(h);
+                wl.hist.push(WallHist { xi: h.xi, bonded: h.bonded });
+                if epsd {
+                    wl.roll.push(h.roll);
+                }
                 // A carried contact was active in the last evaluation.
                 wl.out.push(WallOut { active: h.bonded, ..WallOut::default() });
             }
@@ -784,6 +815,7 @@ impl World {
             wfirst: &wl.first,
             wwall: &wl.wall,
             whist: SyncPtr(wl.hist.as_mut_ptr()),
+            wroll: SyncPtr(wl.roll.as_mut_ptr()),
             wout: SyncPtr(wl.out.as_mut_ptr()),
         };
         let plan = &mut self.plan;
@@ -1105,7 +1137,7 @@ impl World {
             ("pair history carry", pl.carry_bytes()),
             (
                 "wall contacts",
-                b(&wl.first) + b(&wl.wall) + b(&wl.hist) + b(&wl.out) + b(&wl.carry_first) + b(&wl.carry),
+                b(&wl.first) + b(&wl.wall) + b(&wl.hist) + b(&wl.roll) + b(&wl.out) + b(&wl.carry_first) + b(&wl.carry),
             ),
             (
                 "chunk plan",

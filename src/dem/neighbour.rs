@@ -60,12 +60,7 @@ unsafe impl<T> Sync for SyncPtr<T> {}
 pub struct CellGrid {
     origin: V3,
     inv_h: f64,
-    /// Cells along the grid's axes, fastest-varying first.
     dims: [usize; 3],
-    /// World axis of each grid axis (fastest first): the slowest is the longest extent of
-    /// the particles, so that the work chunks (contiguous slot ranges) are slabs across
-    /// the longest direction and few pairs straddle two chunks. (0, 0, 0): not set yet.
-    axes: [usize; 3],
     /// First slot of each cell (length cells + 1), valid after sorting.
     pub cell_start: Vec<u32>,
     /// New order: slot k of the sorted store holds old slot `order[k]`.
@@ -89,21 +84,6 @@ impl CellGrid {
         }
         let mut h = h;
         let ext = hi - lo;
-        // Slowest axis: z unless x or y is longer; it changes only when another axis
-        // becomes 1.25 times longer (no flip-flop between rebuilds).
-        let slow_now = if self.axes == [0, 0, 0] { 2 } else { self.axes[2] };
-        let mut slow = slow_now;
-        for k in [2, 1, 0] {
-            if ext[k] > 1.25 * ext[slow] {
-                slow = k;
-            }
-        }
-        self.axes = match slow {
-            0 => [1, 2, 0],
-            1 => [0, 2, 1],
-            _ => [0, 1, 2],
-        };
-        let ext = V3::new(ext[self.axes[0]], ext[self.axes[1]], ext[self.axes[2]]);
         let max_cells = 8 * n + 64;
         loop {
             let d = [0, 1, 2].map(|k| ((ext[k] / h).floor() as usize + 1).max(1));
@@ -152,12 +132,11 @@ impl CellGrid {
     #[inline]
     fn coords(&self, p: &V3) -> [usize; 3] {
         let r = (p - self.origin) * self.inv_h;
-        let r = [r.x, r.y, r.z];
-        let (a, d) = (&self.axes, &self.dims);
+        let d = &self.dims;
         [
-            (r[a[0]].max(0.0) as usize).min(d[0] - 1),
-            (r[a[1]].max(0.0) as usize).min(d[1] - 1),
-            (r[a[2]].max(0.0) as usize).min(d[2] - 1),
+            (r.x.max(0.0) as usize).min(d[0] - 1),
+            (r.y.max(0.0) as usize).min(d[1] - 1),
+            (r.z.max(0.0) as usize).min(d[2] - 1),
         ]
     }
 
@@ -361,7 +340,8 @@ impl PairList {
         self.fn_out.resize(np, 0.0);
         self.ft2_out.clear();
         self.ft2_out.resize(np, 0.0);
-        if self.carry_j.is_empty() {
+        // Nothing saved, or the particle count changed since (no mapping): no history.
+        if self.carry_j.is_empty() || self.carry_first.len() != n + 1 {
             self.rebuilds += 1;
             return;
         }

@@ -95,6 +95,7 @@ fn scene(particles: f64, max_time: f64) -> AorScene {
         measure_speed: l.measure_speed,
         funnel: Some(funnel(0.0)),
         cylinder: None,
+        factory: None,
     }
 }
 

@@ -8,11 +8,13 @@
 //! Case `mu_r:gamma` sets every rolling-friction factor to mu_r and every surface-energy
 //! factor to gamma (J/m²). Other knobs: PROBE_N (particles), PROBE_P, PROBE_Q (γ scaling
 //! exponents), PROBE_CF (CF mass fraction), PROBE_SEED, PROBE_DISH, PROBE_OUTLET,
-//! PROBE_FALL, PROBE_MAXT, PROBE_S (stiffness scale), PROBE_METHOD, PROBE_K.
+//! PROBE_FALL, PROBE_MAXT, PROBE_S (stiffness scale), PROBE_METHOD, PROBE_K, PROBE_SURFACE
+//! ("powder" default, or "glass"); factory (PROBE_METHOD=factory): PROBE_BATCH (s), PROBE_PHI.
 
 use rayon::prelude::*;
 use repro::measure::AorParams;
 use repro::scenes::aor::{run_aor, AorMethod, AorScene, CylinderScene, DemReduction, Solid, Solids};
+use repro::scenes::factory::FactoryScene;
 use repro::scenes::funnel::FunnelScene;
 use repro::scenes::powder_mix::MixScaling;
 use repro::stages::calibration::{
@@ -45,10 +47,10 @@ fn probe() {
     eprintln!("mu {:?}\ne {:?}", inputs.mu, inputs.e);
     let factors =
         read_factors(&Path::new(env!("CARGO_MANIFEST_DIR")).join("paper_tables/table02_pb_factors.csv")).unwrap();
-    let method = if std::env::var("PROBE_METHOD").as_deref() == Ok("cylinder") {
-        AorMethod::Cylinder
-    } else {
-        AorMethod::Funnel
+    let method = match std::env::var("PROBE_METHOD").as_deref() {
+        Ok("cylinder") => AorMethod::Cylinder,
+        Ok("factory") => AorMethod::Factory,
+        _ => AorMethod::Funnel,
     };
     let scene = AorScene {
         method,
@@ -67,9 +69,21 @@ fn probe() {
             dish_diameter: env("PROBE_DISH", 3.0),
             catch_depth: 0.3,
             plug_time: 0.0,
-            dish_surface: "glass".into(),
+            dish_surface: std::env::var("PROBE_SURFACE").unwrap_or("powder".into()),
         }),
         cylinder: Some(CylinderScene { column_aspect: 3.0, tray_half_width: 6.0, settle_time: 0.12 }),
+        factory: Some(FactoryScene {
+            outlet_diameter: env("PROBE_OUTLET", 6.0),
+            fall_height: env("PROBE_FALL", 7.5),
+            dish_diameter: env("PROBE_DISH", 3.0),
+            catch_depth: 0.3,
+            dish_surface: std::env::var("PROBE_SURFACE").unwrap_or("powder".into()),
+            batch_interval: env("PROBE_BATCH", 0.04),
+            beverloo_c: 0.58,
+            beverloo_k: 1.4,
+            bulk_solid_fraction: 0.6,
+            stream_solid_fraction: env("PROBE_PHI", 0.3),
+        }),
     };
     let red = DemReduction {
         stiffness_scale: env("PROBE_S", 1e-4),

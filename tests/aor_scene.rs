@@ -62,6 +62,7 @@ fn scene() -> AorScene {
         measure_speed: 0.05,
         funnel: None,
         cylinder: Some(CylinderScene { column_aspect: 3.0, tray_half_width: 6.0, settle_time: 0.1 }),
+        factory: None,
     }
 }
 

@@ -26,6 +26,7 @@
 //! - the run ends when the heap is at rest (or at `max_time`).
 
 use super::contact_table::{ContactTable, Phase};
+use super::factory::{run_factory, FactoryScene};
 use super::funnel::{run_funnel, FunnelCensus, FunnelScene, RunLimits};
 use super::powder_mix::{draw_grains, peek_median_diameter, place_grains, MixScaling, Placed, Powder};
 use crate::dem::clump::Bodies;
@@ -149,6 +150,9 @@ pub enum AorMethod {
     /// The lifting-cylinder collapse on the glass plate (session 1's scene, kept so that
     /// its results stay reproducible).
     Cylinder,
+    /// The funnel's dish fed by a particle factory at the outlet height (no funnel walls:
+    /// no arching, so cohesion can be scaled towards Bond similarity; [`super::factory`]).
+    Factory,
 }
 
 /// The lifting-cylinder scene's own geometry (lengths in R_c, the column radius).
@@ -199,6 +203,9 @@ pub struct AorScene {
     /// Lifting-cylinder geometry (required when `method = "cylinder"`).
     #[serde(default)]
     pub cylinder: Option<CylinderScene>,
+    /// Factory pour geometry and mass rate (required when `method = "factory"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub factory: Option<FactoryScene>,
 }
 
 impl Validate for AorScene {
@@ -217,6 +224,10 @@ impl Validate for AorScene {
             AorMethod::Cylinder => match &self.cylinder {
                 Some(c) => c.validate().map_err(|e| e.within("cylinder")),
                 None => Err(FieldError::new("cylinder", "method = \"cylinder\" needs a [cylinder] table")),
+            },
+            AorMethod::Factory => match &self.factory {
+                Some(f) => f.validate().map_err(|e| e.within("factory")),
+                None => Err(FieldError::new("factory", "method = \"factory\" needs a [factory] table")),
             },
         }
     }
@@ -369,6 +380,10 @@ pub fn run_aor(
             run_funnel(f, &scene.limits(), red, mix, solids, powder, contacts, reading, seed)
         }
         AorMethod::Cylinder => run_cylinder(scene, red, mix, solids, powder, contacts, reading, seed),
+        AorMethod::Factory => {
+            let f = scene.factory.as_ref().expect("validated");
+            run_factory(f, &scene.limits(), red, mix, solids, powder, contacts, reading, seed)
+        }
     }
 }
 
@@ -508,9 +523,14 @@ pub fn estimated_particle_steps(
         n += k;
         dt = dt.min(red.dt_rayleigh_fraction * rayleigh_time(r, mat.density, mat.youngs_modulus, mat.poisson));
     }
-    let sim_time = match (scene.method, &scene.cylinder) {
-        (AorMethod::Cylinder, Some(c)) => c.settle_time + scene.max_time,
-        _ => scene.max_time,
-    };
-    n as f64 * sim_time / dt
+    match (scene.method, &scene.cylinder, &scene.factory) {
+        (AorMethod::Cylinder, Some(c), _) => n as f64 * (c.settle_time + scene.max_time) / dt,
+        // The factory's particle count grows linearly over the pour time T_p: the mean
+        // count over the run is n (1 − T_p / (2 max_time)).
+        (AorMethod::Factory, _, Some(f)) => {
+            let t_p = f.pour_time(scene.particles, d, 9.81).min(scene.max_time);
+            n as f64 * (scene.max_time - 0.5 * t_p) / dt
+        }
+        _ => n as f64 * scene.max_time / dt,
+    }
 }

@@ -200,9 +200,9 @@ fn disc(r: f64, z: f64, until_step: Option<u64>) -> Wall {
     }
 }
 
-/// The walls, in order: insertion column, its lid, funnel cone, stem, dish, catch floor, catch
-/// cylinder, and the plug (last; only when `plug_steps` is `Some`). `column_top` is the
-/// top of the insertion column, m.
+/// The walls, in order: insertion column, its lid, funnel cone, stem, then the
+/// [`dish_walls`] (dish, catch floor, catch cylinder), and the plug (last; only when
+/// `plug_steps` is `Some`). `column_top` is the top of the insertion column, m.
 pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>, dish: u16) -> Vec<Wall> {
     let glass = Phase::Glass.index();
     let mut w = vec![
@@ -222,6 +222,20 @@ pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>
             until_step: None,
         },
         tube(g.outlet_radius, g.z_outlet, g.z_stem_top, None),
+    ];
+    w.extend(dish_walls(g, dish));
+    if let Some(n) = plug_steps {
+        w.push(disc(g.outlet_radius + 0.5 * g.d, g.z_outlet, Some(n)));
+    }
+    w
+}
+
+/// The walls below the outlet, shared by every pouring scene (funnel, factory): the dish
+/// (a disc of radius D/2 at z = 0 made of material `dish`), the catch floor and the
+/// catch cylinder (both [`CATCH`]-free glass here; [`funnel_table`] gives the glass rows).
+pub fn dish_walls(g: &FunnelGeometry, dish: u16) -> Vec<Wall> {
+    let glass = Phase::Glass.index();
+    vec![
         Wall { material: dish, ..disc(g.dish_radius, 0.0, None) },
         Wall {
             shape: WallShape::Plane { point: V3::new(0.0, 0.0, g.z_catch), normal: V3::z() },
@@ -229,11 +243,16 @@ pub fn funnel_walls(g: &FunnelGeometry, column_top: f64, plug_steps: Option<u64>
             until_step: None,
         },
         tube(g.catch_radius, g.z_catch, 0.5 * g.z_catch, None),
-    ];
-    if let Some(n) = plug_steps {
-        w.push(disc(g.outlet_radius + 0.5 * g.d, g.z_outlet, Some(n)));
+    ]
+}
+
+/// Material index of the dish for `dish_surface` (`"powder"`: the PEEK phase, else glass).
+pub fn dish_material(dish_surface: &str) -> u16 {
+    if dish_surface == "powder" {
+        Phase::Peek.index()
+    } else {
+        Phase::Glass.index()
     }
-    w
 }
 
 /// Where the grains are at the end of a run (counts of spheres, clump members included).
@@ -310,8 +329,8 @@ pub fn supported(pos: &[[f64; 3]], radii: &[f64], idx: &[usize], floor_z: f64, g
     idx.iter().zip(&inside).filter(|(_, &b)| b).map(|(&i, _)| i).collect()
 }
 
-/// Largest speed of the spheres that have not fallen off the dish (centre above −d), m/s.
-fn max_speed_above(w: &World, z_min: f64) -> f64 {
+/// Largest speed of the spheres above `z_min` (those not fallen off the dish: z_min = −d), m/s.
+pub fn max_speed_above(w: &World, z_min: f64) -> f64 {
     let p = &w.particles;
     (0..p.len()).filter(|&i| p.pos[i].z > z_min).map(|i| p.vel[i].norm()).fold(0.0, f64::max)
 }
@@ -380,8 +399,7 @@ pub fn funnel_world(
     let materials = red.materials(solids);
     let dt = red.time_step(&particles, &materials);
     let plug_steps = (scene.plug_time > 0.0).then(|| (scene.plug_time / dt).ceil() as u64);
-    let dish = if scene.dish_surface == "powder" { Phase::Peek.index() } else { Phase::Glass.index() };
-    let walls = funnel_walls(&g, column_top, plug_steps, dish);
+    let walls = funnel_walls(&g, column_top, plug_steps, dish_material(&scene.dish_surface));
     let table = funnel_table(contacts, materials, red.gamma_scale(mix.coarse_graining));
     let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let world = World::with_bodies(particles, bodies, walls, table, params)?;
@@ -422,9 +440,30 @@ pub fn run_funnel(
         }
     }
     w.check()?;
+    let steps = w.step_count();
+    read_dish(&w, &g, lim, reading, &placed, steps, at_rest, "")
+}
+
+/// Read the heap on the dish at the end of a pouring run (funnel or factory): census, the
+/// grains at rest on the dish or on each other, the four-direction flank fit and the ISO
+/// reading tan α = 2h/D beside it (the ISO reading is the AOR when no flank fits). `steps`
+/// is the number of steps run (of `w.params.dt`), `note` is appended to the run's method text.
+#[allow(clippy::too_many_arguments)]
+pub fn read_dish(
+    w: &World,
+    g: &FunnelGeometry,
+    lim: &RunLimits,
+    reading: &AorParams,
+    placed: &Placed,
+    steps: u64,
+    at_rest: bool,
+    note: &str,
+) -> anyhow::Result<AorRun> {
+    let d = g.d;
+    let dt = w.params.dt;
     let p = &w.particles;
     let pos_all: Vec<[f64; 3]> = p.pos.iter().map(|x| [x.x, x.y, x.z]).collect();
-    let cen = census(&pos_all, &p.radius, &g);
+    let cen = census(&pos_all, &p.radius, g);
     // The heap: spheres at rest on the dish (not in the funnel, not fallen, not flying).
     let on_dish = |i: usize| {
         let x = &pos_all[i];
@@ -443,7 +482,7 @@ pub fn run_funnel(
     rp.axis = rp.axis.or(Some([0.0, 0.0]));
     let covered = cen.fallen > 0;
     let note = format!(
-        "dish {}covered: {} on dish, {} fell off, {} left in the funnel; ISO tan a = 2h/D: {:.2} deg (h {:.2} d)",
+        "dish {}covered: {} on dish, {} fell off, {} left in the funnel; ISO tan a = 2h/D: {:.2} deg (h {:.2} d){note}",
         if covered { "" } else { "NOT " },
         cen.on_dish,
         cen.fallen,
@@ -464,7 +503,6 @@ pub fn run_funnel(
     let mut spheres: Vec<(u32, [f64; 3], f64, u16)> =
         (0..p.len()).filter(|&i| on_dish(i)).map(|i| (p.id[i], pos_all[i], p.radius[i], p.material[i])).collect();
     spheres.sort_by_key(|s| s.0);
-    let steps = w.step_count();
     Ok(AorRun {
         reading,
         angle_deg,
@@ -478,7 +516,7 @@ pub fn run_funnel(
         steps,
         collapse_time: steps as f64 * dt,
         at_rest,
-        placed: PlacedSummary::from(&placed),
+        placed: PlacedSummary::from(placed),
     })
 }
 

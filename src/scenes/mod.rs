@@ -12,6 +12,7 @@ pub mod aor;
 pub mod assemble;
 pub mod contact_table;
 pub mod deposition;
+pub mod factory;
 pub mod format;
 pub mod funnel;
 pub mod output;

@@ -225,14 +225,31 @@ pub fn place_grains(
     particles: &mut Particles,
     bodies: &mut Bodies,
 ) -> anyhow::Result<Placed> {
+    place_grains_moving(grains, region, densities, seed, &[], V3::zeros(), particles, bodies)
+}
+
+/// As [`place_grains`], but the grains' bounding spheres also avoid the `existing` spheres
+/// (centre, radius) and every grain moves with velocity `vel` (m/s, no spin): the
+/// insertion of a particle factory into a running scene.
+#[allow(clippy::too_many_arguments)]
+pub fn place_grains_moving(
+    grains: &[Grain],
+    region: &Region,
+    densities: (f64, f64),
+    seed: u64,
+    existing: &[(V3, f64)],
+    vel: V3,
+    particles: &mut Particles,
+    bodies: &mut Bodies,
+) -> anyhow::Result<Placed> {
     let radii: Vec<f64> = grains.iter().map(|g| g.bounding_radius()).collect();
-    let pos = place(region, &radii, &[], seed, 2000)?;
+    let pos = place(region, &radii, existing, seed, 2000)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
     let mut placed = Placed { n_spheres: 0, n_fibres: 0, n_fibre_spheres: 0, peek_mass: 0.0, cf_mass: 0.0 };
     // Spheres first so their ids are contiguous.
     for (g, x) in grains.iter().zip(&pos) {
         if let Grain::Sphere { r } = *g {
-            particles.push(Phase::Peek.index(), r, densities.0, *x, V3::zeros(), V3::zeros());
+            particles.push(Phase::Peek.index(), r, densities.0, *x, vel, V3::zeros());
             placed.n_spheres += 1;
             placed.peek_mass += densities.0 * g.volume();
         }
@@ -246,8 +263,7 @@ pub fn place_grains(
             let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
             let axis = V3::new((1.0 - z * z).sqrt() * phi.cos(), (1.0 - z * z).sqrt() * phi.sin(), z);
             let q = UnitQuaternion::rotation_between(&V3::x(), &axis).unwrap_or_else(UnitQuaternion::identity);
-            let (_, mp) =
-                bodies.add(particles, Phase::Cf.index(), densities.1, &members, *x, q, V3::zeros(), V3::zeros(), 6);
+            let (_, mp) = bodies.add(particles, Phase::Cf.index(), densities.1, &members, *x, q, vel, V3::zeros(), 6);
             placed.n_fibres += 1;
             placed.n_fibre_spheres += n;
             placed.cf_mass += mp.mass;

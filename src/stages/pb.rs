@@ -104,6 +104,7 @@ impl Stage for Pb {
             "stages/calibration.rs",
             "scenes/aor.rs",
             "scenes/funnel.rs",
+            "scenes/factory.rs",
             "scenes/powder_mix.rs",
             "scenes/contact_table.rs",
             "dem",

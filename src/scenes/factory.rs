@@ -1,0 +1,408 @@
+//! The angle-of-repose pour with a particle factory at the outlet instead of a funnel (the
+//! "dynamic factory" of EDEM users): the grains are created inside the outlet disc at the
+//! funnel outlet's height, at a declared mass rate and with the stream's exit velocity,
+//! and fall onto the dish of the ISO 4324 scene ([`super::funnel`]'s dish, catch floor,
+//! census and reading are shared).
+//!
+//! **Why.** A funnel whose outlet is only D₀ = 6 d wide arches as soon as the cohesion is
+//! scaled towards Bond similarity (docs/aor.md, the p = 2 runs: Jenike's critical outlet
+//! D_c ∝ Bo·d). The real test has D₀ = 214 d and does not arch. Without funnel walls there
+//! is no arch, so the surface energy can be scaled as the physics of the heap needs.
+//!
+//! **Mass rate (declared, Beverloo et al. 1961).** The stream leaves a real funnel at
+//! W = C ρ_b √g (D₀ − k_B d)^{5/2}; here the solid volume rate is
+//! Q = C φ_b √g (D₀ − k_B d)^{5/2} (ρ_b = φ_b ρ_s; `beverloo_c` C, `beverloo_k` k_B,
+//! `bulk_solid_fraction` φ_b). The grains of one batch (every `batch_interval` s) hold
+//! the solid volume Q·Δt and are created, by random sequential addition of their bounding
+//! spheres avoiding every existing sphere, with their centres in the cylinder of radius
+//! D₀/2 from the outlet height up by v·Δt, at the solid fraction `stream_solid_fraction`
+//! φ_c; by continuity
+//! they all move down at the exit speed v = Q/(φ_c π D₀²/4). A batch that does not fit
+//! is shortened and the rest waits for the next batch (the run note says how many were
+//! created). The feed order is the drawn powder shuffled (seeded), so PEEK and CF mix.
+//!
+//! **Engine limitation (reported).** The engine has no call to add particles to a running
+//! [`World`]: a batch is added by rebuilding the world from its particles and bodies
+//! (positions, velocities, spins and clump poses kept). The contact histories (tangential
+//! springs, JKR bonds of pairs already in tension, EPSD rolling springs) restart at every
+//! batch; a static contact then re-loads its spring within a slip of ≈ μδ (δ the overlap,
+//! < 1 % of d at these stiffnesses), so a pour of B batches shifts a resting grain by
+//! at most ≈ B μ δ. `batch_interval` bounds B.
+
+use super::aor::{AorRun, DemReduction, Solids};
+use super::contact_table::ContactTable;
+use super::funnel::{dish_material, dish_walls, funnel_table, max_speed_above, read_dish, FunnelGeometry, RunLimits};
+use super::powder_mix::{draw_grains, peek_median_diameter, place_grains_moving, Grain, MixScaling, Placed, Powder};
+use crate::dem::clump::Bodies;
+use crate::dem::insertion::Region;
+use crate::dem::material::InteractionTable;
+use crate::dem::timestep::rayleigh_time;
+use crate::dem::{Particles, SimParams, Wall, World, V3};
+use crate::error::{check_closed, FieldError, Validate};
+use crate::measure::AorParams;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Geometry, mass rate and schedule of the factory pour. `outlet_diameter` in d (the
+/// median scaled PEEK diameter); `fall_height`, `dish_diameter` in outlet diameters D₀.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FactoryScene {
+    /// Outlet (factory disc) diameter D₀, in d.
+    pub outlet_diameter: f64,
+    /// Height of the factory disc's bottom above the dish, in D₀ (ISO: 7.5).
+    pub fall_height: f64,
+    /// Dish diameter D, in D₀ (ISO: 10).
+    pub dish_diameter: f64,
+    /// Depth of the catch floor below the dish, in D.
+    pub catch_depth: f64,
+    /// `"powder"` (the dish takes the PEEK phase's contacts: the adhered first layer) or
+    /// `"glass"` (the bare dish), as [`super::funnel::FunnelScene::dish_surface`].
+    pub dish_surface: String,
+    /// Time between two batches of created grains, s.
+    pub batch_interval: f64,
+    /// Beverloo's discharge coefficient C (0.58 in Beverloo et al. 1961; 0.55–0.65).
+    pub beverloo_c: f64,
+    /// Beverloo's empty-annulus coefficient k_B (1.4 for spheres; 1.3–2.9).
+    pub beverloo_k: f64,
+    /// Solid fraction of the flowing bulk in Beverloo's law, φ_b (≈ 0.6).
+    pub bulk_solid_fraction: f64,
+    /// Solid fraction at which a batch is created in the outlet cylinder, φ_c (random
+    /// sequential addition reaches ≈ 0.38: keep below); sets the exit speed v = Q/(φ_c A).
+    pub stream_solid_fraction: f64,
+}
+
+impl Validate for FactoryScene {
+    fn validate(&self) -> Result<(), FieldError> {
+        check_closed("outlet_diameter", self.outlet_diameter, 2.0, 1000.0)?;
+        check_closed("fall_height", self.fall_height, 0.2, 100.0)?;
+        check_closed("dish_diameter", self.dish_diameter, 1.0, 100.0)?;
+        check_closed("catch_depth", self.catch_depth, 0.05, 10.0)?;
+        check_closed("batch_interval", self.batch_interval, 1e-4, 10.0)?;
+        check_closed("beverloo_c", self.beverloo_c, 0.1, 2.0)?;
+        check_closed("beverloo_k", self.beverloo_k, 0.0, 5.0)?;
+        check_closed("bulk_solid_fraction", self.bulk_solid_fraction, 0.1, 0.74)?;
+        check_closed("stream_solid_fraction", self.stream_solid_fraction, 0.01, 0.35)?;
+        if self.outlet_diameter <= self.beverloo_k {
+            return Err(FieldError::new("beverloo_k", "must be below outlet_diameter (D0 - k d > 0)"));
+        }
+        if !matches!(self.dish_surface.as_str(), "glass" | "powder") {
+            return Err(FieldError::new(
+                "dish_surface",
+                format!("must be \"glass\" or \"powder\", got {:?}", self.dish_surface),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl FactoryScene {
+    /// The scene's lengths for median diameter `d` (the funnel geometry without a funnel:
+    /// stem and cone collapse onto the outlet).
+    pub fn geometry(&self, d: f64) -> FunnelGeometry {
+        let d0 = self.outlet_diameter * d;
+        let z_outlet = self.fall_height * d0;
+        let dish_radius = 0.5 * self.dish_diameter * d0;
+        FunnelGeometry {
+            d,
+            outlet_radius: 0.5 * d0,
+            z_outlet,
+            z_stem_top: z_outlet,
+            z_cone_top: z_outlet,
+            top_radius: 0.5 * d0,
+            dish_radius,
+            z_catch: -self.catch_depth * 2.0 * dish_radius,
+            catch_radius: 2.0 * dish_radius,
+        }
+    }
+
+    /// Beverloo's solid volume rate Q = C φ_b √g (D₀ − k_B d)^{5/2}, m³/s, for median
+    /// diameter `d` (m) and gravity `g` (m/s²).
+    pub fn volume_rate(&self, d: f64, g: f64) -> f64 {
+        let w = (self.outlet_diameter - self.beverloo_k) * d;
+        self.beverloo_c * self.bulk_solid_fraction * g.sqrt() * w.powf(2.5)
+    }
+
+    /// Exit speed of the stream, m/s: v = Q / (φ_c π D₀²/4).
+    pub fn exit_speed(&self, d: f64, g: f64) -> f64 {
+        let r0 = 0.5 * self.outlet_diameter * d;
+        self.volume_rate(d, g) / (self.stream_solid_fraction * PI * r0 * r0)
+    }
+
+    /// Time to pour a solid volume of `particles` × π d³/6, s.
+    pub fn pour_time(&self, particles: f64, d: f64, g: f64) -> f64 {
+        particles * PI / 6.0 * d * d * d / self.volume_rate(d, g)
+    }
+}
+
+/// The feed of a factory: the grains still to be created and the batch schedule.
+struct Feed {
+    pending: Vec<Grain>,
+    next: usize,
+    created_volume: f64,
+    batches: u64,
+    batch_steps: u64,
+    dt: f64,
+    volume_rate: f64,
+    exit_speed: f64,
+    densities: (f64, f64),
+    seed: u64,
+    slab: f64,
+    r_bound: f64,
+    placed: Placed,
+}
+
+impl Feed {
+    /// Append the next batch to `particles` / `bodies`: the grains that bring the created
+    /// solid volume up to Q·(b + 1)·Δt, placed without overlap (with each other and with
+    /// every sphere already there) in the outlet cylinder, moving down at the exit speed.
+    /// A batch that does not fit is shortened (by a quarter at a time); the rest waits.
+    fn add_batch(&mut self, g: &FunnelGeometry, particles: &mut Particles, bodies: &mut Bodies) -> anyhow::Result<()> {
+        let target = self.volume_rate * (self.batches + 1) as f64 * self.batch_steps as f64 * self.dt;
+        self.batches += 1;
+        let mut end = self.next;
+        let mut v = self.created_volume;
+        while end < self.pending.len() && v < target {
+            v += self.pending[end].volume();
+            end += 1;
+        }
+        if end == self.next {
+            return Ok(());
+        }
+        // The centres fill the outlet cylinder (radius D₀/2, height v·Δt): the region is
+        // that cylinder grown by the largest bounding radius (a grain may stick out of it
+        // as the stream of a real outlet does), so the solid fraction is φ_c.
+        let region = Region::Cylinder {
+            center: V3::zeros(),
+            radius: g.outlet_radius + self.r_bound,
+            z_min: g.z_outlet - self.r_bound,
+            z_max: g.z_outlet + self.slab + self.r_bound,
+        };
+        let z_low = g.z_outlet - 2.0 * self.r_bound;
+        let existing: Vec<(V3, f64)> = (0..particles.len())
+            .filter(|&i| particles.pos[i].z > z_low)
+            .map(|i| (particles.pos[i], particles.radius[i]))
+            .collect();
+        let vel = V3::new(0.0, 0.0, -self.exit_speed);
+        let seed = self.seed ^ self.batches.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        let mut n = end - self.next;
+        loop {
+            let (mut p2, mut b2) = (particles.clone(), bodies.clone());
+            let grains = &self.pending[self.next..self.next + n];
+            match place_grains_moving(grains, &region, self.densities, seed, &existing, vel, &mut p2, &mut b2) {
+                Ok(pl) => {
+                    *particles = p2;
+                    *bodies = b2;
+                    self.created_volume += grains.iter().map(|x| x.volume()).sum::<f64>();
+                    self.next += n;
+                    self.placed.n_spheres += pl.n_spheres;
+                    self.placed.n_fibres += pl.n_fibres;
+                    self.placed.n_fibre_spheres += pl.n_fibre_spheres;
+                    self.placed.peek_mass += pl.peek_mass;
+                    self.placed.cf_mass += pl.cf_mass;
+                    return Ok(());
+                }
+                Err(_) if n > 1 => n -= (n / 4).max(1),
+                Err(_) => return Ok(()),
+            }
+        }
+    }
+}
+
+/// A running factory pour: the world, the grains still to be created and the schedule.
+pub struct Factory {
+    /// The current world (rebuilt at every batch; walls: [`dish_walls`]).
+    pub world: World,
+    /// The scene's lengths.
+    pub geometry: FunnelGeometry,
+    feed: Feed,
+    steps: u64,
+    walls: Vec<Wall>,
+    table: InteractionTable,
+    params: SimParams,
+}
+
+impl Factory {
+    /// Draw the powder for `lim.particles`, shuffle its feed order and create the first
+    /// batch. `dt` follows from the smallest grain of the whole powder.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        scene: &FactoryScene,
+        lim: &RunLimits,
+        red: &DemReduction,
+        mix: &MixScaling,
+        solids: &Solids,
+        powder: &Powder,
+        contacts: &ContactTable,
+        seed: u64,
+    ) -> anyhow::Result<Self> {
+        scene.validate().map_err(|e| anyhow::anyhow!("factory scene: {e}"))?;
+        let d = peek_median_diameter(powder, mix);
+        anyhow::ensure!(d.is_finite() && d > 0.0, "no PEEK diameter within the cut-offs");
+        let g = scene.geometry(d);
+        let mut grains = draw_grains(powder, mix, lim.particles * PI / 6.0 * d * d * d, seed)?;
+        // Feed order: the drawn powder (PEEK first, then CF) shuffled, Fisher–Yates.
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_fac7_0e1d_2026);
+        for i in (1..grains.len()).rev() {
+            let j = rng.random_range(0..=i);
+            grains.swap(i, j);
+        }
+        let r_bound = grains.iter().map(|x| x.bounding_radius()).fold(0.0, f64::max);
+        anyhow::ensure!(
+            r_bound < 0.5 * g.outlet_radius,
+            "outlet radius {} m too small for a grain of bounding radius {r_bound} m",
+            g.outlet_radius
+        );
+        let materials = red.materials(solids);
+        let mut t_r = f64::INFINITY;
+        for x in &grains {
+            let (r, m) = match *x {
+                Grain::Sphere { r } => (r, &materials[0]),
+                Grain::Fibre { r, .. } => (r, &materials[1]),
+            };
+            t_r = t_r.min(rayleigh_time(r, m.density, m.youngs_modulus, m.poisson));
+        }
+        let dt = red.dt_rayleigh_fraction * t_r;
+        let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
+        let gravity = params.gravity.norm();
+        let exit_speed = scene.exit_speed(d, gravity);
+        let batch_steps = ((scene.batch_interval / dt).round() as u64).max(1);
+        let mut feed = Feed {
+            pending: grains,
+            next: 0,
+            created_volume: 0.0,
+            batches: 0,
+            batch_steps,
+            dt,
+            volume_rate: scene.volume_rate(d, gravity),
+            exit_speed,
+            densities: (powder.peek_density, powder.cf_density),
+            seed,
+            slab: exit_speed * batch_steps as f64 * dt,
+            r_bound,
+            placed: Placed { n_spheres: 0, n_fibres: 0, n_fibre_spheres: 0, peek_mass: 0.0, cf_mass: 0.0 },
+        };
+        let walls = dish_walls(&g, dish_material(&scene.dish_surface));
+        let table = funnel_table(contacts, materials, red.gamma_scale(mix.coarse_graining));
+        let (mut particles, mut bodies) = (Particles::default(), Bodies::default());
+        feed.add_batch(&g, &mut particles, &mut bodies)?;
+        anyhow::ensure!(!particles.is_empty(), "the factory could not create its first batch");
+        let world = World::with_bodies(particles, bodies, walls.clone(), table.clone(), params.clone())?;
+        Ok(Self { world, geometry: g, feed, steps: 0, walls, table, params })
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.params.dt
+    }
+
+    /// Whether every grain of the powder has been created.
+    pub fn delivered(&self) -> bool {
+        self.feed.next == self.feed.pending.len()
+    }
+
+    /// Grains created so far and in all.
+    pub fn grains(&self) -> (usize, usize) {
+        (self.feed.next, self.feed.pending.len())
+    }
+
+    /// What has been created so far (counts and masses).
+    pub fn placed(&self) -> &Placed {
+        &self.feed.placed
+    }
+
+    /// Batches created so far.
+    pub fn batches(&self) -> u64 {
+        self.feed.batches
+    }
+
+    /// Steps between two batches.
+    pub fn batch_steps(&self) -> u64 {
+        self.feed.batch_steps
+    }
+
+    /// Solid volume rate Q, m³/s.
+    pub fn volume_rate(&self) -> f64 {
+        self.feed.volume_rate
+    }
+
+    /// Exit speed of the created grains, m/s.
+    pub fn exit_speed(&self) -> f64 {
+        self.feed.exit_speed
+    }
+
+    /// One step; a batch is created first when one is due (the world is rebuilt from its
+    /// particles and bodies: contact histories restart). Returns whether one was.
+    pub fn step(&mut self) -> anyhow::Result<bool> {
+        let due = !self.delivered() && self.steps >= self.feed.batches * self.feed.batch_steps;
+        if due {
+            let mut particles = std::mem::take(&mut self.world.particles);
+            let mut bodies = std::mem::take(&mut self.world.bodies);
+            self.feed.add_batch(&self.geometry, &mut particles, &mut bodies)?;
+            self.world =
+                World::with_bodies(particles, bodies, self.walls.clone(), self.table.clone(), self.params.clone())?;
+        }
+        self.world.step()?;
+        self.steps += 1;
+        Ok(due)
+    }
+}
+
+/// Run one factory AOR case: pour until every grain is created, has left the outlet and
+/// every grain on the dish is at rest (or `lim.max_time`), then read the heap as the
+/// funnel scene does ([`read_dish`]).
+#[allow(clippy::too_many_arguments)]
+pub fn run_factory(
+    scene: &FactoryScene,
+    lim: &RunLimits,
+    red: &DemReduction,
+    mix: &MixScaling,
+    solids: &Solids,
+    powder: &Powder,
+    contacts: &ContactTable,
+    reading: &AorParams,
+    seed: u64,
+) -> anyhow::Result<AorRun> {
+    let mut f = Factory::new(scene, lim, red, mix, solids, powder, contacts, seed)?;
+    let dt = f.world.params.dt;
+    let d = f.geometry.d;
+    let z_out = f.geometry.z_outlet;
+    let max_steps = (lim.max_time / dt).ceil() as u64;
+    let min_steps = (lim.min_time / dt).ceil() as u64;
+    let check = 200u64;
+    let mut at_rest = false;
+    while f.steps() < max_steps {
+        f.step()?;
+        let k = f.steps();
+        if k >= min_steps && k.is_multiple_of(check) && f.delivered() {
+            let emptied = f.world.particles.pos.iter().all(|x| x.z < z_out);
+            if emptied && max_speed_above(&f.world, -d) < lim.rest_speed {
+                at_rest = true;
+                break;
+            }
+        }
+    }
+    f.world.check()?;
+    let (made, all) = f.grains();
+    let note = format!(
+        "; factory: {made} of {all} grains created in {} batches at {:.4e} kg/s (Beverloo), exit {:.3} m/s",
+        f.batches(),
+        f.volume_rate() * mix_density(powder),
+        f.exit_speed()
+    );
+    let steps = f.steps();
+    read_dish(&f.world, &f.geometry, lim, reading, f.placed(), steps, at_rest, &note)
+}
+
+/// Solid density of the mixture at the powder's CF mass fraction, kg/m³.
+pub fn mix_density(powder: &Powder) -> f64 {
+    let w = powder.cf_mass_fraction.clamp(0.0, 1.0);
+    1.0 / ((1.0 - w) / powder.peek_density + w / powder.cf_density)
+}

@@ -7,7 +7,7 @@ use repro::dem::material::PairCoefficients;
 use repro::scenes::aor::{DemReduction, Solid, Solids};
 use repro::scenes::contact_table::ContactTable;
 use repro::scenes::factory::{Factory, FactoryScene};
-use repro::scenes::funnel::{census, RunLimits};
+use repro::scenes::funnel::{census, FunnelScene, RunLimits};
 use repro::scenes::powder_mix::{MixScaling, Powder};
 
 fn solids() -> Solids {
@@ -51,13 +51,22 @@ fn red() -> DemReduction {
     }
 }
 
-fn scene() -> FactoryScene {
-    FactoryScene {
+fn funnel() -> FunnelScene {
+    FunnelScene {
         outlet_diameter: 6.0,
+        stem_length: 1.0,
+        half_angle_deg: 30.0,
+        top_diameter: 3.0,
         fall_height: 3.0,
         dish_diameter: 3.0,
         catch_depth: 0.3,
+        plug_time: 0.0,
         dish_surface: "powder".into(),
+    }
+}
+
+fn scene() -> FactoryScene {
+    FactoryScene {
         batch_interval: 0.02,
         beverloo_c: 0.58,
         beverloo_k: 1.4,
@@ -83,7 +92,7 @@ fn factory_delivers_the_beverloo_rate_without_overlaps_and_every_grain_leaves_th
         measure_speed: 0.05,
     };
     let s = scene();
-    let mut f = Factory::new(&s, &lim, &red(), &mix(), &solids(), &powder(), &contacts, 7).unwrap();
+    let mut f = Factory::new(&funnel(), &s, &lim, &red(), &mix(), &solids(), &powder(), &contacts, 7).unwrap();
     // Median scaled diameter of the sample list (50 values: the 26th), and Beverloo's law.
     let d: f64 = (40.0 + 0.3 * 25.0) * 1e-6 * 40.0;
     let q = 0.58 * 0.6 * 9.81f64.sqrt() * ((6.0 - 1.4) * d).powf(2.5);

@@ -73,12 +73,7 @@ fn probe() {
         }),
         cylinder: Some(CylinderScene { column_aspect: 3.0, tray_half_width: 6.0, settle_time: 0.12 }),
         factory: Some(FactoryScene {
-            outlet_diameter: env("PROBE_OUTLET", 6.0),
-            fall_height: env("PROBE_FALL", 7.5),
-            dish_diameter: env("PROBE_DISH", 3.0),
-            catch_depth: 0.3,
-            dish_surface: std::env::var("PROBE_SURFACE").unwrap_or("powder".into()),
-            batch_interval: env("PROBE_BATCH", 0.04),
+            batch_interval: env("PROBE_BATCH", 0.02),
             beverloo_c: 0.58,
             beverloo_k: 1.4,
             bulk_solid_fraction: 0.6,

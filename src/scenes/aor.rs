@@ -203,7 +203,8 @@ pub struct AorScene {
     /// Lifting-cylinder geometry (required when `method = "cylinder"`).
     #[serde(default)]
     pub cylinder: Option<CylinderScene>,
-    /// Factory pour geometry and mass rate (required when `method = "factory"`).
+    /// Factory mass rate and schedule (required when `method = "factory"`, which takes
+    /// its geometry from `funnel`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub factory: Option<FactoryScene>,
 }
@@ -225,9 +226,19 @@ impl Validate for AorScene {
                 Some(c) => c.validate().map_err(|e| e.within("cylinder")),
                 None => Err(FieldError::new("cylinder", "method = \"cylinder\" needs a [cylinder] table")),
             },
-            AorMethod::Factory => match &self.factory {
-                Some(f) => f.validate().map_err(|e| e.within("factory")),
-                None => Err(FieldError::new("factory", "method = \"factory\" needs a [factory] table")),
+            AorMethod::Factory => match (&self.funnel, &self.factory) {
+                (Some(g), Some(f)) => {
+                    g.validate().map_err(|e| e.within("funnel"))?;
+                    f.validate().map_err(|e| e.within("factory"))?;
+                    if g.outlet_diameter <= f.beverloo_k {
+                        return Err(FieldError::new("factory.beverloo_k", "must be below funnel.outlet_diameter"));
+                    }
+                    Ok(())
+                }
+                _ => Err(FieldError::new(
+                    "factory",
+                    "method = \"factory\" needs a [factory] table and the [funnel] table (its geometry)",
+                )),
             },
         }
     }
@@ -381,8 +392,9 @@ pub fn run_aor(
         }
         AorMethod::Cylinder => run_cylinder(scene, red, mix, solids, powder, contacts, reading, seed),
         AorMethod::Factory => {
+            let g = scene.funnel.as_ref().expect("validated");
             let f = scene.factory.as_ref().expect("validated");
-            run_factory(f, &scene.limits(), red, mix, solids, powder, contacts, reading, seed)
+            run_factory(g, f, &scene.limits(), red, mix, solids, powder, contacts, reading, seed)
         }
     }
 }
@@ -523,12 +535,12 @@ pub fn estimated_particle_steps(
         n += k;
         dt = dt.min(red.dt_rayleigh_fraction * rayleigh_time(r, mat.density, mat.youngs_modulus, mat.poisson));
     }
-    match (scene.method, &scene.cylinder, &scene.factory) {
-        (AorMethod::Cylinder, Some(c), _) => n as f64 * (c.settle_time + scene.max_time) / dt,
+    match (scene.method, &scene.cylinder, &scene.factory, &scene.funnel) {
+        (AorMethod::Cylinder, Some(c), _, _) => n as f64 * (c.settle_time + scene.max_time) / dt,
         // The factory's particle count grows linearly over the pour time T_p: the mean
         // count over the run is n (1 − T_p / (2 max_time)).
-        (AorMethod::Factory, _, Some(f)) => {
-            let t_p = f.pour_time(scene.particles, d, 9.81).min(scene.max_time);
+        (AorMethod::Factory, _, Some(f), Some(g)) => {
+            let t_p = f.pour_time(g, scene.particles, d, 9.81).min(scene.max_time);
             n as f64 * (scene.max_time - 0.5 * t_p) / dt
         }
         _ => n as f64 * scene.max_time / dt,

@@ -9,6 +9,10 @@
 //! D_c ∝ Bo·d). The real test has D₀ = 214 d and does not arch. Without funnel walls there
 //! is no arch, so the surface energy can be scaled as the physics of the heap needs.
 //!
+//! **Geometry.** The funnel scene's own keys (`[model.scene.funnel]`: outlet diameter D₀,
+//! fall height, dish, catch, dish surface), without the funnel's walls; the factory adds
+//! only its mass rate and schedule (`[model.scene.factory]`).
+//!
 //! **Mass rate (declared, Beverloo et al. 1961).** The stream leaves a real funnel at
 //! W = C ρ_b √g (D₀ − k_B d)^{5/2}; here the solid volume rate is
 //! Q = C φ_b √g (D₀ − k_B d)^{5/2} (ρ_b = φ_b ρ_s; `beverloo_c` C, `beverloo_k` k_B,
@@ -31,7 +35,9 @@
 
 use super::aor::{AorRun, DemReduction, Solids};
 use super::contact_table::ContactTable;
-use super::funnel::{dish_material, dish_walls, funnel_table, max_speed_above, read_dish, FunnelGeometry, RunLimits};
+use super::funnel::{
+    dish_material, dish_walls, funnel_table, max_speed_above, read_dish, FunnelGeometry, FunnelScene, RunLimits,
+};
 use super::powder_mix::{draw_grains, peek_median_diameter, place_grains_moving, Grain, MixScaling, Placed, Powder};
 use crate::dem::clump::Bodies;
 use crate::dem::insertion::Region;
@@ -45,22 +51,12 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Geometry, mass rate and schedule of the factory pour. `outlet_diameter` in d (the
-/// median scaled PEEK diameter); `fall_height`, `dish_diameter` in outlet diameters D₀.
+/// Mass rate and schedule of the factory pour. The geometry (outlet diameter D₀, fall
+/// height, dish, catch, dish surface) is the funnel scene's ([`FunnelScene`]): the factory
+/// replaces the funnel above the same outlet, so every profile's dish applies to both.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FactoryScene {
-    /// Outlet (factory disc) diameter D₀, in d.
-    pub outlet_diameter: f64,
-    /// Height of the factory disc's bottom above the dish, in D₀ (ISO: 7.5).
-    pub fall_height: f64,
-    /// Dish diameter D, in D₀ (ISO: 10).
-    pub dish_diameter: f64,
-    /// Depth of the catch floor below the dish, in D.
-    pub catch_depth: f64,
-    /// `"powder"` (the dish takes the PEEK phase's contacts: the adhered first layer) or
-    /// `"glass"` (the bare dish), as [`super::funnel::FunnelScene::dish_surface`].
-    pub dish_surface: String,
     /// Time between two batches of created grains, s.
     pub batch_interval: f64,
     /// Beverloo's discharge coefficient C (0.58 in Beverloo et al. 1961; 0.55–0.65).
@@ -70,70 +66,44 @@ pub struct FactoryScene {
     /// Solid fraction of the flowing bulk in Beverloo's law, φ_b (≈ 0.6).
     pub bulk_solid_fraction: f64,
     /// Solid fraction at which a batch is created in the outlet cylinder, φ_c (random
-    /// sequential addition reaches ≈ 0.38: keep below); sets the exit speed v = Q/(φ_c A).
+    /// sequential addition jams near 0.38: keep below); sets the exit speed v = Q/(φ_c A).
     pub stream_solid_fraction: f64,
 }
 
 impl Validate for FactoryScene {
     fn validate(&self) -> Result<(), FieldError> {
-        check_closed("outlet_diameter", self.outlet_diameter, 2.0, 1000.0)?;
-        check_closed("fall_height", self.fall_height, 0.2, 100.0)?;
-        check_closed("dish_diameter", self.dish_diameter, 1.0, 100.0)?;
-        check_closed("catch_depth", self.catch_depth, 0.05, 10.0)?;
         check_closed("batch_interval", self.batch_interval, 1e-4, 10.0)?;
         check_closed("beverloo_c", self.beverloo_c, 0.1, 2.0)?;
         check_closed("beverloo_k", self.beverloo_k, 0.0, 5.0)?;
         check_closed("bulk_solid_fraction", self.bulk_solid_fraction, 0.1, 0.74)?;
-        check_closed("stream_solid_fraction", self.stream_solid_fraction, 0.01, 0.35)?;
-        if self.outlet_diameter <= self.beverloo_k {
-            return Err(FieldError::new("beverloo_k", "must be below outlet_diameter (D0 - k d > 0)"));
-        }
-        if !matches!(self.dish_surface.as_str(), "glass" | "powder") {
-            return Err(FieldError::new(
-                "dish_surface",
-                format!("must be \"glass\" or \"powder\", got {:?}", self.dish_surface),
-            ));
-        }
-        Ok(())
+        check_closed("stream_solid_fraction", self.stream_solid_fraction, 0.01, 0.35)
     }
 }
 
 impl FactoryScene {
-    /// The scene's lengths for median diameter `d` (the funnel geometry without a funnel:
-    /// stem and cone collapse onto the outlet).
-    pub fn geometry(&self, d: f64) -> FunnelGeometry {
-        let d0 = self.outlet_diameter * d;
-        let z_outlet = self.fall_height * d0;
-        let dish_radius = 0.5 * self.dish_diameter * d0;
-        FunnelGeometry {
-            d,
-            outlet_radius: 0.5 * d0,
-            z_outlet,
-            z_stem_top: z_outlet,
-            z_cone_top: z_outlet,
-            top_radius: 0.5 * d0,
-            dish_radius,
-            z_catch: -self.catch_depth * 2.0 * dish_radius,
-            catch_radius: 2.0 * dish_radius,
-        }
+    /// The scene's lengths for the funnel geometry `f` and median diameter `d`: the funnel
+    /// without its walls (stem and cone collapse onto the outlet).
+    pub fn geometry(f: &FunnelScene, d: f64) -> FunnelGeometry {
+        let g = FunnelGeometry::new(f, d);
+        FunnelGeometry { z_stem_top: g.z_outlet, z_cone_top: g.z_outlet, top_radius: g.outlet_radius, ..g }
     }
 
-    /// Beverloo's solid volume rate Q = C φ_b √g (D₀ − k_B d)^{5/2}, m³/s, for median
-    /// diameter `d` (m) and gravity `g` (m/s²).
-    pub fn volume_rate(&self, d: f64, g: f64) -> f64 {
-        let w = (self.outlet_diameter - self.beverloo_k) * d;
+    /// Beverloo's solid volume rate Q = C φ_b √g (D₀ − k_B d)^{5/2}, m³/s, through the
+    /// outlet of `f` for median diameter `d` (m) and gravity `g` (m/s²).
+    pub fn volume_rate(&self, f: &FunnelScene, d: f64, g: f64) -> f64 {
+        let w = (f.outlet_diameter - self.beverloo_k).max(0.0) * d;
         self.beverloo_c * self.bulk_solid_fraction * g.sqrt() * w.powf(2.5)
     }
 
     /// Exit speed of the stream, m/s: v = Q / (φ_c π D₀²/4).
-    pub fn exit_speed(&self, d: f64, g: f64) -> f64 {
-        let r0 = 0.5 * self.outlet_diameter * d;
-        self.volume_rate(d, g) / (self.stream_solid_fraction * PI * r0 * r0)
+    pub fn exit_speed(&self, f: &FunnelScene, d: f64, g: f64) -> f64 {
+        let r0 = 0.5 * f.outlet_diameter * d;
+        self.volume_rate(f, d, g) / (self.stream_solid_fraction * PI * r0 * r0)
     }
 
     /// Time to pour a solid volume of `particles` × π d³/6, s.
-    pub fn pour_time(&self, particles: f64, d: f64, g: f64) -> f64 {
-        particles * PI / 6.0 * d * d * d / self.volume_rate(d, g)
+    pub fn pour_time(&self, f: &FunnelScene, particles: f64, d: f64, g: f64) -> f64 {
+        particles * PI / 6.0 * d * d * d / self.volume_rate(f, d, g)
     }
 }
 
@@ -229,6 +199,7 @@ impl Factory {
     /// batch. `dt` follows from the smallest grain of the whole powder.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
+        funnel: &FunnelScene,
         scene: &FactoryScene,
         lim: &RunLimits,
         red: &DemReduction,
@@ -238,10 +209,12 @@ impl Factory {
         contacts: &ContactTable,
         seed: u64,
     ) -> anyhow::Result<Self> {
+        funnel.validate().map_err(|e| anyhow::anyhow!("funnel scene: {e}"))?;
         scene.validate().map_err(|e| anyhow::anyhow!("factory scene: {e}"))?;
+        anyhow::ensure!(funnel.outlet_diameter > scene.beverloo_k, "factory: beverloo_k must be below outlet_diameter");
         let d = peek_median_diameter(powder, mix);
         anyhow::ensure!(d.is_finite() && d > 0.0, "no PEEK diameter within the cut-offs");
-        let g = scene.geometry(d);
+        let g = FactoryScene::geometry(funnel, d);
         let mut grains = draw_grains(powder, mix, lim.particles * PI / 6.0 * d * d * d, seed)?;
         // Feed order: the drawn powder (PEEK first, then CF) shuffled, Fisher–Yates.
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_fac7_0e1d_2026);
@@ -251,7 +224,7 @@ impl Factory {
         }
         let r_bound = grains.iter().map(|x| x.bounding_radius()).fold(0.0, f64::max);
         anyhow::ensure!(
-            r_bound < 0.5 * g.outlet_radius,
+            r_bound < g.outlet_radius,
             "outlet radius {} m too small for a grain of bounding radius {r_bound} m",
             g.outlet_radius
         );
@@ -267,7 +240,7 @@ impl Factory {
         let dt = red.dt_rayleigh_fraction * t_r;
         let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
         let gravity = params.gravity.norm();
-        let exit_speed = scene.exit_speed(d, gravity);
+        let exit_speed = scene.exit_speed(funnel, d, gravity);
         let batch_steps = ((scene.batch_interval / dt).round() as u64).max(1);
         let mut feed = Feed {
             pending: grains,
@@ -276,7 +249,7 @@ impl Factory {
             batches: 0,
             batch_steps,
             dt,
-            volume_rate: scene.volume_rate(d, gravity),
+            volume_rate: scene.volume_rate(funnel, d, gravity),
             exit_speed,
             densities: (powder.peek_density, powder.cf_density),
             seed,
@@ -284,7 +257,7 @@ impl Factory {
             r_bound,
             placed: Placed { n_spheres: 0, n_fibres: 0, n_fibre_spheres: 0, peek_mass: 0.0, cf_mass: 0.0 },
         };
-        let walls = dish_walls(&g, dish_material(&scene.dish_surface));
+        let walls = dish_walls(&g, dish_material(&funnel.dish_surface));
         let table = funnel_table(contacts, materials, red.gamma_scale(mix.coarse_graining));
         let (mut particles, mut bodies) = (Particles::default(), Bodies::default());
         feed.add_batch(&g, &mut particles, &mut bodies)?;
@@ -360,6 +333,7 @@ impl Factory {
 /// funnel scene does ([`read_dish`]).
 #[allow(clippy::too_many_arguments)]
 pub fn run_factory(
+    funnel: &FunnelScene,
     scene: &FactoryScene,
     lim: &RunLimits,
     red: &DemReduction,
@@ -370,7 +344,7 @@ pub fn run_factory(
     reading: &AorParams,
     seed: u64,
 ) -> anyhow::Result<AorRun> {
-    let mut f = Factory::new(scene, lim, red, mix, solids, powder, contacts, seed)?;
+    let mut f = Factory::new(funnel, scene, lim, red, mix, solids, powder, contacts, seed)?;
     let dt = f.world.params.dt;
     let d = f.geometry.d;
     let z_out = f.geometry.z_outlet;

@@ -3,20 +3,14 @@
 //! overlap anything, and every created grain leaves the outlet and ends on the dish or
 //! fallen off.
 
+mod common;
+use common::{red, solids};
+
 use repro::dem::material::PairCoefficients;
-use repro::scenes::aor::{DemReduction, Solid, Solids};
 use repro::scenes::contact_table::ContactTable;
 use repro::scenes::factory::{Factory, FactoryScene};
 use repro::scenes::funnel::{census, FunnelScene, RunLimits};
 use repro::scenes::powder_mix::{MixScaling, Powder};
-
-fn solids() -> Solids {
-    Solids {
-        peek: Solid { youngs_modulus: 3.6e9, poisson: 0.38, density: 1300.0 },
-        cf: Solid { youngs_modulus: 15e9, poisson: 0.2, density: 1760.0 },
-        glass: Solid { youngs_modulus: 61e9, poisson: 0.2, density: 2230.0 },
-    }
-}
 
 /// A narrow deterministic PEEK size list (40–55 µm), no CF: every sphere is free.
 fn powder() -> Powder {
@@ -38,16 +32,6 @@ fn mix() -> MixScaling {
         cf_max_spheres: 3,
         peek_min_diameter_um: 10.0,
         peek_max_diameter_um: 300.0,
-    }
-}
-
-fn red() -> DemReduction {
-    DemReduction {
-        stiffness_scale: 1e-4,
-        surface_energy_cg_exponent: 1.0,
-        surface_energy_stiffness_exponent: 0.4,
-        dt_rayleigh_fraction: 0.25,
-        rolling_model: "cdt".into(),
     }
 }
 

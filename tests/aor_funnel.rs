@@ -4,20 +4,15 @@
 //! synthetic cone of known angle, a frictionless powder giving no cone, and rolling
 //! friction steepening the cone.
 
+mod common;
+use common::{red, solids};
+
 use repro::dem::material::PairCoefficients;
 use repro::measure::{angle_of_repose, AorParams};
-use repro::scenes::aor::{run_aor, AorMethod, AorScene, DemReduction, Solid, Solids};
+use repro::scenes::aor::{run_aor, AorMethod, AorScene};
 use repro::scenes::contact_table::ContactTable;
 use repro::scenes::funnel::{census, funnel_world, iso_dish_angle, FunnelScene, RunLimits};
 use repro::scenes::powder_mix::{MixScaling, Powder};
-
-fn solids() -> Solids {
-    Solids {
-        peek: Solid { youngs_modulus: 3.6e9, poisson: 0.38, density: 1300.0 },
-        cf: Solid { youngs_modulus: 15e9, poisson: 0.2, density: 1760.0 },
-        glass: Solid { youngs_modulus: 61e9, poisson: 0.2, density: 2230.0 },
-    }
-}
 
 /// A narrow deterministic PEEK size list (40–55 µm), no CF.
 fn powder() -> Powder {
@@ -39,16 +34,6 @@ fn mix() -> MixScaling {
         cf_max_spheres: 3,
         peek_min_diameter_um: 10.0,
         peek_max_diameter_um: 300.0,
-    }
-}
-
-fn red() -> DemReduction {
-    DemReduction {
-        stiffness_scale: 1e-4,
-        surface_energy_cg_exponent: 1.0,
-        surface_energy_stiffness_exponent: 0.4,
-        dt_rayleigh_fraction: 0.25,
-        rolling_model: "cdt".into(),
     }
 }
 

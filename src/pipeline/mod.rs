@@ -13,6 +13,7 @@
 //! - [`executor`]: [`Pipeline`], which builds what is stale;
 //! - [`cases`], [`slurm`]: a stage's independent cases (DOE runs), run locally or on
 //!   a Slurm cluster through the content-addressed case store `results/.cases/`;
+//! - [`pool`]: independent in-process runs two at a time, each on one thread;
 //! - [`status`]: `repro status`;
 //! - [`collect`]: the `verify.json` / `audit.json` records of `repro verify` / `repro audit`.
 
@@ -26,6 +27,7 @@ pub mod executor;
 pub mod key;
 pub mod lock;
 pub mod manifest;
+pub mod pool;
 pub mod records;
 pub mod slurm;
 pub mod stage;

@@ -448,15 +448,31 @@ impl Stage for Deposition {
                 cpu_min(work) / IDLE_CORES
             );
         }
+        // Two runs at a time, each alone on one thread (`pipeline::pool`): at these sizes
+        // the engine's own two threads give 1.2-1.3x, two whole runs ~2x. Same bits.
         let pb = ctx.progress(total, "deposition runs");
-        let mut done = 0u64;
+        let done = std::sync::atomic::AtomicU64::new(0);
+        let results = crate::pipeline::pool::run_isolated(
+            scenes,
+            rayon::current_num_threads(),
+            &|_, (ip, seed, sc)| {
+                let (geom, steps) = (sc.layer_geometry(), sc.max_steps());
+                let mut last = 0u64;
+                let result = sc.run(&mut |d, _| {
+                    let all = done.fetch_add(d - last, std::sync::atomic::Ordering::Relaxed) + d - last;
+                    last = d;
+                    pb.set_position(all);
+                });
+                // A run that ends at rest before its last step: count the rest as done.
+                let all = done.fetch_add(steps.saturating_sub(last), std::sync::atomic::Ordering::Relaxed);
+                pb.set_position(all + steps.saturating_sub(last));
+                (ip, seed, geom, result)
+            },
+            &|| {},
+        );
         let mut runs = Vec::new();
-        for (ip, seed, sc) in scenes {
-            let steps = sc.max_steps();
-            let geom = sc.layer_geometry();
-            let result = sc.run(&mut |d, _| pb.set_position(done + d))?;
-            done += steps;
-            pb.set_position(done);
+        for (ip, seed, geom, result) in results {
+            let result = result?;
             let reading = layer::read_layer(&result.positions, &result.radii, &geom, &prm.layer)
                 .map_err(|e| anyhow::anyhow!("layer reading ({} seed {seed}): {e}", prm.powders[ip].name))?;
             runs.push(RunOut { powder: ip, seed, reading, result });

@@ -12,8 +12,9 @@
 //! `layer::read_layer`).
 
 use super::ladder::{Ladder, Quantity, Row, Run};
-use super::{apply_overrides, process_cpu_seconds, validate_rungs, Overrides, Rung};
+use super::{apply_overrides, validate_rungs, Overrides, Rung};
 use crate::error::{FieldError, Validate};
+use crate::pipeline::pool::thread_cpu_seconds;
 use crate::scenes::deposition::layer::{self, LayerParams};
 use crate::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids};
 use crate::stages::materials::Elastic;
@@ -178,7 +179,7 @@ pub struct DepositionRun {
 /// Build, run and read one deposition run; a build or engine failure is returned as a
 /// stopped run (σ NaN, the message), never as an error.
 pub fn run_one(m: &DepositionModel, inp: &DepositionInputs, seed: u64) -> DepositionRun {
-    let (c0, t0) = (process_cpu_seconds(), Instant::now());
+    let (c0, t0) = (thread_cpu_seconds(), Instant::now());
     let r = (|| -> anyhow::Result<(dep::DepositionResult, layer::LayerReading)> {
         let sc = dep::build(
             &m.scene,
@@ -196,7 +197,7 @@ pub fn run_one(m: &DepositionModel, inp: &DepositionInputs, seed: u64) -> Deposi
         Ok((res, reading))
     })();
     let wall = t0.elapsed().as_secs_f64();
-    let cpu = process_cpu_seconds() - c0;
+    let cpu = thread_cpu_seconds() - c0;
     match r {
         Ok((res, reading)) => {
             let sig: Vec<f64> = reading.sections.iter().map(|s| s.std * 1e6).collect();

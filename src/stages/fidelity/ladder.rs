@@ -17,7 +17,7 @@ pub struct Run {
     pub value: f64,
     /// Wall time, s.
     pub wall_s: f64,
-    /// CPU time (all threads), s.
+    /// CPU time of the run's thread (it runs alone on one), s.
     pub cpu_s: f64,
     /// Spheres × steps (deterministic cost).
     pub particle_steps: f64,
@@ -100,7 +100,7 @@ pub struct Ladder {
 pub enum Cost {
     /// Wall time per run.
     Wall,
-    /// CPU time per run (all threads).
+    /// CPU time per run (its thread).
     Cpu,
     /// Particle-steps per run (spheres × steps): deterministic, free of the machine's
     /// load, blind to per-contact costs (clumps, EPSD springs).
@@ -115,7 +115,7 @@ impl Cost {
     pub fn axis_label(self) -> &'static str {
         match self {
             Cost::Wall => "wall time per run (s)",
-            Cost::Cpu => "CPU time per run (s, all threads)",
+            Cost::Cpu => "CPU time per run (s, one thread)",
             Cost::Work => "particle-steps per run",
         }
     }

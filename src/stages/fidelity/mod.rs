@@ -37,6 +37,7 @@ pub mod ladder;
 use super::calibration::{read_factors, AorCase, AorCaseInput, DemModel, Factor, ModelFile};
 use super::pb::{aor_value, validate_model};
 use crate::error::{check_closed, FieldError, InputError, Validate};
+use crate::pipeline::pool::thread_cpu_seconds;
 use crate::pipeline::{Params, Stage, StageContext};
 use crate::plots::{Figure, Panel};
 use serde::Deserialize;
@@ -231,23 +232,6 @@ pub fn mean_sd(x: &[f64]) -> (f64, f64) {
     (m, v.sqrt())
 }
 
-/// CPU time (user + system) of this process so far, s, from `/proc/self/stat`
-/// (Linux; clock ticks of USER_HZ = 100). NaN where unavailable.
-pub fn process_cpu_seconds() -> f64 {
-    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else {
-        return f64::NAN;
-    };
-    // Fields after the parenthesised command name: state is field 3; utime 14, stime 15.
-    let Some(rest) = s.rfind(')').map(|i| &s[i + 1..]) else {
-        return f64::NAN;
-    };
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    match (f.get(11).and_then(|x| x.parse::<f64>().ok()), f.get(12).and_then(|x| x.parse::<f64>().ok())) {
-        (Some(u), Some(st)) => (u + st) / 100.0,
-        _ => f64::NAN,
-    }
-}
-
 /// One run of a rung.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunCost {
@@ -257,7 +241,7 @@ pub struct RunCost {
     pub aor_deg: f64,
     /// Wall time of the run, s.
     pub wall_s: f64,
-    /// CPU time of the run (all threads), s.
+    /// CPU time of the run (its one thread), s.
     pub cpu_s: f64,
     /// Spheres × steps.
     pub particle_steps: f64,
@@ -415,13 +399,13 @@ fn run_aor_ladder(ctx: &StageContext, p: &FidelityParams, src: &str) -> anyhow::
         }
         let total = ladder.iter().map(|l| l.3.len()).sum::<usize>() as u64;
         let bar = ctx.progress(total, "fidelity: AOR runs");
-        let mut results = Vec::new();
-        for (name, o, m, seeds) in &ladder {
+        // Every (rung, seed) run in this process and past the case store, so that each
+        // run's wall and CPU time are its own (a cached or remote case would time nothing):
+        // two at a time, each alone on one thread (`pipeline::pool`), its CPU time that of
+        // its thread. The engine gives the same bits on one thread as on two.
+        let mut jobs = Vec::new();
+        for (k, (_, _, m, seeds)) in ladder.iter().enumerate() {
             let mf = ModelFile { model: m.clone(), inputs: file.inputs.clone() };
-            let mut runs = Vec::new();
-            // One case at a time, in this process and past the case store, so that each
-            // run's wall and CPU time are its own (a cached or remote case would time
-            // nothing; the engine parallelises inside a run).
             for &seed in seeds {
                 let input = AorCaseInput {
                     model: mf.clone(),
@@ -430,51 +414,70 @@ fn run_aor_ladder(ctx: &StageContext, p: &FidelityParams, src: &str) -> anyhow::
                     values: values.clone(),
                     seed,
                 };
-                let (c0, t0) = (process_cpu_seconds(), Instant::now());
-                let r = <AorCase as crate::pipeline::CaseKind>::run(&input).map(|r| vec![r]);
-                let wall = t0.elapsed().as_secs_f64();
-                let cpu = process_cpu_seconds() - c0;
-                // A run the engine stops (blow-up, NaN) is a result of the rung, not a
-                // failure of the stage: it is recorded with its message.
-                runs.push(match r {
-                    Ok(r) => {
-                        let run = &r[0];
-                        RunCost {
-                            seed,
-                            aor_deg: aor_value(run),
-                            wall_s: wall,
-                            cpu_s: cpu,
-                            // Every simulated sphere (`run.spheres` holds only the dish's
-                            // in the funnel scene: not the cost).
-                            particle_steps: (run.placed.peek_spheres + run.placed.cf_spheres) as f64 * run.steps as f64,
-                            spheres: run.placed.peek_spheres + run.placed.cf_spheres,
-                            heap_spheres: run.spheres.len(),
-                            dt: run.dt,
-                            at_rest: run.at_rest,
-                            iso: run.reading.is_none(),
-                            error: None,
-                        }
-                    }
-                    Err(e) => RunCost {
-                        seed,
-                        aor_deg: f64::NAN,
-                        wall_s: wall,
-                        cpu_s: cpu,
-                        particle_steps: f64::NAN,
-                        spheres: 0,
-                        heap_spheres: 0,
-                        dt: f64::NAN,
-                        at_rest: false,
-                        iso: false,
-                        error: Some(format!("{e:#}").replace(['\n', '"', ','], " ")),
-                    },
-                });
-                bar.inc(1);
+                jobs.push((k, input));
             }
-            results.push(RungResult { name: name.clone(), overrides: o.clone(), model: m.clone(), runs });
+        }
+        let runs = crate::pipeline::pool::run_isolated(
+            jobs,
+            rayon::current_num_threads(),
+            &|_, (k, input)| (k, timed_aor_run(&input)),
+            &|| bar.inc(1),
+        );
+        let mut results: Vec<RungResult> = ladder
+            .iter()
+            .map(|(name, o, m, _)| RungResult {
+                name: name.clone(),
+                overrides: o.clone(),
+                model: m.clone(),
+                runs: vec![],
+            })
+            .collect();
+        for (k, run) in runs {
+            results[k].runs.push(run);
         }
         bar.finish_and_clear();
         Ok((results, profiles))
+    }
+}
+
+/// One AOR run of a ladder, timed on the calling thread (`pipeline::pool::run_isolated`
+/// runs it alone on one thread). A run the engine stops (blow-up, NaN) is a result of the
+/// rung, not a failure of the stage: it is recorded with its message.
+fn timed_aor_run(input: &AorCaseInput) -> RunCost {
+    let (c0, t0) = (thread_cpu_seconds(), Instant::now());
+    let r = <AorCase as crate::pipeline::CaseKind>::run(input);
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = thread_cpu_seconds() - c0;
+    let seed = input.seed;
+    match r {
+        Ok(run) => RunCost {
+            seed,
+            aor_deg: aor_value(&run),
+            wall_s: wall,
+            cpu_s: cpu,
+            // Every simulated sphere (`run.spheres` holds only the dish's in the funnel
+            // scene: not the cost).
+            particle_steps: (run.placed.peek_spheres + run.placed.cf_spheres) as f64 * run.steps as f64,
+            spheres: run.placed.peek_spheres + run.placed.cf_spheres,
+            heap_spheres: run.spheres.len(),
+            dt: run.dt,
+            at_rest: run.at_rest,
+            iso: run.reading.is_none(),
+            error: None,
+        },
+        Err(e) => RunCost {
+            seed,
+            aor_deg: f64::NAN,
+            wall_s: wall,
+            cpu_s: cpu,
+            particle_steps: f64::NAN,
+            spheres: 0,
+            heap_spheres: 0,
+            dt: f64::NAN,
+            at_rest: false,
+            iso: false,
+            error: Some(format!("{e:#}").replace(['\n', '"', ','], " ")),
+        },
     }
 }
 
@@ -529,7 +532,7 @@ fn write_outputs(
     aor: Option<&AorOutcome>,
     depo: Option<&(ladder::Ladder, Vec<String>)>,
 ) -> anyhow::Result<()> {
-    let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds one at a time in this process; wall and CPU time per run are measured (they vary with the machine's load: the outputs of this stage are not bit-reproducible). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n");
+    let mut text = String::from("Speed against accuracy (stage `fidelity`, docs/fidelity.md). Each rung is a profile's model with JSON-path overrides, run from several packing seeds in this process, two runs at a time, each alone on one thread; wall and CPU time per run are those of its thread (they vary with the machine's load: the cost columns of this stage are not bit-reproducible, the AOR and sigma columns are). A rung that dominates a profile's model in the means is named with the difference of the two rungs' means and its standard error: when that is under 2 standard errors, the packing noise does not resolve the dominance.\n");
     let mut summary = String::new();
     if let Some((results, profiles)) = aor {
         let names: Vec<String> = profiles.iter().map(|(n, _)| n.clone()).collect();
@@ -650,14 +653,21 @@ fn run_deposition_ladder(
         eprintln!("  fidelity: deposition ladder ({}): {} rungs, {total} deposition runs", d.powder, ladder.len());
     }
     let bar = ctx.progress(total, "fidelity: deposition runs");
-    let mut rungs = Vec::new();
-    for (name, o, m, seeds) in ladder {
-        let mut runs = Vec::new();
-        for &seed in &seeds {
-            runs.push(dp::run_one(&m, &inputs, seed));
-            bar.inc(1);
-        }
-        rungs.push(dp::DepositionRung { name, overrides: o, model: m, runs });
+    // Two runs at a time, each alone on one thread, timed on it (as the AOR ladder).
+    let jobs: Vec<(usize, u64)> =
+        ladder.iter().enumerate().flat_map(|(k, l)| l.3.iter().map(move |&s| (k, s))).collect();
+    let runs = crate::pipeline::pool::run_isolated(
+        jobs,
+        rayon::current_num_threads(),
+        &|_, (k, seed)| (k, dp::run_one(&ladder[k].2, &inputs, seed)),
+        &|| bar.inc(1),
+    );
+    let mut rungs: Vec<dp::DepositionRung> = ladder
+        .into_iter()
+        .map(|(name, overrides, model, _)| dp::DepositionRung { name, overrides, model, runs: vec![] })
+        .collect();
+    for (k, run) in runs {
+        rungs[k].runs.push(run);
     }
     bar.finish_and_clear();
     let lad = dp::depo_ladder(&rungs, &profiles, &d.powder);

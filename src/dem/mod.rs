@@ -13,6 +13,7 @@
 //! - [`particles`]: the structure-of-arrays particle store.
 //! - [`neighbour`]: cell grid, Verlet list with skin, history carried across rebuilds.
 //! - [`par`]: parallel loops that run inline when rayon has one thread.
+//! - [`team`]: the engine's own spinning thread team for the time loop.
 //! - [`walls`]: analytic walls (plane, cylinder) with optional removal step.
 //! - [`params`]: [`params::SimParams`], every numeric knob with its default and unit.
 //! - [`timestep`]: Rayleigh time (standard form and the paper's Eq. 21) and the dt limit.
@@ -30,6 +31,7 @@ pub mod neighbour;
 pub mod par;
 pub mod params;
 pub mod particles;
+pub mod team;
 pub mod rolling;
 pub mod timestep;
 pub mod walls;

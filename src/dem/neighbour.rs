@@ -49,6 +49,18 @@ pub struct PairOut {
     pub active: bool,
 }
 
+/// Make room for `n` elements in the vector `v` about to be cleared and refilled: one too
+/// small is replaced (not grown: its contents are not needed, so nothing is copied) by
+/// one with a quarter of headroom. Growing a cleared buffer by `Vec`'s doubling copies
+/// its old capacity and leaves the old block resident in the allocator's heap; the
+/// headroom is address space only until it is written.
+pub(crate) fn room<T>(v: &mut Vec<T>, n: usize) {
+    if v.capacity() < n {
+        *v = Vec::new();
+        v.reserve_exact(n + n / 4 + 16);
+    }
+}
+
 /// A raw pointer that may be shared between rayon tasks writing disjoint ranges.
 #[derive(Clone, Copy)]
 pub(crate) struct SyncPtr<T>(pub(crate) *mut T);
@@ -100,6 +112,7 @@ impl CellGrid {
         // Counts in cell_start[c + 1]; the fill below uses cell_start[c] as the running
         // cursor of cell c (after it, cell_start[c] holds the end of cell c, i.e. the
         // start of cell c + 1), so one shift restores the starts: no cursor array.
+        room(&mut self.cell_start, ncell + 1);
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         // Cell indices are computed twice (count, fill) rather than stored: 4 B/particle.
@@ -110,6 +123,7 @@ impl CellGrid {
         for k in 0..ncell {
             self.cell_start[k + 1] += self.cell_start[k];
         }
+        room(&mut self.order, n);
         self.order.clear();
         self.order.resize(n, 0);
         // Stable fill.
@@ -210,6 +224,8 @@ pub struct PairList {
     carry_xi: Vec<V3>,
     /// EPSD spring of each saved contact (EPSD only).
     carry_roll: Vec<V3>,
+    /// Per team member, the partners found by its visit (team builds only).
+    local: Vec<Vec<u32>>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
 }
@@ -225,10 +241,12 @@ impl PairList {
         self.pj.is_empty()
     }
 
-    /// Heap bytes of the saved history (kept between rebuilds for reuse).
+    /// Heap bytes of the saved history and of the team builds' partner buffers (kept
+    /// between rebuilds for reuse).
     pub fn carry_bytes(&self) -> usize {
         (self.carry_first.capacity() + self.carry_j.capacity()) * 4
             + (self.carry_xi.capacity() + self.carry_roll.capacity()) * std::mem::size_of::<V3>()
+            + self.local.iter().map(|l| l.capacity() * 4).sum::<usize>()
     }
 
     /// Remember the history of every established contact, by the current (pre-sort)
@@ -241,11 +259,11 @@ impl PairList {
         let epsd = !self.roll.is_empty();
         let nparticles = self.first.len().saturating_sub(1);
         let nb = self.bonded.iter().filter(|&&b| b).count();
-        self.carry_first.reserve_exact(nparticles + 1);
-        self.carry_j.reserve_exact(nb);
-        self.carry_xi.reserve_exact(nb);
+        room(&mut self.carry_first, nparticles + 1);
+        room(&mut self.carry_j, nb);
+        room(&mut self.carry_xi, nb);
         if epsd {
-            self.carry_roll.reserve_exact(nb);
+            room(&mut self.carry_roll, nb);
         }
         for a in 0..nparticles {
             self.carry_first.push(self.carry_j.len() as u32);
@@ -267,6 +285,12 @@ impl PairList {
     /// `old_of[k]` when [`PairList::save_history`] ran. Members of the same rigid body
     /// (`body`, equal and not [`super::particles::FREE`]) are never paired.
     /// `epsd`: keep per-pair rolling springs.
+    ///
+    /// Serially each particle's half stencil is visited once, straight into the list.
+    /// With a `team`, every member visits an equal share of the slots once into its own
+    /// buffer, then copies it to its offset in the list and restores its particles'
+    /// history. On rayon, a counting visit, a prefix sum and a filling visit. The list is
+    /// the same in all three cases.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
@@ -277,6 +301,7 @@ impl PairList {
         margin: f64,
         epsd: bool,
         old_of: &[u32],
+        team: Option<&super::team::Team>,
     ) {
         let n = pos.len();
         let visit = |i: usize, f: &mut dyn FnMut(usize)| {
@@ -291,10 +316,44 @@ impl PairList {
         // Serially: one visit per particle, straight into the list. In parallel: a counting
         // visit (into `first`), an exclusive prefix sum, then a filling visit writing each
         // particle's pairs into its own range (no second buffer).
+        let np_before = self.pj.len();
+        room(&mut self.first, n + 1);
         self.first.clear();
         self.first.resize(n + 1, 0);
         self.pj.clear();
-        if par::serial() {
+        if let Some(team) = team {
+            let size = team.size();
+            self.local.resize_with(size, Vec::new);
+            let (pf, pl) = (SyncPtr(self.first.as_mut_ptr()), SyncPtr(self.local.as_mut_ptr()));
+            // 1. Each member visits its slots into its own buffer (first[i]: local offset).
+            team.run(&|m| {
+                let (pf, pl) = (&pf, &pl);
+                // SAFETY: member m alone uses local[m] and first[i] of its own slots.
+                let buf = unsafe { &mut *pl.0.add(m) };
+                buf.clear();
+                for i in n * m / size..n * (m + 1) / size {
+                    unsafe { *pf.0.add(i) = buf.len() as u32 };
+                    visit(i, &mut |j| buf.push(j as u32));
+                }
+            });
+            let total: usize = self.local.iter().map(Vec::len).sum();
+            room(&mut self.pj, total);
+            self.pj.resize(total, 0);
+            // 2. Each member copies its buffer to its offset and shifts its first[i].
+            let (ppj, local) = (SyncPtr(self.pj.as_mut_ptr()), &self.local);
+            team.run(&|m| {
+                let (pf, ppj) = (&pf, &ppj);
+                let off: usize = local[..m].iter().map(Vec::len).sum();
+                let buf = &local[m];
+                // SAFETY: the members' ranges off..off + len are disjoint and in bounds.
+                unsafe { std::ptr::copy_nonoverlapping(buf.as_ptr(), ppj.0.add(off), buf.len()) };
+                for i in n * m / size..n * (m + 1) / size {
+                    unsafe { *pf.0.add(i) += off as u32 };
+                }
+            });
+        } else if par::serial() {
+            // The list is about as long as the last one: room for that, with headroom.
+            room(&mut self.pj, np_before);
             for i in 0..n {
                 self.first[i] = self.pj.len() as u32;
                 let pj = &mut self.pj;
@@ -312,6 +371,7 @@ impl PairList {
                 *c = acc;
                 acc += v;
             }
+            room(&mut self.pj, acc as usize);
             self.pj.resize(acc as usize, 0);
             let ppj = SyncPtr(self.pj.as_mut_ptr());
             let first = &self.first;
@@ -328,16 +388,21 @@ impl PairList {
         let np = self.pj.len();
         self.first[n] = np as u32;
         // Restore history from the saved table.
+        room(&mut self.xi, np);
         self.xi.clear();
         self.xi.resize(np, V3::zeros());
+        room(&mut self.bonded, np);
         self.bonded.clear();
         self.bonded.resize(np, false);
         self.roll.clear();
         if epsd {
+            room(&mut self.roll, np);
             self.roll.resize(np, V3::zeros());
         }
+        room(&mut self.fn_out, np);
         self.fn_out.clear();
         self.fn_out.resize(np, 0.0);
+        room(&mut self.ft2_out, np);
         self.ft2_out.clear();
         self.ft2_out.resize(np, 0.0);
         // Nothing saved, or the particle count changed since (no mapping): no history.
@@ -350,7 +415,7 @@ impl PairList {
         let (cf, cj, cx, cr, pj, first) =
             (&self.carry_first, &self.carry_j, &self.carry_xi, &self.carry_roll, &self.pj, &self.first);
         let with_roll = epsd && !cr.is_empty();
-        par::for_each_index(n, 256, |a| {
+        let restore = |a: usize| {
             let (pxi, pb, pr) = (pxi, pb, pr);
             let oa = old_of[a];
             for p in first[a] as usize..first[a + 1] as usize {
@@ -369,7 +434,11 @@ impl PairList {
                     }
                 }
             }
-        });
+        };
+        match team {
+            Some(_) => super::par::ranges(team, n, |lo, hi| (lo..hi).for_each(restore)),
+            None => par::for_each_index(n, 256, restore),
+        }
         self.rebuilds += 1;
     }
 }

@@ -9,11 +9,33 @@
 //! loop here writes disjoint elements, and the reductions are order-independent.
 
 use rayon::prelude::*;
+use std::cell::Cell;
 
-/// Whether the current rayon pool has a single thread (the loops below then run inline).
+thread_local! {
+    /// Set inside [`serially`]: the loops run inline whatever the pool size.
+    static FORCED_SERIAL: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Whether the loops below run inline: the current rayon pool has a single thread, or
+/// the caller is inside [`serially`].
 #[inline]
 pub fn serial() -> bool {
-    rayon::current_num_threads() <= 1
+    FORCED_SERIAL.with(|f| f.get()) || rayon::current_num_threads() <= 1
+}
+
+/// Run `f` with every loop of this module (and every engine pass that asks [`serial`])
+/// inline on the calling thread. Used by the engine's own thread team
+/// ([`super::team::Team`]) for the phases it does not split itself, so that they do not
+/// wake the rayon pool while the team's helpers spin.
+pub fn serially<R>(f: impl FnOnce() -> R) -> R {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            FORCED_SERIAL.with(|c| c.set(self.0));
+        }
+    }
+    let _restore = Restore(FORCED_SERIAL.with(|c| c.replace(true)));
+    f()
 }
 
 /// `f(i)` for every i in `0..n`: in parallel (pieces of at least `min_len`) or inline.
@@ -31,5 +53,21 @@ pub fn for_each_mut<T: Send, F: Fn(usize, &mut T) + Sync + Send>(v: &mut [T], mi
         v.iter_mut().enumerate().for_each(|(i, x)| f(i, x))
     } else {
         v.par_iter_mut().enumerate().with_min_len(min_len).for_each(|(i, x)| f(i, x))
+    }
+}
+
+/// `f(lo, hi)` over contiguous pieces `lo..hi` covering `0..n`: one piece per member of
+/// `team` (an equal share each), else rayon pieces (four per thread), else one piece
+/// inline when [`serial`]. The pieces must write disjoint data; the results then do not
+/// depend on how `0..n` was cut.
+pub fn ranges<F: Fn(usize, usize) + Sync>(team: Option<&super::team::Team>, n: usize, f: F) {
+    if let Some(t) = team {
+        let size = t.size();
+        t.run(&|m| f(n * m / size, n * (m + 1) / size));
+    } else if serial() || n < 1024 {
+        f(0, n)
+    } else {
+        let pieces = 4 * rayon::current_num_threads();
+        (0..pieces).into_par_iter().with_min_len(1).for_each(|c| f(n * c / pieces, n * (c + 1) / pieces));
     }
 }

@@ -21,6 +21,14 @@
 //!   particle therefore sums the same terms in the same order whatever the chunking:
 //!   the results are bit-identical at any thread count.
 //!
+//! Threads. A step called from outside any rayon pool (a scene run from `main`) with
+//! several threads runs on the world's own [`Team`] (`super::team`): the calling thread
+//! and its helpers share the integration pass (equal slot ranges), the neighbour-list
+//! rebuild (permutation, wall candidates, pair visits, history restore) and the force
+//! pass (cross pairs in blocks taken in turn, a spin barrier, then the chunks taken in
+//! turn), with two team jobs per step and no thread put to sleep between them. Called
+//! from inside a rayon pool (worlds run as parallel tasks) the passes run on rayon.
+//!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
 use super::clump::Bodies;
@@ -30,19 +38,25 @@ use super::diagnostics::{self, Energy};
 use super::hertz;
 use super::jkr;
 use super::material::InteractionTable;
-use super::neighbour::{CellGrid, PairForce, PairList, SyncPtr};
+use super::neighbour::{room, CellGrid, PairForce, PairList, SyncPtr};
 use super::par;
 use super::params::{RollingModel, SimParams};
 use super::particles::{Particles, FREE};
 use super::rolling;
+use super::team::{Barrier, Team};
 use super::timestep;
 use super::walls::{MovingWall, Wall};
 use super::V3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-/// Smallest particle count whose integration pass (half kick + drift) runs in parallel.
+/// Smallest particle count whose integration pass (half kick + drift) runs in parallel
+/// on rayon (the engine's own team always splits it).
 const PAR_INTEGRATE: usize = 20_000;
+
+/// Cross pairs per block taken by a team member in the force pass.
+const CROSS_BLOCK: usize = 128;
 
 /// Wall-clock time spent per phase (measurement only; never in outputs).
 #[derive(Debug, Clone, Copy, Default)]
@@ -168,8 +182,6 @@ pub struct World {
     grid: CellGrid,
     plan: ChunkPlan,
     wl: WallList,
-    /// Scratch flags of the in-place permutations at rebuilds.
-    perm_done: Vec<bool>,
     x_build: Vec<V3>,
     skin: f64,
     reach: f64,
@@ -180,6 +192,9 @@ pub struct World {
     energy_check: Option<(f64, f64, f64, V3)>,
     step: u64,
     time: f64,
+    /// The engine's own threads (made at the first parallel step called from outside a
+    /// rayon pool; see [`super::team`]).
+    team: Option<Team>,
 }
 
 /// Read-only view of the particle data and raw handles on the arrays the force sweep
@@ -459,7 +474,6 @@ impl World {
             grid: CellGrid::default(),
             plan: ChunkPlan::default(),
             wl: WallList::default(),
-            perm_done: Vec::with_capacity(n),
             x_build: Vec::with_capacity(n),
             skin,
             reach,
@@ -468,6 +482,7 @@ impl World {
             energy_check: None,
             step: 0,
             time: 0.0,
+            team: None,
             params,
         };
         let (t_r, limit) = w.dt_limit();
@@ -479,8 +494,8 @@ impl World {
                 t_rayleigh: t_r,
             });
         }
-        w.rebuild();
-        w.compute_forces(false);
+        w.rebuild(None);
+        w.compute_forces(false, None);
         // Reference speed for the blow-up detector.
         let p = &w.particles;
         let v0 = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
@@ -504,7 +519,7 @@ impl World {
         // A moving wall is a candidate of every particle: rebuild the wall lists
         // (history carried).
         self.save_wall_history();
-        self.build_walls(None);
+        self.build_walls(None, None);
         // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
         self.v_ref += speed;
     }
@@ -592,8 +607,9 @@ impl World {
     }
 
     /// Rebuild the neighbour list: save history, sort particles into cell order,
-    /// list pairs, restore history.
-    fn rebuild(&mut self) {
+    /// list pairs, restore history. With a `team`, its members share the permutation,
+    /// the wall candidates and the pair list (see [`PairList::build`]).
+    fn rebuild(&mut self, team: Option<&Team>) {
         let t0 = Instant::now();
         self.pairs.save_history();
         self.save_wall_history();
@@ -601,18 +617,12 @@ impl World {
         let margin = self.skin + self.reach;
         self.grid.bin(&self.particles.pos, 2.0 * r_max + margin);
         let order = std::mem::take(&mut self.grid.order);
-        // Permute the store in place (no second copy).
-        self.particles.reorder_in_place(&order, &mut self.perm_done);
-        self.slot_of_id.clear();
-        self.slot_of_id.resize(self.particles.len(), 0);
-        for (s, &id) in self.particles.id.iter().enumerate() {
-            self.slot_of_id[id as usize] = s as u32;
-        }
-        self.build_walls(Some(&order));
+        self.permute_particles(&order, team);
+        self.build_walls(Some(&order), team);
         // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
         let p = &self.particles;
         let epsd = matches!(self.law.rolling, RollingModel::Epsd { .. });
-        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.body, margin, epsd, &order);
+        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.body, margin, epsd, &order, team);
         self.grid.order = order;
         self.x_build.clear();
         self.x_build.extend_from_slice(&self.particles.pos);
@@ -620,9 +630,69 @@ impl World {
         self.timings.neighbour += t0.elapsed();
     }
 
+    /// Re-sort the particle store so that new slot k holds old slot `order[k]`, and
+    /// refresh `slot_of_id`. Every array is gathered through `x_build` as the scratch
+    /// buffer (it is free during a rebuild and refilled at its end): the V3 arrays by
+    /// swapping buffers, the others through a view of its bytes. No flags, no cycle walk.
+    fn permute_particles(&mut self, order: &[u32], team: Option<&Team>) {
+        fn gather<T: Copy + Send + Sync>(team: Option<&Team>, dst: &mut [T], src: &[T], order: &[u32]) {
+            assert!(dst.len() == order.len() && src.len() == order.len(), "permutation length");
+            let d = SyncPtr(dst.as_mut_ptr());
+            par::ranges(team, order.len(), |lo, hi| {
+                let d = &d;
+                for k in lo..hi {
+                    // SAFETY: k < len (asserted lengths); pieces write disjoint k.
+                    unsafe { *d.0.add(k) = src[order[k] as usize] };
+                }
+            });
+        }
+        /// Gather `v` into the first `v.len()` elements of `scratch` seen as `T`s, copy back.
+        fn via<T: Copy + Send + Sync>(team: Option<&Team>, scratch: &mut [V3], v: &mut [T], order: &[u32]) {
+            let n = v.len();
+            assert!(n * std::mem::size_of::<T>() <= std::mem::size_of_val(scratch));
+            assert!(std::mem::align_of::<T>() <= std::mem::align_of::<V3>());
+            // SAFETY: in bounds and aligned (asserted); every bit pattern is a valid T
+            // (plain integers and floats) and the view is dropped before `scratch` is used again.
+            let tmp = unsafe { std::slice::from_raw_parts_mut(scratch.as_mut_ptr() as *mut T, n) };
+            gather(team, tmp, v, order);
+            v.copy_from_slice(tmp);
+        }
+        let n = order.len();
+        assert_eq!(self.particles.len(), n, "permutation length");
+        let scratch = &mut self.x_build;
+        scratch.clear();
+        scratch.resize(n, V3::zeros());
+        let p = &mut self.particles;
+        for v in [&mut p.pos, &mut p.vel, &mut p.omega, &mut p.force, &mut p.torque] {
+            gather(team, scratch, v, order);
+            std::mem::swap(v, scratch);
+        }
+        via(team, scratch, &mut p.radius, order);
+        via(team, scratch, &mut p.mass, order);
+        via(team, scratch, &mut p.inertia, order);
+        via(team, scratch, &mut p.id, order);
+        via(team, scratch, &mut p.body, order);
+        via(team, scratch, &mut p.material, order);
+        self.slot_of_id.clear();
+        self.slot_of_id.resize(n, 0);
+        let so = SyncPtr(self.slot_of_id.as_mut_ptr());
+        let id = &p.id;
+        par::ranges(team, n, |lo, hi| {
+            let so = &so;
+            for (s, &i) in id.iter().enumerate().take(hi).skip(lo) {
+                assert!((i as usize) < n, "particle id out of range");
+                // SAFETY: ids are a permutation of 0..n, so pieces write disjoint slots.
+                unsafe { *so.0.add(i as usize) = s as u32 };
+            }
+        });
+    }
+
     /// Save the established wall contacts by the current slot.
     fn save_wall_history(&mut self) {
         let wl = &mut self.wl;
+        let nb = wl.hist.iter().filter(|h| h.bonded).count();
+        room(&mut wl.carry_first, wl.first.len().max(1));
+        room(&mut wl.carry, nb);
         wl.carry_first.clear();
         wl.carry.clear();
         for r in wl.first.windows(2) {
@@ -642,7 +712,7 @@ impl World {
     /// < skin/2: within skin + JKR reach now; moving walls always; removed walls never),
     /// restoring the history saved by `save_wall_history`; slot a then was `old_of[a]`
     /// (`None`: the same slot).
-    fn build_walls(&mut self, old_of: Option<&[u32]>) {
+    fn build_walls(&mut self, old_of: Option<&[u32]>, team: Option<&Team>) {
         let (walls, moving) = (&self.walls, &self.wall_motion);
         let wall_reach = self.skin + self.reach;
         let next_step = self.step + 1;
@@ -666,11 +736,27 @@ impl World {
         // In parallel, each particle's bit set (into `first`, when the walls fit in 32 bits);
         // then serially the offsets and the entries, with their saved history.
         let fits = walls.len() <= 32;
+        room(&mut wl.first, n + 1);
         wl.first.clear();
         wl.first.resize(n + 1, 0);
         if fits {
-            par::for_each_mut(&mut wl.first[..n], 256, |i, c| *c = near(i) as u32);
+            let fp = SyncPtr(wl.first.as_mut_ptr());
+            par::ranges(team, n, |lo, hi| {
+                let fp = &fp;
+                for i in lo..hi {
+                    // SAFETY: i < n < first.len(); pieces write disjoint entries.
+                    unsafe { *fp.0.add(i) = near(i) as u32 };
+                }
+            });
         }
+        // About as many entries as the last list: room for that, with headroom.
+        let ne = wl.wall.len();
+        room(&mut wl.wall, ne);
+        room(&mut wl.hist, ne);
+        if epsd {
+            room(&mut wl.roll, ne);
+        }
+        room(&mut wl.out, ne);
         wl.wall.clear();
         wl.hist.clear();
         wl.roll.clear();
@@ -772,10 +858,15 @@ impl World {
     }
 
     /// The force sweep (pairs, walls, gravity; see the module doc); with `kick`, the
-    /// second half kick too.
-    fn compute_forces(&mut self, kick: bool) {
+    /// second half kick too. With a `team`, its members share the passes (one team job:
+    /// cross pairs split evenly, a barrier, then the chunks taken in turn); otherwise
+    /// rayon does (or the calling thread alone, when serial).
+    fn compute_forces(&mut self, kick: bool, team: Option<&Team>) {
         let t0 = Instant::now();
-        let threads = rayon::current_num_threads().max(1);
+        let threads = match team {
+            Some(t) => t.size(),
+            None => rayon::current_num_threads().max(1),
+        };
         if self.plan.threads != threads || self.plan.build != self.pairs.rebuilds {
             self.plan_chunks(threads);
         }
@@ -823,6 +914,48 @@ impl World {
         if nchunks == 1 {
             // SAFETY: one chunk, no concurrency.
             unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0) };
+        } else if let Some(team) = team {
+            let ChunkPlan { bounds, cross, cross_start, incoming, incoming_start, force, .. } = plan;
+            let (bounds, cross, cross_start, incoming, incoming_start) =
+                (&*bounds, &*cross, &*cross_start, &*incoming, &*incoming_start);
+            let (nx, fptr) = (force.len(), SyncPtr(force.as_mut_ptr()));
+            let size = team.size();
+            let barrier = Barrier::new(size);
+            let (next_block, next) = (AtomicUsize::new(0), AtomicUsize::new(0));
+            team.run(&|_| {
+                let fptr = &fptr;
+                // 1. Cross pairs in blocks taken in turn (each pair once, into its slot).
+                loop {
+                    let b = next_block.fetch_add(CROSS_BLOCK, Ordering::Relaxed);
+                    if b >= nx {
+                        break;
+                    }
+                    for x in b..(b + CROSS_BLOCK).min(nx) {
+                        let (k, i) = cross[x];
+                        let j = sw.pj[k as usize] as usize;
+                        // SAFETY: each cross pair is evaluated by one member; the pass only
+                        // reads particle data and writes the pair's own history and slot.
+                        if let Some(pf) = unsafe { sw.pair(k as usize, i as usize, j) } {
+                            unsafe { *fptr.0.add(x) = pf };
+                        }
+                    }
+                }
+                barrier.wait();
+                // SAFETY: the buffer is complete (barrier) and only read from here on.
+                let cross_force = unsafe { std::slice::from_raw_parts(fptr.0, nx) };
+                // 2. Chunks, taken in turn by whichever member is free.
+                loop {
+                    let c = next.fetch_add(1, Ordering::Relaxed);
+                    if c >= nchunks {
+                        break;
+                    }
+                    let (s, e) = (bounds[c] as usize, bounds[c + 1] as usize);
+                    let inc = &incoming[incoming_start[c] as usize..incoming_start[c + 1] as usize];
+                    // SAFETY: chunks write disjoint particles, their own pairs and wall
+                    // entries; each chunk is taken by one member.
+                    unsafe { sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize) };
+                }
+            });
         } else {
             // 1. Cross pairs (each pair once, into its buffer slot).
             let cross = &plan.cross;
@@ -860,17 +993,32 @@ impl World {
     }
 
     /// Advance one step.
+    ///
+    /// Serial when the current rayon pool has one thread. Called from a thread outside
+    /// any rayon pool with several threads (a scene run from `main`), the step runs on
+    /// the world's own [`Team`] of that many threads (made at the first such step), the
+    /// calling thread taking part; called from inside a pool (worlds run as parallel
+    /// tasks), on rayon. The results are the same bits in every case.
     pub fn step(&mut self) -> Result<(), BlowUp> {
         if par::serial() {
-            self.step_inner()
+            self.step_inner(None)
+        } else if rayon::current_thread_index().is_none() {
+            let threads = rayon::current_num_threads();
+            if self.team.as_ref().map(Team::size) != Some(threads) {
+                self.team = Some(Team::new(threads));
+            }
+            let team = self.team.take();
+            let r = self.step_inner(team.as_ref());
+            self.team = team;
+            r
         } else {
             // One hand-off to the pool per step (the passes inside then split their work
             // from a worker thread) instead of one per parallel pass.
-            rayon::scope(|_| self.step_inner())
+            rayon::scope(|_| self.step_inner(None))
         }
     }
 
-    fn step_inner(&mut self) -> Result<(), BlowUp> {
+    fn step_inner(&mut self, team: Option<&Team>) -> Result<(), BlowUp> {
         let t0 = Instant::now();
         let dt = self.params.dt;
         let half_dt = 0.5 * dt;
@@ -889,7 +1037,25 @@ impl World {
         // The largest displacement (max is exact, so the order does not matter).
         // Below PAR_INTEGRATE particles the parallel split costs more than the loop (idle
         // machine, N = 8000: 1.43 s with 2 threads against 1.08 s serial over 30000 steps).
-        let max_d2 = if par::serial() || pos.len() < PAR_INTEGRATE {
+        let max_d2 = if let Some(team) = team {
+            // Every member integrates an equal share of the slots.
+            let n = pos.len();
+            let (px, pv, pw) = (SyncPtr(pos.as_mut_ptr()), SyncPtr(vel.as_mut_ptr()), SyncPtr(omega.as_mut_ptr()));
+            let size = team.size();
+            // max over non-negative, non-NaN values: their bit patterns order as the values.
+            let max_bits = AtomicU64::new(0.0f64.to_bits());
+            team.run(&|m| {
+                let (px, pv, pw) = (&px, &pv, &pw);
+                let mut mx = 0.0f64;
+                for i in n * m / size..n * (m + 1) / size {
+                    // SAFETY: members integrate disjoint slot ranges.
+                    let d2 = unsafe { upd(i, &mut *px.0.add(i), &mut *pv.0.add(i), &mut *pw.0.add(i)) };
+                    mx = mx.max(d2);
+                }
+                max_bits.fetch_max(mx.to_bits(), Ordering::Relaxed);
+            });
+            f64::from_bits(max_bits.into_inner())
+        } else if par::serial() || pos.len() < PAR_INTEGRATE {
             let mut m = 0.0f64;
             for (i, ((x, v), w)) in pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut()).enumerate() {
                 m = m.max(upd(i, x, v, w));
@@ -916,14 +1082,21 @@ impl World {
         self.timings.integrate += t0.elapsed();
         // NaN positions make max_d2 NaN-free (max ignores NaN); the check below catches them.
         if max_d2 > 0.25 * self.skin * self.skin {
-            self.rebuild();
+            match team {
+                // The parts the team does not split run inline (the rayon pool is not woken).
+                Some(_) => par::serially(|| self.rebuild(team)),
+                None => self.rebuild(None),
+            }
         }
         self.update_walls(self.step + 1);
-        self.compute_forces(true);
+        self.compute_forces(true, team);
         self.step += 1;
         self.time = self.step as f64 * dt;
         if self.params.check_every > 0 && self.step.is_multiple_of(self.params.check_every) {
-            self.check()?;
+            match team {
+                Some(_) => par::serially(|| self.check_with(team))?,
+                None => self.check()?,
+            }
         }
         Ok(())
     }
@@ -941,6 +1114,11 @@ impl World {
 
     /// NaN and energy blow-up check; the reported particle is the lowest id at fault.
     pub fn check(&mut self) -> Result<(), BlowUp> {
+        self.check_with(None)
+    }
+
+    /// [`World::check`], the particle scan shared by the members of `team` if given.
+    fn check_with(&mut self, team: Option<&Team>) -> Result<(), BlowUp> {
         let t0 = Instant::now();
         let p = &self.particles;
         let limit = self.params.blowup_factor * (self.v_ref + self.params.gravity.norm() * self.time);
@@ -961,7 +1139,18 @@ impl World {
             BlowUp::EnergyGrowth { .. } | BlowUp::TimeStep { .. } => (2, 0),
         };
         // (kind, id) keys are unique, so the minimum does not depend on the order.
-        let bad = if par::serial() {
+        let bad = if team.is_some() {
+            let best = std::sync::Mutex::new(None::<BlowUp>);
+            par::ranges(team, p.len(), |lo, hi| {
+                if let Some(b) = (lo..hi).filter_map(test).min_by_key(rank) {
+                    let mut g = best.lock().unwrap_or_else(|e| e.into_inner());
+                    if g.as_ref().is_none_or(|x| rank(&b) < rank(x)) {
+                        *g = Some(b);
+                    }
+                }
+            });
+            best.into_inner().unwrap_or_else(|e| e.into_inner())
+        } else if par::serial() {
             (0..p.len()).filter_map(test).min_by_key(rank)
         } else {
             (0..p.len()).into_par_iter().with_min_len(512).filter_map(test).min_by_key(rank)
@@ -1129,7 +1318,7 @@ impl World {
         let plan = &self.plan;
         vec![
             ("particles", particles),
-            ("x_build, slot_of_id, perm flags", b(&self.x_build) + b(&self.slot_of_id) + b(&self.perm_done)),
+            ("x_build, slot_of_id", b(&self.x_build) + b(&self.slot_of_id)),
             ("grid", self.grid.heap_bytes()),
             ("pair list (first, pj)", b(&pl.first) + b(&pl.pj)),
             ("pair history (xi, roll, bonded)", b(&pl.xi) + b(&pl.roll) + b(&pl.bonded)),

@@ -49,6 +49,9 @@ pub struct PairOut {
     pub active: bool,
 }
 
+/// Particle slots per block of a team's pair-list build.
+const BUILD_BLOCK: usize = 1024;
+
 /// Make room for `n` elements in the vector `v` about to be cleared and refilled: one too
 /// small is replaced (not grown: its contents are not needed, so nothing is copied) by
 /// one with a quarter of headroom. Growing a cleared buffer by `Vec`'s doubling copies
@@ -195,6 +198,31 @@ impl CellGrid {
     }
 }
 
+/// The partners of one particle in the list being built (a method marked for inlining:
+/// the closure form of it was no longer inlined once three loops used it).
+struct Visit<'a> {
+    grid: &'a CellGrid,
+    pos: &'a [V3],
+    radius: &'a [f64],
+    body: &'a [u32],
+    margin: f64,
+}
+
+impl Visit<'_> {
+    /// `f(j)` for every listed partner j > i of particle i, in ascending j.
+    #[inline(always)]
+    fn visit(&self, i: usize, f: &mut (impl FnMut(usize) + ?Sized)) {
+        let (pos, radius, body) = (self.pos, self.radius, self.body);
+        let (xi, ri, bi) = (pos[i], radius[i], body[i]);
+        self.grid.visit_half(i, &xi, |j| {
+            let cut = ri + radius[j] + self.margin;
+            if (xi - pos[j]).norm_squared() < cut * cut && (bi == super::particles::FREE || bi != body[j]) {
+                f(j);
+            }
+        });
+    }
+}
+
 /// The Verlet pair list (compressed by the lower slot) with per-pair history and
 /// contact output.
 #[derive(Debug, Clone, Default)]
@@ -304,15 +332,8 @@ impl PairList {
         team: Option<&super::team::Team>,
     ) {
         let n = pos.len();
-        let visit = |i: usize, f: &mut dyn FnMut(usize)| {
-            let (xi, ri, bi) = (pos[i], radius[i], body[i]);
-            grid.visit_half(i, &xi, |j| {
-                let cut = ri + radius[j] + margin;
-                if (xi - pos[j]).norm_squared() < cut * cut && (bi == super::particles::FREE || bi != body[j]) {
-                    f(j);
-                }
-            });
-        };
+        let v = Visit { grid, pos, radius, body, margin };
+        let visit = |i: usize, f: &mut dyn FnMut(usize)| v.visit(i, f);
         // Serially: one visit per particle, straight into the list. In parallel: a counting
         // visit (into `first`), an exclusive prefix sum, then a filling visit writing each
         // particle's pairs into its own range (no second buffer).
@@ -322,32 +343,34 @@ impl PairList {
         self.first.resize(n + 1, 0);
         self.pj.clear();
         if let Some(team) = team {
-            let size = team.size();
-            self.local.resize_with(size, Vec::new);
+            // Blocks of slots, each visited by whichever member takes it into its own buffer.
+            let nb = n.div_ceil(BUILD_BLOCK);
+            let range = |b: usize| b * BUILD_BLOCK..((b + 1) * BUILD_BLOCK).min(n);
+            self.local.resize_with(nb, Vec::new);
             let (pf, pl) = (SyncPtr(self.first.as_mut_ptr()), SyncPtr(self.local.as_mut_ptr()));
-            // 1. Each member visits its slots into its own buffer (first[i]: local offset).
-            team.run(&|m| {
+            // 1. Visit (first[i]: offset within the block's buffer).
+            team.blocks(nb, |b| {
                 let (pf, pl) = (&pf, &pl);
-                // SAFETY: member m alone uses local[m] and first[i] of its own slots.
-                let buf = unsafe { &mut *pl.0.add(m) };
+                // SAFETY: block b alone uses local[b] and first[i] of its own slots.
+                let buf = unsafe { &mut *pl.0.add(b) };
                 buf.clear();
-                for i in n * m / size..n * (m + 1) / size {
+                for i in range(b) {
                     unsafe { *pf.0.add(i) = buf.len() as u32 };
-                    visit(i, &mut |j| buf.push(j as u32));
+                    v.visit(i, &mut |j| buf.push(j as u32));
                 }
             });
-            let total: usize = self.local.iter().map(Vec::len).sum();
+            let total: usize = self.local[..nb].iter().map(Vec::len).sum();
             room(&mut self.pj, total);
             self.pj.resize(total, 0);
-            // 2. Each member copies its buffer to its offset and shifts its first[i].
+            // 2. Copy each buffer to its offset and shift the block's first[i].
             let (ppj, local) = (SyncPtr(self.pj.as_mut_ptr()), &self.local);
-            team.run(&|m| {
+            team.blocks(nb, |b| {
                 let (pf, ppj) = (&pf, &ppj);
-                let off: usize = local[..m].iter().map(Vec::len).sum();
-                let buf = &local[m];
-                // SAFETY: the members' ranges off..off + len are disjoint and in bounds.
+                let off: usize = local[..b].iter().map(Vec::len).sum();
+                let buf = &local[b];
+                // SAFETY: the blocks' ranges off..off + len are disjoint and in bounds.
                 unsafe { std::ptr::copy_nonoverlapping(buf.as_ptr(), ppj.0.add(off), buf.len()) };
-                for i in n * m / size..n * (m + 1) / size {
+                for i in range(b) {
                     unsafe { *pf.0.add(i) += off as u32 };
                 }
             });
@@ -357,7 +380,7 @@ impl PairList {
             for i in 0..n {
                 self.first[i] = self.pj.len() as u32;
                 let pj = &mut self.pj;
-                visit(i, &mut |j| pj.push(j as u32));
+                v.visit(i, &mut |j| pj.push(j as u32));
             }
         } else {
             par::for_each_mut(&mut self.first[..n], 64, |i, c| {

@@ -9,13 +9,14 @@
 //! wake-up latency on the critical path.
 //!
 //! The team instead keeps `size − 1` helper threads of its own beside the calling
-//! thread, which is member 0 and does its share of every job. Between jobs a helper
-//! spins, then yields its core, and only after that parks; the caller waits for the
-//! helpers by spinning, then yielding, never by sleeping. A job is one closure
-//! `f(member)` run once by every member; [`Barrier`] synchronises the members inside a
-//! job. Results never depend on the team: every job writes disjoint data, and which
-//! member runs which part does not change any value (the engine's sums have a fixed
-//! order independent of the split).
+//! thread, which is member 0 and works on every job. Between jobs a helper spins, then
+//! yields its core, and only after that parks; a waiting member spins, then yields (and
+//! sleeps between checks only when the machine is oversubscribed). A job is one closure
+//! `f(member)`; its work is cut into [`Blocks`] that the members take in turn, so a
+//! helper that is late (descheduled by a loaded machine) or never joins holds nobody
+//! up: the caller then does the work alone. Results never depend on the team: every
+//! block writes disjoint data, and which member runs which block does not change any
+//! value (the engine's sums have a fixed order independent of the split).
 
 use std::cell::UnsafeCell;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -24,20 +25,23 @@ use std::thread::JoinHandle;
 
 /// `spin_loop` rounds before a waiting member starts to yield its core.
 const SPIN_ROUNDS: u32 = 4_000;
-/// `yield_now` rounds of an idle helper before it parks.
+/// `yield_now` rounds of an idle helper before it parks, and of a waiting caller before
+/// it sleeps between checks (the machine is then oversubscribed).
 const YIELD_ROUNDS: u32 = 400;
 
 /// The job of the current epoch: a borrowed closure with its lifetime erased (valid
-/// until every helper has decremented `pending`).
+/// while the epoch is open, and for every helper that entered it until it leaves).
 type Job = dyn Fn(usize) + Sync;
 
 struct Shared {
     size: usize,
-    /// Incremented once per job; helpers run the job of each new epoch.
+    /// Incremented once per job; helpers join the job of each new epoch.
     epoch: AtomicU64,
+    /// The last epoch closed to new entrants.
+    closed: AtomicU64,
     job: UnsafeCell<*const Job>,
-    /// Helpers that have not finished the current job.
-    pending: AtomicUsize,
+    /// Helpers inside the current job.
+    active: AtomicUsize,
     /// Helpers parked (or about to park) on `cv`.
     parked: AtomicUsize,
     lock: Mutex<()>,
@@ -46,9 +50,9 @@ struct Shared {
     panicked: AtomicBool,
 }
 
-// SAFETY: `job` is written by the caller only while no helper reads it (before the epoch
-// is published, after every helper finished the previous job); the rest is atomics and
-// a mutex.
+// SAFETY: `job` is written by the caller only while no helper can read it (between
+// closing an epoch, with no helper inside, and publishing the next); the rest is
+// atomics and a mutex.
 unsafe impl Sync for Shared {}
 unsafe impl Send for Shared {}
 
@@ -58,17 +62,20 @@ pub struct Team {
     handles: Vec<JoinHandle<()>>,
 }
 
-/// Wait until `done()` holds: spin first, then yield the core between checks.
+/// Wait until `done()` holds: spin first, then yield the core between checks, and on an
+/// oversubscribed machine sleep briefly between checks.
 #[inline]
-fn wait_until(mut done: impl FnMut() -> bool) {
+pub fn wait_until(mut done: impl FnMut() -> bool) {
     let mut rounds = 0u32;
     while !done() {
         if rounds < SPIN_ROUNDS {
             std::hint::spin_loop();
-            rounds += 1;
-        } else {
+        } else if rounds < SPIN_ROUNDS + YIELD_ROUNDS {
             std::thread::yield_now();
+        } else {
+            std::thread::sleep(std::time::Duration::from_micros(20));
         }
+        rounds = rounds.saturating_add(1);
     }
 }
 
@@ -80,9 +87,9 @@ impl Team {
         let shared = Arc::new(Shared {
             size,
             epoch: AtomicU64::new(0),
-            // SAFETY: a 'static closure; replaced before any helper runs a job.
+            closed: AtomicU64::new(0),
             job: UnsafeCell::new(dummy as *const Job),
-            pending: AtomicUsize::new(0),
+            active: AtomicUsize::new(0),
             parked: AtomicUsize::new(0),
             lock: Mutex::new(()),
             cv: Condvar::new(),
@@ -106,35 +113,48 @@ impl Team {
         self.shared.size
     }
 
-    /// Run `f(member)` for every member 0..size (member 0 on the calling thread) and
-    /// return when all have finished. A panic in any member is re-raised here, after
-    /// every member has stopped using `f`.
+    /// Run `f(0)` on the calling thread while every helper that is free joins with
+    /// `f(member)`; return once `f(0)` has returned and every helper that joined has
+    /// left. Helpers may join late or not at all (a helper descheduled by the system
+    /// never holds the caller up), so `f` must share its work dynamically (e.g. through
+    /// [`Blocks`]) and `f(0)` must return only when all of it is done. A panic in any
+    /// member is re-raised here, after every member has stopped using `f`.
     pub fn run(&self, f: &(dyn Fn(usize) + Sync)) {
         let s = &*self.shared;
         if s.size == 1 {
             f(0);
             return;
         }
-        // SAFETY: every helper finished the previous job (pending was 0 when the last
-        // `run` returned), so nobody reads `job` now. The lifetime is erased: `run` does
-        // not return before every helper is done with `f`.
+        // SAFETY: the previous epoch is closed and no helper is inside it, so nobody reads
+        // `job` now. The lifetime is erased: `run` does not return before the epoch is
+        // closed and every helper that entered it has left.
         unsafe {
             *s.job.get() = std::mem::transmute::<&(dyn Fn(usize) + Sync), *const Job>(f);
         }
-        s.pending.store(s.size - 1, Ordering::Relaxed);
-        s.epoch.fetch_add(1, Ordering::SeqCst);
+        let e = s.epoch.fetch_add(1, Ordering::SeqCst) + 1;
         if s.parked.load(Ordering::SeqCst) > 0 {
             let _g = s.lock.lock().unwrap_or_else(|e| e.into_inner());
             s.cv.notify_all();
         }
         let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(0)));
-        wait_until(|| s.pending.load(Ordering::Acquire) == 0);
+        s.closed.store(e, Ordering::SeqCst);
+        wait_until(|| s.active.load(Ordering::SeqCst) == 0);
         if let Err(p) = mine {
             std::panic::resume_unwind(p);
         }
         if s.panicked.swap(false, Ordering::Relaxed) {
             panic!("a DEM team thread panicked");
         }
+    }
+
+    /// `f(b)` for every block b in `0..n`, the blocks taken in turn by the members;
+    /// returns when all are done.
+    pub fn blocks(&self, n: usize, f: impl Fn(usize) + Sync) {
+        let b = Blocks::new(n);
+        self.run(&|_| {
+            b.work(&f);
+            b.wait();
+        });
     }
 }
 
@@ -168,12 +188,19 @@ fn helper(s: &Shared, member: usize) {
             }
             rounds += 1;
         }
-        // SAFETY: the job of this epoch stays valid until `pending` reaches 0.
+        // Enter the epoch unless the caller has closed it already.
+        s.active.fetch_add(1, Ordering::SeqCst);
+        if s.closed.load(Ordering::SeqCst) >= seen || s.epoch.load(Ordering::SeqCst) != seen {
+            s.active.fetch_sub(1, Ordering::SeqCst);
+            continue;
+        }
+        // SAFETY: the epoch is open and we are counted in `active`: the caller neither
+        // returns nor replaces `job` before we leave.
         let f = unsafe { &**s.job.get() };
         if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(member))).is_err() {
             s.panicked.store(true, Ordering::Relaxed);
         }
-        s.pending.fetch_sub(1, Ordering::Release);
+        s.active.fetch_sub(1, Ordering::SeqCst);
     }
 }
 
@@ -197,32 +224,37 @@ impl std::fmt::Debug for Team {
     }
 }
 
-/// A reusable barrier for the members of one team job (all `size` members must call
-/// [`Barrier::wait`] the same number of times). It spins, then yields; it never parks,
-/// so it is only for members that run concurrently on their own threads (a [`Team`]'s).
+/// `n` blocks of work shared by the members of a team job: each member takes the next
+/// free block until none is left ([`Blocks::work`]); [`Blocks::wait`] returns when every
+/// block is done (whoever took it), with its writes visible.
 #[derive(Debug)]
-pub struct Barrier {
-    size: usize,
-    count: AtomicUsize,
-    generation: AtomicUsize,
+pub struct Blocks {
+    n: usize,
+    next: AtomicUsize,
+    done: AtomicUsize,
 }
 
-impl Barrier {
-    /// A barrier for `size` members.
-    pub fn new(size: usize) -> Self {
-        Self { size, count: AtomicUsize::new(0), generation: AtomicUsize::new(0) }
+impl Blocks {
+    /// `n` blocks, none taken.
+    pub fn new(n: usize) -> Self {
+        Self { n, next: AtomicUsize::new(0), done: AtomicUsize::new(0) }
     }
 
-    /// Block until all members have called `wait` (memory written before the call by
-    /// any member is visible to every member after it).
-    pub fn wait(&self) {
-        let g = self.generation.load(Ordering::Acquire);
-        if self.count.fetch_add(1, Ordering::AcqRel) + 1 == self.size {
-            self.count.store(0, Ordering::Relaxed);
-            self.generation.store(g.wrapping_add(1), Ordering::Release);
-        } else {
-            wait_until(|| self.generation.load(Ordering::Acquire) != g);
+    /// Take free blocks and run `f(block)` on each until none is left.
+    pub fn work(&self, f: &(impl Fn(usize) + ?Sized)) {
+        loop {
+            let b = self.next.fetch_add(1, Ordering::Relaxed);
+            if b >= self.n {
+                return;
+            }
+            f(b);
+            self.done.fetch_add(1, Ordering::Release);
         }
+    }
+
+    /// Wait until every block is done.
+    pub fn wait(&self) {
+        wait_until(|| self.done.load(Ordering::Acquire) >= self.n);
     }
 }
 
@@ -231,44 +263,48 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_member_runs_each_job_once_and_sees_the_others_writes() {
+    fn every_block_runs_once_and_its_writes_are_visible_after_wait() {
         let team = Team::new(3);
-        let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
-        let data: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
-        let bar = Barrier::new(3);
-        for round in 1..=200usize {
-            team.run(&|m| {
-                hits[m].fetch_add(1, Ordering::Relaxed);
-                data[m].store(round * 10 + m, Ordering::Relaxed);
-                bar.wait();
-                // After the barrier every member sees every member's write of this round.
-                for (k, d) in data.iter().enumerate() {
-                    assert_eq!(d.load(Ordering::Relaxed), round * 10 + k);
-                }
-                bar.wait();
+        let data: Vec<AtomicUsize> = (0..64).map(|_| AtomicUsize::new(0)).collect();
+        for round in 1..=300usize {
+            let (p1, p2) = (Blocks::new(64), Blocks::new(64));
+            team.run(&|_| {
+                p1.work(&|b| {
+                    data[b].fetch_add(round, Ordering::Relaxed);
+                });
+                p1.wait();
+                // After the wait every block of phase 1 is done, whoever ran it.
+                p2.work(&|b| assert_eq!(data[63 - b].load(Ordering::Relaxed), round * (round + 1) / 2));
+                p2.wait();
             });
         }
-        for h in &hits {
-            assert_eq!(h.load(Ordering::Relaxed), 200);
-        }
+        let hits = AtomicUsize::new(0);
+        team.blocks(1000, |_| {
+            hits.fetch_add(1, Ordering::Relaxed);
+        });
+        assert_eq!(hits.load(Ordering::Relaxed), 1000);
     }
 
     #[test]
     fn a_helper_panic_reaches_the_caller() {
         let team = Team::new(2);
+        let joined = AtomicBool::new(false);
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             team.run(&|m| {
                 if m == 1 {
+                    joined.store(true, Ordering::SeqCst);
                     panic!("member 1 fails");
                 }
+                // The caller keeps the job open until the helper has joined.
+                wait_until(|| joined.load(Ordering::SeqCst));
             })
         }));
         assert!(r.is_err());
         // The team still works afterwards.
         let n = AtomicUsize::new(0);
-        team.run(&|_| {
+        team.blocks(10, |_| {
             n.fetch_add(1, Ordering::Relaxed);
         });
-        assert_eq!(n.load(Ordering::Relaxed), 2);
+        assert_eq!(n.load(Ordering::Relaxed), 10);
     }
 }

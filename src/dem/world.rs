@@ -43,12 +43,12 @@ use super::par;
 use super::params::{RollingModel, SimParams};
 use super::particles::{Particles, FREE};
 use super::rolling;
-use super::team::{Barrier, Team};
+use super::team::{Blocks, Team};
 use super::timestep;
 use super::walls::{MovingWall, Wall};
 use super::V3;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// Smallest particle count whose integration pass (half kick + drift) runs in parallel
@@ -57,6 +57,9 @@ const PAR_INTEGRATE: usize = 20_000;
 
 /// Cross pairs per block taken by a team member in the force pass.
 const CROSS_BLOCK: usize = 128;
+
+/// Particle slots per block taken by a team member in the integration pass.
+const TEAM_BLOCK: usize = 1024;
 
 /// Wall-clock time spent per phase (measurement only; never in outputs).
 #[derive(Debug, Clone, Copy, Default)]
@@ -195,6 +198,37 @@ pub struct World {
     /// The engine's own threads (made at the first parallel step called from outside a
     /// rayon pool; see [`super::team`]).
     team: Option<Team>,
+    /// Size of `team` for steps called from outside a rayon pool (`None`: the global
+    /// pool's thread count).
+    team_size: Option<usize>,
+}
+
+/// The first half kick and the drift of one particle (a method marked for inlining: the
+/// closure form of it was no longer inlined once three loops used it).
+struct KickDrift<'a> {
+    body: &'a [u32],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    force: &'a [V3],
+    torque: &'a [V3],
+    xb: &'a [V3],
+    half_dt: f64,
+    dt: f64,
+}
+
+impl KickDrift<'_> {
+    /// v += ½dt F/m, ω += ½dt T/I, x += v dt for slot i (free spheres only); returns
+    /// |x − x_build|² (0 for clump members).
+    #[inline(always)]
+    fn apply(&self, i: usize, x: &mut V3, v: &mut V3, w: &mut V3) -> f64 {
+        if self.body[i] != FREE {
+            return 0.0;
+        }
+        *v += self.force[i] * (self.half_dt / self.mass[i]);
+        *w += self.torque[i] * (self.half_dt / self.inertia[i]);
+        *x += *v * self.dt;
+        (*x - self.xb[i]).norm_squared()
+    }
 }
 
 /// Read-only view of the particle data and raw handles on the arrays the force sweep
@@ -483,6 +517,7 @@ impl World {
             step: 0,
             time: 0.0,
             team: None,
+            team_size: None,
             params,
         };
         let (t_r, limit) = w.dt_limit();
@@ -584,6 +619,17 @@ impl World {
             t_r = t_r.min(timestep::rayleigh_time(p.radius[i], m.density, m.youngs_modulus, m.poisson));
         }
         (t_r, self.params.max_rayleigh_fraction * t_r)
+    }
+
+    /// Thread count for steps called from outside a rayon pool: `Some(n)` runs them on a
+    /// team of n threads (n = 1: serially), `None` (the default) on as many as the global
+    /// rayon pool has. Steps called from inside a pool follow that pool. The results are
+    /// the same bits whatever the choice.
+    pub fn set_team_size(&mut self, threads: Option<usize>) {
+        self.team_size = threads.map(|n| n.max(1));
+        if self.team.as_ref().map(Team::size) != self.team_size {
+            self.team = None;
+        }
     }
 
     /// Number of completed steps.
@@ -919,18 +965,12 @@ impl World {
             let (bounds, cross, cross_start, incoming, incoming_start) =
                 (&*bounds, &*cross, &*cross_start, &*incoming, &*incoming_start);
             let (nx, fptr) = (force.len(), SyncPtr(force.as_mut_ptr()));
-            let size = team.size();
-            let barrier = Barrier::new(size);
-            let (next_block, next) = (AtomicUsize::new(0), AtomicUsize::new(0));
+            let (cross_blocks, chunks) = (Blocks::new(nx.div_ceil(CROSS_BLOCK)), Blocks::new(nchunks));
             team.run(&|_| {
                 let fptr = &fptr;
                 // 1. Cross pairs in blocks taken in turn (each pair once, into its slot).
-                loop {
-                    let b = next_block.fetch_add(CROSS_BLOCK, Ordering::Relaxed);
-                    if b >= nx {
-                        break;
-                    }
-                    for x in b..(b + CROSS_BLOCK).min(nx) {
+                cross_blocks.work(&|b| {
+                    for x in b * CROSS_BLOCK..((b + 1) * CROSS_BLOCK).min(nx) {
                         let (k, i) = cross[x];
                         let j = sw.pj[k as usize] as usize;
                         // SAFETY: each cross pair is evaluated by one member; the pass only
@@ -939,22 +979,19 @@ impl World {
                             unsafe { *fptr.0.add(x) = pf };
                         }
                     }
-                }
-                barrier.wait();
-                // SAFETY: the buffer is complete (barrier) and only read from here on.
+                });
+                cross_blocks.wait();
+                // SAFETY: the buffer is complete (all blocks done) and only read from here on.
                 let cross_force = unsafe { std::slice::from_raw_parts(fptr.0, nx) };
                 // 2. Chunks, taken in turn by whichever member is free.
-                loop {
-                    let c = next.fetch_add(1, Ordering::Relaxed);
-                    if c >= nchunks {
-                        break;
-                    }
+                chunks.work(&|c| {
                     let (s, e) = (bounds[c] as usize, bounds[c + 1] as usize);
                     let inc = &incoming[incoming_start[c] as usize..incoming_start[c + 1] as usize];
                     // SAFETY: chunks write disjoint particles, their own pairs and wall
                     // entries; each chunk is taken by one member.
                     unsafe { sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize) };
-                }
+                });
+                chunks.wait();
             });
         } else {
             // 1. Cross pairs (each pair once, into its buffer slot).
@@ -1000,10 +1037,13 @@ impl World {
     /// calling thread taking part; called from inside a pool (worlds run as parallel
     /// tasks), on rayon. The results are the same bits in every case.
     pub fn step(&mut self) -> Result<(), BlowUp> {
-        if par::serial() {
+        let outside = rayon::current_thread_index().is_none();
+        if outside && self.team_size == Some(1) {
+            par::serially(|| self.step_inner(None))
+        } else if par::serial() {
             self.step_inner(None)
-        } else if rayon::current_thread_index().is_none() {
-            let threads = rayon::current_num_threads();
+        } else if outside {
+            let threads = self.team_size.unwrap_or_else(rayon::current_num_threads);
             if self.team.as_ref().map(Team::size) != Some(threads) {
                 self.team = Some(Team::new(threads));
             }
@@ -1025,31 +1065,22 @@ impl World {
         let Particles { body, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
         let (body, mass, inertia, force, torque) = (&*body, &*mass, &*inertia, &*force, &*torque);
         let xb = &self.x_build;
-        let upd = |i: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> f64 {
-            if body[i] != FREE {
-                return 0.0;
-            }
-            *v += force[i] * (half_dt / mass[i]);
-            *w += torque[i] * (half_dt / inertia[i]);
-            *x += *v * dt;
-            (*x - xb[i]).norm_squared()
-        };
+        let kick = KickDrift { body, mass, inertia, force, torque, xb, half_dt, dt };
         // The largest displacement (max is exact, so the order does not matter).
         // Below PAR_INTEGRATE particles the parallel split costs more than the loop (idle
         // machine, N = 8000: 1.43 s with 2 threads against 1.08 s serial over 30000 steps).
         let max_d2 = if let Some(team) = team {
-            // Every member integrates an equal share of the slots.
+            // Blocks of slots taken in turn by the members.
             let n = pos.len();
             let (px, pv, pw) = (SyncPtr(pos.as_mut_ptr()), SyncPtr(vel.as_mut_ptr()), SyncPtr(omega.as_mut_ptr()));
-            let size = team.size();
             // max over non-negative, non-NaN values: their bit patterns order as the values.
             let max_bits = AtomicU64::new(0.0f64.to_bits());
-            team.run(&|m| {
+            team.blocks(n.div_ceil(TEAM_BLOCK), |b| {
                 let (px, pv, pw) = (&px, &pv, &pw);
                 let mut mx = 0.0f64;
-                for i in n * m / size..n * (m + 1) / size {
-                    // SAFETY: members integrate disjoint slot ranges.
-                    let d2 = unsafe { upd(i, &mut *px.0.add(i), &mut *pv.0.add(i), &mut *pw.0.add(i)) };
+                for i in b * TEAM_BLOCK..((b + 1) * TEAM_BLOCK).min(n) {
+                    // SAFETY: blocks integrate disjoint slot ranges.
+                    let d2 = unsafe { kick.apply(i, &mut *px.0.add(i), &mut *pv.0.add(i), &mut *pw.0.add(i)) };
                     mx = mx.max(d2);
                 }
                 max_bits.fetch_max(mx.to_bits(), Ordering::Relaxed);
@@ -1058,7 +1089,7 @@ impl World {
         } else if par::serial() || pos.len() < PAR_INTEGRATE {
             let mut m = 0.0f64;
             for (i, ((x, v), w)) in pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut()).enumerate() {
-                m = m.max(upd(i, x, v, w));
+                m = m.max(kick.apply(i, x, v, w));
             }
             m
         } else {
@@ -1066,7 +1097,7 @@ impl World {
                 .into_par_iter()
                 .enumerate()
                 .with_min_len(256)
-                .map(|(i, (x, v, w))| upd(i, x, v, w))
+                .map(|(i, (x, v, w))| kick.apply(i, x, v, w))
                 .reduce(|| 0.0, f64::max)
         };
         let mut max_d2 = max_d2;
@@ -1358,5 +1389,99 @@ impl World {
     /// Current slot of the particle with permanent id `id`.
     pub fn slot_of(&self, id: u32) -> usize {
         self.slot_of_id[id as usize] as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::material::{Material, PairCoefficients};
+    use crate::dem::walls::WallShape;
+
+    /// A converging, falling cloud in a cylinder on a floor: contacts, wall contacts and
+    /// neighbour-list rebuilds within a few hundred steps.
+    fn world(rolling: RollingModel) -> World {
+        let mat = Material { name: "m".into(), density: 2500.0, youngs_modulus: 5e6, poisson: 0.3 };
+        let c =
+            PairCoefficients { restitution: 0.5, sliding_friction: 0.5, rolling_friction: 0.1, surface_energy: 0.0 };
+        let r = 4e-4;
+        let t_r = timestep::rayleigh_time(r, mat.density, mat.youngs_modulus, mat.poisson);
+        let params = SimParams { dt: 0.2 * t_r, rolling, skin: Some(0.2 * r), ..SimParams::default() };
+        let mut p = Particles::default();
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let s = 2.1 * r;
+        for k in 0..12 {
+            for j in -6..6 {
+                for i in -6..6 {
+                    let x = V3::new(i as f64 * s, j as f64 * s, r + k as f64 * s);
+                    if x.xy().norm() < 5.2 * s {
+                        let v = V3::new(-x.x * 20.0 + 0.05 * rnd(), -x.y * 20.0 + 0.05 * rnd(), -0.1 + 0.05 * rnd());
+                        p.push(0, r * (1.0 + 0.1 * rnd()), mat.density, x, v, V3::new(rnd(), rnd(), rnd()) * 10.0);
+                    }
+                }
+            }
+        }
+        let walls = vec![
+            Wall {
+                shape: WallShape::Plane { point: V3::new(0.0, 0.0, 0.0), normal: V3::new(0.0, 0.0, 1.0) },
+                material: 0,
+                until_step: None,
+            },
+            Wall {
+                shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::new(0.0, 0.0, 1.0), radius: 6.0 * s },
+                material: 0,
+                until_step: Some(500),
+            },
+        ];
+        World::new(p, walls, InteractionTable::single(mat, c), params).unwrap()
+    }
+
+    fn bits(w: &World) -> Vec<u64> {
+        let mut slots = Vec::new();
+        w.slots_by_id(&mut slots);
+        let p = &w.particles;
+        slots
+            .iter()
+            .flat_map(|&s| [p.pos[s], p.vel[s], p.omega[s], p.force[s], p.torque[s]])
+            .flat_map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+            .collect()
+    }
+
+    fn run(rolling: RollingModel, team: Option<usize>, pool: Option<usize>) -> (Vec<u64>, u64, usize) {
+        let go = || {
+            let mut w = world(rolling);
+            w.set_team_size(team);
+            let mut contacts = 0;
+            for _ in 0..1200 {
+                w.step().unwrap();
+            }
+            w.for_each_contact(|_| contacts += 1);
+            (bits(&w), w.rebuilds(), contacts)
+        };
+        match pool {
+            Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(go),
+            None => go(),
+        }
+    }
+
+    #[test]
+    fn team_rayon_and_serial_steps_give_identical_bits() {
+        for rolling in [RollingModel::Cdt, RollingModel::Epsd { damping_ratio: 0.3 }] {
+            let (serial, rebuilds, contacts) = run(rolling, Some(1), None);
+            assert!(rebuilds > 3, "the run should rebuild the neighbour list (got {rebuilds})");
+            assert!(contacts > 100, "the run should hold contacts (got {contacts})");
+            for team in [2, 3] {
+                let (t, rb, _) = run(rolling, Some(team), None);
+                assert_eq!(rb, rebuilds);
+                assert!(t == serial, "a team of {team} differs from the serial run ({rolling:?})");
+            }
+            let (r, rb, _) = run(rolling, None, Some(2));
+            assert_eq!(rb, rebuilds);
+            assert!(r == serial, "rayon (2 threads) differs from the serial run ({rolling:?})");
+        }
     }
 }

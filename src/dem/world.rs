@@ -25,7 +25,7 @@
 //! several threads runs on the world's own [`Team`] (`super::team`): the calling thread
 //! and its helpers share the integration pass (equal slot ranges), the neighbour-list
 //! rebuild (permutation, wall candidates, pair visits, history restore) and the force
-//! pass (cross pairs in blocks taken in turn, a spin barrier, then the chunks taken in
+//! pass (cross pairs in blocks taken in turn, a wait for all of them, then the chunks taken in
 //! turn), with two team jobs per step and no thread put to sleep between them. Called
 //! from inside a rayon pool (worlds run as parallel tasks) the passes run on rayon.
 //!
@@ -911,6 +911,7 @@ impl World {
         let t0 = Instant::now();
         let threads = match team {
             Some(t) => t.size(),
+            None if par::serial() => 1,
             None => rayon::current_num_threads().max(1),
         };
         if self.plan.threads != threads || self.plan.build != self.pairs.rebuilds {

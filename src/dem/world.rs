@@ -695,7 +695,7 @@ impl World {
         /// Gather `v` into the first `v.len()` elements of `scratch` seen as `T`s, copy back.
         fn via<T: Copy + Send + Sync>(team: Option<&Team>, scratch: &mut [V3], v: &mut [T], order: &[u32]) {
             let n = v.len();
-            assert!(n * std::mem::size_of::<T>() <= std::mem::size_of_val(scratch));
+            assert!(std::mem::size_of_val(v) <= std::mem::size_of_val(scratch));
             assert!(std::mem::align_of::<T>() <= std::mem::align_of::<V3>());
             // SAFETY: in bounds and aligned (asserted); every bit pattern is a valid T
             // (plain integers and floats) and the view is dropped before `scratch` is used again.
@@ -971,8 +971,8 @@ impl World {
                 let fptr = &fptr;
                 // 1. Cross pairs in blocks taken in turn (each pair once, into its slot).
                 cross_blocks.work(&|b| {
-                    for x in b * CROSS_BLOCK..((b + 1) * CROSS_BLOCK).min(nx) {
-                        let (k, i) = cross[x];
+                    let (lo, hi) = (b * CROSS_BLOCK, ((b + 1) * CROSS_BLOCK).min(nx));
+                    for (x, &(k, i)) in (lo..hi).zip(&cross[lo..hi]) {
                         let j = sw.pj[k as usize] as usize;
                         // SAFETY: each cross pair is evaluated by one member; the pass only
                         // reads particle data and writes the pair's own history and slot.

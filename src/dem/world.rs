@@ -21,6 +21,14 @@
 //!   particle therefore sums the same terms in the same order whatever the chunking:
 //!   the results are bit-identical at any thread count.
 //!
+//! Threads. A step called from outside any rayon pool (a scene run from `main`) with
+//! several threads runs on the world's own [`Team`] (`super::team`): the calling thread
+//! and its helpers share the integration pass (equal slot ranges), the neighbour-list
+//! rebuild (permutation, wall candidates, pair visits, history restore) and the force
+//! pass (cross pairs in blocks taken in turn, a wait for all of them, then the chunks taken in
+//! turn), with two team jobs per step and no thread put to sleep between them. Called
+//! from inside a rayon pool (worlds run as parallel tasks) the passes run on rayon.
+//!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
 use super::clump::Bodies;
@@ -30,19 +38,28 @@ use super::diagnostics::{self, Energy};
 use super::hertz;
 use super::jkr;
 use super::material::InteractionTable;
-use super::neighbour::{CellGrid, PairForce, PairList, SyncPtr};
+use super::neighbour::{room, CellGrid, PairForce, PairList, SyncPtr};
 use super::par;
 use super::params::{RollingModel, SimParams};
 use super::particles::{Particles, FREE};
 use super::rolling;
+use super::team::{Blocks, Team};
 use super::timestep;
 use super::walls::{MovingWall, Wall};
 use super::V3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-/// Smallest particle count whose integration pass (half kick + drift) runs in parallel.
+/// Smallest particle count whose integration pass (half kick + drift) runs in parallel
+/// on rayon (the engine's own team always splits it).
 const PAR_INTEGRATE: usize = 20_000;
+
+/// Cross pairs per block taken by a team member in the force pass.
+const CROSS_BLOCK: usize = 128;
+
+/// Particle slots per block taken by a team member in the integration pass.
+const TEAM_BLOCK: usize = 1024;
 
 /// Wall-clock time spent per phase (measurement only; never in outputs).
 #[derive(Debug, Clone, Copy, Default)]
@@ -168,8 +185,6 @@ pub struct World {
     grid: CellGrid,
     plan: ChunkPlan,
     wl: WallList,
-    /// Scratch flags of the in-place permutations at rebuilds.
-    perm_done: Vec<bool>,
     x_build: Vec<V3>,
     skin: f64,
     reach: f64,
@@ -180,6 +195,40 @@ pub struct World {
     energy_check: Option<(f64, f64, f64, V3)>,
     step: u64,
     time: f64,
+    /// The engine's own threads (made at the first parallel step called from outside a
+    /// rayon pool; see [`super::team`]).
+    team: Option<Team>,
+    /// Size of `team` for steps called from outside a rayon pool (`None`: the global
+    /// pool's thread count).
+    team_size: Option<usize>,
+}
+
+/// The first half kick and the drift of one particle (a method marked for inlining: the
+/// closure form of it was no longer inlined once three loops used it).
+struct KickDrift<'a> {
+    body: &'a [u32],
+    mass: &'a [f64],
+    inertia: &'a [f64],
+    force: &'a [V3],
+    torque: &'a [V3],
+    xb: &'a [V3],
+    half_dt: f64,
+    dt: f64,
+}
+
+impl KickDrift<'_> {
+    /// v += ½dt F/m, ω += ½dt T/I, x += v dt for slot i (free spheres only); returns
+    /// |x − x_build|² (0 for clump members).
+    #[inline(always)]
+    fn apply(&self, i: usize, x: &mut V3, v: &mut V3, w: &mut V3) -> f64 {
+        if self.body[i] != FREE {
+            return 0.0;
+        }
+        *v += self.force[i] * (self.half_dt / self.mass[i]);
+        *w += self.torque[i] * (self.half_dt / self.inertia[i]);
+        *x += *v * self.dt;
+        (*x - self.xb[i]).norm_squared()
+    }
 }
 
 /// Read-only view of the particle data and raw handles on the arrays the force sweep
@@ -459,7 +508,6 @@ impl World {
             grid: CellGrid::default(),
             plan: ChunkPlan::default(),
             wl: WallList::default(),
-            perm_done: Vec::with_capacity(n),
             x_build: Vec::with_capacity(n),
             skin,
             reach,
@@ -468,6 +516,8 @@ impl World {
             energy_check: None,
             step: 0,
             time: 0.0,
+            team: None,
+            team_size: None,
             params,
         };
         let (t_r, limit) = w.dt_limit();
@@ -479,8 +529,8 @@ impl World {
                 t_rayleigh: t_r,
             });
         }
-        w.rebuild();
-        w.compute_forces(false);
+        w.rebuild(None);
+        w.compute_forces(false, None);
         // Reference speed for the blow-up detector.
         let p = &w.particles;
         let v0 = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
@@ -504,7 +554,7 @@ impl World {
         // A moving wall is a candidate of every particle: rebuild the wall lists
         // (history carried).
         self.save_wall_history();
-        self.build_walls(None);
+        self.build_walls(None, None);
         // Moving walls inject energy: widen the blow-up reference speed by their speed scale.
         self.v_ref += speed;
     }
@@ -571,6 +621,17 @@ impl World {
         (t_r, self.params.max_rayleigh_fraction * t_r)
     }
 
+    /// Thread count for steps called from outside a rayon pool: `Some(n)` runs them on a
+    /// team of n threads (n = 1: serially), `None` (the default) on as many as the global
+    /// rayon pool has. Steps called from inside a pool follow that pool. The results are
+    /// the same bits whatever the choice.
+    pub fn set_team_size(&mut self, threads: Option<usize>) {
+        self.team_size = threads.map(|n| n.max(1));
+        if self.team.as_ref().map(Team::size) != self.team_size {
+            self.team = None;
+        }
+    }
+
     /// Number of completed steps.
     pub fn step_count(&self) -> u64 {
         self.step
@@ -592,8 +653,9 @@ impl World {
     }
 
     /// Rebuild the neighbour list: save history, sort particles into cell order,
-    /// list pairs, restore history.
-    fn rebuild(&mut self) {
+    /// list pairs, restore history. With a `team`, its members share the permutation,
+    /// the wall candidates and the pair list (see [`PairList::build`]).
+    fn rebuild(&mut self, team: Option<&Team>) {
         let t0 = Instant::now();
         self.pairs.save_history();
         self.save_wall_history();
@@ -601,18 +663,12 @@ impl World {
         let margin = self.skin + self.reach;
         self.grid.bin(&self.particles.pos, 2.0 * r_max + margin);
         let order = std::mem::take(&mut self.grid.order);
-        // Permute the store in place (no second copy).
-        self.particles.reorder_in_place(&order, &mut self.perm_done);
-        self.slot_of_id.clear();
-        self.slot_of_id.resize(self.particles.len(), 0);
-        for (s, &id) in self.particles.id.iter().enumerate() {
-            self.slot_of_id[id as usize] = s as u32;
-        }
-        self.build_walls(Some(&order));
+        self.permute_particles(&order, team);
+        self.build_walls(Some(&order), team);
         // Cells now hold contiguous slots; the grid's cell_start is valid for the sorted store.
         let p = &self.particles;
         let epsd = matches!(self.law.rolling, RollingModel::Epsd { .. });
-        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.body, margin, epsd, &order);
+        self.pairs.build(&self.grid, &p.pos, &p.radius, &p.body, margin, epsd, &order, team);
         self.grid.order = order;
         self.x_build.clear();
         self.x_build.extend_from_slice(&self.particles.pos);
@@ -620,9 +676,69 @@ impl World {
         self.timings.neighbour += t0.elapsed();
     }
 
+    /// Re-sort the particle store so that new slot k holds old slot `order[k]`, and
+    /// refresh `slot_of_id`. Every array is gathered through `x_build` as the scratch
+    /// buffer (it is free during a rebuild and refilled at its end): the V3 arrays by
+    /// swapping buffers, the others through a view of its bytes. No flags, no cycle walk.
+    fn permute_particles(&mut self, order: &[u32], team: Option<&Team>) {
+        fn gather<T: Copy + Send + Sync>(team: Option<&Team>, dst: &mut [T], src: &[T], order: &[u32]) {
+            assert!(dst.len() == order.len() && src.len() == order.len(), "permutation length");
+            let d = SyncPtr(dst.as_mut_ptr());
+            par::ranges(team, order.len(), |lo, hi| {
+                let d = &d;
+                for k in lo..hi {
+                    // SAFETY: k < len (asserted lengths); pieces write disjoint k.
+                    unsafe { *d.0.add(k) = src[order[k] as usize] };
+                }
+            });
+        }
+        /// Gather `v` into the first `v.len()` elements of `scratch` seen as `T`s, copy back.
+        fn via<T: Copy + Send + Sync>(team: Option<&Team>, scratch: &mut [V3], v: &mut [T], order: &[u32]) {
+            let n = v.len();
+            assert!(std::mem::size_of_val(v) <= std::mem::size_of_val(scratch));
+            assert!(std::mem::align_of::<T>() <= std::mem::align_of::<V3>());
+            // SAFETY: in bounds and aligned (asserted); every bit pattern is a valid T
+            // (plain integers and floats) and the view is dropped before `scratch` is used again.
+            let tmp = unsafe { std::slice::from_raw_parts_mut(scratch.as_mut_ptr() as *mut T, n) };
+            gather(team, tmp, v, order);
+            v.copy_from_slice(tmp);
+        }
+        let n = order.len();
+        assert_eq!(self.particles.len(), n, "permutation length");
+        let scratch = &mut self.x_build;
+        scratch.clear();
+        scratch.resize(n, V3::zeros());
+        let p = &mut self.particles;
+        for v in [&mut p.pos, &mut p.vel, &mut p.omega, &mut p.force, &mut p.torque] {
+            gather(team, scratch, v, order);
+            std::mem::swap(v, scratch);
+        }
+        via(team, scratch, &mut p.radius, order);
+        via(team, scratch, &mut p.mass, order);
+        via(team, scratch, &mut p.inertia, order);
+        via(team, scratch, &mut p.id, order);
+        via(team, scratch, &mut p.body, order);
+        via(team, scratch, &mut p.material, order);
+        self.slot_of_id.clear();
+        self.slot_of_id.resize(n, 0);
+        let so = SyncPtr(self.slot_of_id.as_mut_ptr());
+        let id = &p.id;
+        par::ranges(team, n, |lo, hi| {
+            let so = &so;
+            for (s, &i) in id.iter().enumerate().take(hi).skip(lo) {
+                assert!((i as usize) < n, "particle id out of range");
+                // SAFETY: ids are a permutation of 0..n, so pieces write disjoint slots.
+                unsafe { *so.0.add(i as usize) = s as u32 };
+            }
+        });
+    }
+
     /// Save the established wall contacts by the current slot.
     fn save_wall_history(&mut self) {
         let wl = &mut self.wl;
+        let nb = wl.hist.iter().filter(|h| h.bonded).count();
+        room(&mut wl.carry_first, wl.first.len().max(1));
+        room(&mut wl.carry, nb);
         wl.carry_first.clear();
         wl.carry.clear();
         for r in wl.first.windows(2) {
@@ -642,7 +758,7 @@ impl World {
     /// < skin/2: within skin + JKR reach now; moving walls always; removed walls never),
     /// restoring the history saved by `save_wall_history`; slot a then was `old_of[a]`
     /// (`None`: the same slot).
-    fn build_walls(&mut self, old_of: Option<&[u32]>) {
+    fn build_walls(&mut self, old_of: Option<&[u32]>, team: Option<&Team>) {
         let (walls, moving) = (&self.walls, &self.wall_motion);
         let wall_reach = self.skin + self.reach;
         let next_step = self.step + 1;
@@ -666,11 +782,27 @@ impl World {
         // In parallel, each particle's bit set (into `first`, when the walls fit in 32 bits);
         // then serially the offsets and the entries, with their saved history.
         let fits = walls.len() <= 32;
+        room(&mut wl.first, n + 1);
         wl.first.clear();
         wl.first.resize(n + 1, 0);
         if fits {
-            par::for_each_mut(&mut wl.first[..n], 256, |i, c| *c = near(i) as u32);
+            let fp = SyncPtr(wl.first.as_mut_ptr());
+            par::ranges(team, n, |lo, hi| {
+                let fp = &fp;
+                for i in lo..hi {
+                    // SAFETY: i < n < first.len(); pieces write disjoint entries.
+                    unsafe { *fp.0.add(i) = near(i) as u32 };
+                }
+            });
         }
+        // About as many entries as the last list: room for that, with headroom.
+        let ne = wl.wall.len();
+        room(&mut wl.wall, ne);
+        room(&mut wl.hist, ne);
+        if epsd {
+            room(&mut wl.roll, ne);
+        }
+        room(&mut wl.out, ne);
         wl.wall.clear();
         wl.hist.clear();
         wl.roll.clear();
@@ -772,10 +904,16 @@ impl World {
     }
 
     /// The force sweep (pairs, walls, gravity; see the module doc); with `kick`, the
-    /// second half kick too.
-    fn compute_forces(&mut self, kick: bool) {
+    /// second half kick too. With a `team`, its members share the passes (one team job:
+    /// cross pairs split evenly, a barrier, then the chunks taken in turn); otherwise
+    /// rayon does (or the calling thread alone, when serial).
+    fn compute_forces(&mut self, kick: bool, team: Option<&Team>) {
         let t0 = Instant::now();
-        let threads = rayon::current_num_threads().max(1);
+        let threads = match team {
+            Some(t) => t.size(),
+            None if par::serial() => 1,
+            None => rayon::current_num_threads().max(1),
+        };
         if self.plan.threads != threads || self.plan.build != self.pairs.rebuilds {
             self.plan_chunks(threads);
         }
@@ -823,6 +961,39 @@ impl World {
         if nchunks == 1 {
             // SAFETY: one chunk, no concurrency.
             unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0) };
+        } else if let Some(team) = team {
+            let ChunkPlan { bounds, cross, cross_start, incoming, incoming_start, force, .. } = plan;
+            let (bounds, cross, cross_start, incoming, incoming_start) =
+                (&*bounds, &*cross, &*cross_start, &*incoming, &*incoming_start);
+            let (nx, fptr) = (force.len(), SyncPtr(force.as_mut_ptr()));
+            let (cross_blocks, chunks) = (Blocks::new(nx.div_ceil(CROSS_BLOCK)), Blocks::new(nchunks));
+            team.run(&|_| {
+                let fptr = &fptr;
+                // 1. Cross pairs in blocks taken in turn (each pair once, into its slot).
+                cross_blocks.work(&|b| {
+                    let (lo, hi) = (b * CROSS_BLOCK, ((b + 1) * CROSS_BLOCK).min(nx));
+                    for (x, &(k, i)) in (lo..hi).zip(&cross[lo..hi]) {
+                        let j = sw.pj[k as usize] as usize;
+                        // SAFETY: each cross pair is evaluated by one member; the pass only
+                        // reads particle data and writes the pair's own history and slot.
+                        if let Some(pf) = unsafe { sw.pair(k as usize, i as usize, j) } {
+                            unsafe { *fptr.0.add(x) = pf };
+                        }
+                    }
+                });
+                cross_blocks.wait();
+                // SAFETY: the buffer is complete (all blocks done) and only read from here on.
+                let cross_force = unsafe { std::slice::from_raw_parts(fptr.0, nx) };
+                // 2. Chunks, taken in turn by whichever member is free.
+                chunks.work(&|c| {
+                    let (s, e) = (bounds[c] as usize, bounds[c + 1] as usize);
+                    let inc = &incoming[incoming_start[c] as usize..incoming_start[c + 1] as usize];
+                    // SAFETY: chunks write disjoint particles, their own pairs and wall
+                    // entries; each chunk is taken by one member.
+                    unsafe { sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize) };
+                });
+                chunks.wait();
+            });
         } else {
             // 1. Cross pairs (each pair once, into its buffer slot).
             let cross = &plan.cross;
@@ -860,39 +1031,66 @@ impl World {
     }
 
     /// Advance one step.
+    ///
+    /// Serial when the current rayon pool has one thread. Called from a thread outside
+    /// any rayon pool with several threads (a scene run from `main`), the step runs on
+    /// the world's own [`Team`] of that many threads (made at the first such step), the
+    /// calling thread taking part; called from inside a pool (worlds run as parallel
+    /// tasks), on rayon. The results are the same bits in every case.
     pub fn step(&mut self) -> Result<(), BlowUp> {
-        if par::serial() {
-            self.step_inner()
+        let outside = rayon::current_thread_index().is_none();
+        if outside && self.team_size == Some(1) {
+            par::serially(|| self.step_inner(None))
+        } else if par::serial() {
+            self.step_inner(None)
+        } else if outside {
+            let threads = self.team_size.unwrap_or_else(rayon::current_num_threads);
+            if self.team.as_ref().map(Team::size) != Some(threads) {
+                self.team = Some(Team::new(threads));
+            }
+            let team = self.team.take();
+            let r = self.step_inner(team.as_ref());
+            self.team = team;
+            r
         } else {
             // One hand-off to the pool per step (the passes inside then split their work
             // from a worker thread) instead of one per parallel pass.
-            rayon::scope(|_| self.step_inner())
+            rayon::scope(|_| self.step_inner(None))
         }
     }
 
-    fn step_inner(&mut self) -> Result<(), BlowUp> {
+    fn step_inner(&mut self, team: Option<&Team>) -> Result<(), BlowUp> {
         let t0 = Instant::now();
         let dt = self.params.dt;
         let half_dt = 0.5 * dt;
         let Particles { body, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
         let (body, mass, inertia, force, torque) = (&*body, &*mass, &*inertia, &*force, &*torque);
         let xb = &self.x_build;
-        let upd = |i: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> f64 {
-            if body[i] != FREE {
-                return 0.0;
-            }
-            *v += force[i] * (half_dt / mass[i]);
-            *w += torque[i] * (half_dt / inertia[i]);
-            *x += *v * dt;
-            (*x - xb[i]).norm_squared()
-        };
+        let kick = KickDrift { body, mass, inertia, force, torque, xb, half_dt, dt };
         // The largest displacement (max is exact, so the order does not matter).
         // Below PAR_INTEGRATE particles the parallel split costs more than the loop (idle
         // machine, N = 8000: 1.43 s with 2 threads against 1.08 s serial over 30000 steps).
-        let max_d2 = if par::serial() || pos.len() < PAR_INTEGRATE {
+        let max_d2 = if let Some(team) = team {
+            // Blocks of slots taken in turn by the members.
+            let n = pos.len();
+            let (px, pv, pw) = (SyncPtr(pos.as_mut_ptr()), SyncPtr(vel.as_mut_ptr()), SyncPtr(omega.as_mut_ptr()));
+            // max over non-negative, non-NaN values: their bit patterns order as the values.
+            let max_bits = AtomicU64::new(0.0f64.to_bits());
+            team.blocks(n.div_ceil(TEAM_BLOCK), |b| {
+                let (px, pv, pw) = (&px, &pv, &pw);
+                let mut mx = 0.0f64;
+                for i in b * TEAM_BLOCK..((b + 1) * TEAM_BLOCK).min(n) {
+                    // SAFETY: blocks integrate disjoint slot ranges.
+                    let d2 = unsafe { kick.apply(i, &mut *px.0.add(i), &mut *pv.0.add(i), &mut *pw.0.add(i)) };
+                    mx = mx.max(d2);
+                }
+                max_bits.fetch_max(mx.to_bits(), Ordering::Relaxed);
+            });
+            f64::from_bits(max_bits.into_inner())
+        } else if par::serial() || pos.len() < PAR_INTEGRATE {
             let mut m = 0.0f64;
             for (i, ((x, v), w)) in pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut()).enumerate() {
-                m = m.max(upd(i, x, v, w));
+                m = m.max(kick.apply(i, x, v, w));
             }
             m
         } else {
@@ -900,7 +1098,7 @@ impl World {
                 .into_par_iter()
                 .enumerate()
                 .with_min_len(256)
-                .map(|(i, (x, v, w))| upd(i, x, v, w))
+                .map(|(i, (x, v, w))| kick.apply(i, x, v, w))
                 .reduce(|| 0.0, f64::max)
         };
         let mut max_d2 = max_d2;
@@ -916,14 +1114,21 @@ impl World {
         self.timings.integrate += t0.elapsed();
         // NaN positions make max_d2 NaN-free (max ignores NaN); the check below catches them.
         if max_d2 > 0.25 * self.skin * self.skin {
-            self.rebuild();
+            match team {
+                // The parts the team does not split run inline (the rayon pool is not woken).
+                Some(_) => par::serially(|| self.rebuild(team)),
+                None => self.rebuild(None),
+            }
         }
         self.update_walls(self.step + 1);
-        self.compute_forces(true);
+        self.compute_forces(true, team);
         self.step += 1;
         self.time = self.step as f64 * dt;
         if self.params.check_every > 0 && self.step.is_multiple_of(self.params.check_every) {
-            self.check()?;
+            match team {
+                Some(_) => par::serially(|| self.check_with(team))?,
+                None => self.check()?,
+            }
         }
         Ok(())
     }
@@ -941,6 +1146,11 @@ impl World {
 
     /// NaN and energy blow-up check; the reported particle is the lowest id at fault.
     pub fn check(&mut self) -> Result<(), BlowUp> {
+        self.check_with(None)
+    }
+
+    /// [`World::check`], the particle scan shared by the members of `team` if given.
+    fn check_with(&mut self, team: Option<&Team>) -> Result<(), BlowUp> {
         let t0 = Instant::now();
         let p = &self.particles;
         let limit = self.params.blowup_factor * (self.v_ref + self.params.gravity.norm() * self.time);
@@ -961,7 +1171,18 @@ impl World {
             BlowUp::EnergyGrowth { .. } | BlowUp::TimeStep { .. } => (2, 0),
         };
         // (kind, id) keys are unique, so the minimum does not depend on the order.
-        let bad = if par::serial() {
+        let bad = if team.is_some() {
+            let best = std::sync::Mutex::new(None::<BlowUp>);
+            par::ranges(team, p.len(), |lo, hi| {
+                if let Some(b) = (lo..hi).filter_map(test).min_by_key(rank) {
+                    let mut g = best.lock().unwrap_or_else(|e| e.into_inner());
+                    if g.as_ref().is_none_or(|x| rank(&b) < rank(x)) {
+                        *g = Some(b);
+                    }
+                }
+            });
+            best.into_inner().unwrap_or_else(|e| e.into_inner())
+        } else if par::serial() {
             (0..p.len()).filter_map(test).min_by_key(rank)
         } else {
             (0..p.len()).into_par_iter().with_min_len(512).filter_map(test).min_by_key(rank)
@@ -1129,7 +1350,7 @@ impl World {
         let plan = &self.plan;
         vec![
             ("particles", particles),
-            ("x_build, slot_of_id, perm flags", b(&self.x_build) + b(&self.slot_of_id) + b(&self.perm_done)),
+            ("x_build, slot_of_id", b(&self.x_build) + b(&self.slot_of_id)),
             ("grid", self.grid.heap_bytes()),
             ("pair list (first, pj)", b(&pl.first) + b(&pl.pj)),
             ("pair history (xi, roll, bonded)", b(&pl.xi) + b(&pl.roll) + b(&pl.bonded)),
@@ -1169,5 +1390,99 @@ impl World {
     /// Current slot of the particle with permanent id `id`.
     pub fn slot_of(&self, id: u32) -> usize {
         self.slot_of_id[id as usize] as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::material::{Material, PairCoefficients};
+    use crate::dem::walls::WallShape;
+
+    /// A converging, falling cloud in a cylinder on a floor: contacts, wall contacts and
+    /// neighbour-list rebuilds within a few hundred steps.
+    fn world(rolling: RollingModel) -> World {
+        let mat = Material { name: "m".into(), density: 2500.0, youngs_modulus: 5e6, poisson: 0.3 };
+        let c =
+            PairCoefficients { restitution: 0.5, sliding_friction: 0.5, rolling_friction: 0.1, surface_energy: 0.0 };
+        let r = 4e-4;
+        let t_r = timestep::rayleigh_time(r, mat.density, mat.youngs_modulus, mat.poisson);
+        let params = SimParams { dt: 0.2 * t_r, rolling, skin: Some(0.2 * r), ..SimParams::default() };
+        let mut p = Particles::default();
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let s = 2.1 * r;
+        for k in 0..12 {
+            for j in -6..6 {
+                for i in -6..6 {
+                    let x = V3::new(i as f64 * s, j as f64 * s, r + k as f64 * s);
+                    if x.xy().norm() < 5.2 * s {
+                        let v = V3::new(-x.x * 20.0 + 0.05 * rnd(), -x.y * 20.0 + 0.05 * rnd(), -0.1 + 0.05 * rnd());
+                        p.push(0, r * (1.0 + 0.1 * rnd()), mat.density, x, v, V3::new(rnd(), rnd(), rnd()) * 10.0);
+                    }
+                }
+            }
+        }
+        let walls = vec![
+            Wall {
+                shape: WallShape::Plane { point: V3::new(0.0, 0.0, 0.0), normal: V3::new(0.0, 0.0, 1.0) },
+                material: 0,
+                until_step: None,
+            },
+            Wall {
+                shape: WallShape::Cylinder { point: V3::zeros(), axis: V3::new(0.0, 0.0, 1.0), radius: 6.0 * s },
+                material: 0,
+                until_step: Some(500),
+            },
+        ];
+        World::new(p, walls, InteractionTable::single(mat, c), params).unwrap()
+    }
+
+    fn bits(w: &World) -> Vec<u64> {
+        let mut slots = Vec::new();
+        w.slots_by_id(&mut slots);
+        let p = &w.particles;
+        slots
+            .iter()
+            .flat_map(|&s| [p.pos[s], p.vel[s], p.omega[s], p.force[s], p.torque[s]])
+            .flat_map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+            .collect()
+    }
+
+    fn run(rolling: RollingModel, team: Option<usize>, pool: Option<usize>) -> (Vec<u64>, u64, usize) {
+        let go = || {
+            let mut w = world(rolling);
+            w.set_team_size(team);
+            let mut contacts = 0;
+            for _ in 0..1200 {
+                w.step().unwrap();
+            }
+            w.for_each_contact(|_| contacts += 1);
+            (bits(&w), w.rebuilds(), contacts)
+        };
+        match pool {
+            Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(go),
+            None => go(),
+        }
+    }
+
+    #[test]
+    fn team_rayon_and_serial_steps_give_identical_bits() {
+        for rolling in [RollingModel::Cdt, RollingModel::Epsd { damping_ratio: 0.3 }] {
+            let (serial, rebuilds, contacts) = run(rolling, Some(1), None);
+            assert!(rebuilds > 3, "the run should rebuild the neighbour list (got {rebuilds})");
+            assert!(contacts > 100, "the run should hold contacts (got {contacts})");
+            for team in [2, 3] {
+                let (t, rb, _) = run(rolling, Some(team), None);
+                assert_eq!(rb, rebuilds);
+                assert!(t == serial, "a team of {team} differs from the serial run ({rolling:?})");
+            }
+            let (r, rb, _) = run(rolling, None, Some(2));
+            assert_eq!(rb, rebuilds);
+            assert!(r == serial, "rayon (2 threads) differs from the serial run ({rolling:?})");
+        }
     }
 }

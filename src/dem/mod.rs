@@ -9,6 +9,7 @@
 //! - [`rolling`]: CDT (paper Eq. 17) and EPSD rolling resistance.
 //! - [`clump`]: rigid multi-sphere clumps (mass properties, quaternion integration).
 //! - [`contact`]: one contact evaluated from geometry + kinematics + history.
+//! - `batch`: four non-adhesive contacts at a time in AVX2 lanes, bit-identical to [`contact`].
 //! - [`insertion`]: seeded random filling of a region with non-overlapping spheres.
 //! - [`particles`]: the structure-of-arrays particle store.
 //! - [`neighbour`]: cell grid, Verlet list with skin, history carried across rebuilds.
@@ -20,6 +21,7 @@
 //! - [`diagnostics`]: energies, momenta and the blow-up detector.
 //! - [`world`]: the integrator (velocity Verlet) and the parallel deterministic time loop.
 
+mod batch;
 pub mod clump;
 pub mod contact;
 pub mod diagnostics;

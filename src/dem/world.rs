@@ -31,6 +31,7 @@
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
+use super::batch::{self, Candidate, PairData};
 use super::clump::Bodies;
 use super::contact::{ContactGeom, ContactHistory, ContactLaw};
 pub use super::diagnostics::BlowUp;
@@ -54,6 +55,22 @@ use std::time::{Duration, Instant};
 /// Smallest particle count whose integration pass (half kick + drift) runs in parallel
 /// on rayon (the engine's own team always splits it).
 const PAR_INTEGRATE: usize = 20_000;
+
+/// Pairs per block of the batched force sweep (stack scratch of [`Sweep::chunk`]).
+const BLOCK_PAIRS: usize = 128;
+
+/// How the batched sweep treats a pair of its block.
+#[derive(Clone, Copy)]
+enum Tag {
+    /// Open (neither touching nor established): no force.
+    Open,
+    /// Upper particle in a later chunk: result from the cross-pair buffer.
+    Cross,
+    /// Evaluated by the four-lane kernel.
+    Batch,
+    /// Evaluated by the scalar law (adhesive pair).
+    Scalar,
+}
 
 /// Cross pairs per block taken by a team member in the force pass.
 const CROSS_BLOCK: usize = 128;
@@ -201,6 +218,8 @@ pub struct World {
     /// Size of `team` for steps called from outside a rayon pool (`None`: the global
     /// pool's thread count).
     team_size: Option<usize>,
+    /// Whether the force sweep may use the four-lane pair kernel (see [`super::batch`]).
+    batched_pairs: bool,
 }
 
 /// The first half kick and the drift of one particle (a method marked for inlining: the
@@ -236,6 +255,8 @@ impl KickDrift<'_> {
 struct Sweep<'a> {
     law: ContactLaw,
     epsd: bool,
+    /// Whether the four-lane kernel evaluates the batchable pairs ([`batch`]).
+    batch: bool,
     table: &'a InteractionTable,
     walls: &'a [Wall],
     wall_kin: &'a [(V3, V3, V3)],
@@ -363,28 +384,153 @@ impl Sweep<'_> {
                 *t.add(j) += o.torque_j;
             }
         }
-        for a in s..e {
-            let (mut fa, mut ta) = (*f.add(a), *t.add(a));
-            for k in *self.first.get_unchecked(a) as usize..*self.first.get_unchecked(a + 1) as usize {
-                let j = *self.pj.get_unchecked(k) as usize;
-                if j >= e {
-                    debug_assert_eq!(cross[next_cross].0 as usize, k);
-                    let o = &cross_force[next_cross];
-                    next_cross += 1;
-                    if *self.bonded.0.add(k) {
-                        fa += o.force;
-                        ta += o.torque_i;
-                    }
-                    continue;
-                }
-                if let Some(o) = self.pair(k, a, j) {
-                    fa += o.force;
-                    ta += o.torque_i;
-                    *f.add(j) -= o.force;
-                    *t.add(j) += o.torque_j;
+        if !self.batch {
+            for a in s..e {
+                self.particle_scalar(a, e, cross, cross_force, &mut next_cross);
+            }
+            return;
+        }
+        // Blocks of particles whose pairs fit the scratch: classify the block's pairs,
+        // evaluate its batchable contacts four at a time, then sweep it as above, taking
+        // each pair's result in list order (same terms, same order: same bits).
+        let mut tag = [Tag::Open; BLOCK_PAIRS];
+        let mut cand = [Candidate::default(); BLOCK_PAIRS];
+        let mut res: [Option<PairForce>; BLOCK_PAIRS] = [None; BLOCK_PAIRS];
+        let first = self.first;
+        let mut a = s;
+        while a < e {
+            let p0 = first[a] as usize;
+            let mut b = a;
+            while b < e && first[b + 1] as usize - p0 <= BLOCK_PAIRS {
+                b += 1;
+            }
+            if b == a {
+                // One particle with more pairs than the scratch holds.
+                self.particle_scalar(a, e, cross, cross_force, &mut next_cross);
+                a += 1;
+                continue;
+            }
+            let mut nc = 0;
+            for q in a..b {
+                for k in first[q] as usize..first[q + 1] as usize {
+                    let j = *self.pj.get_unchecked(k) as usize;
+                    *tag.get_unchecked_mut(k - p0) = if j >= e {
+                        Tag::Cross
+                    } else if !self.touching(k, q, j) {
+                        Tag::Open
+                    } else if batch::pair_batchable(self.table, self.material[q], self.material[j]) {
+                        *cand.get_unchecked_mut(nc) = Candidate { k: k as u32, i: q as u32, j: j as u32 };
+                        nc += 1;
+                        Tag::Batch
+                    } else {
+                        Tag::Scalar
+                    };
                 }
             }
-            self.walls_and_kick(a, fa, ta);
+            let data = self.pair_data();
+            for (cs, rs) in cand[..nc].chunks(4).zip(res.chunks_mut(4)) {
+                let mut r4 = [None; 4];
+                batch::eval4(&data, self.table, &self.law, cs, &mut r4);
+                rs[..cs.len()].copy_from_slice(&r4[..cs.len()]);
+            }
+            let mut next = 0;
+            for q in a..b {
+                let (mut fa, mut ta) = (*f.add(q), *t.add(q));
+                for k in first[q] as usize..first[q + 1] as usize {
+                    let j = *self.pj.get_unchecked(k) as usize;
+                    let o = match *tag.get_unchecked(k - p0) {
+                        Tag::Open => continue,
+                        Tag::Cross => {
+                            let o = &cross_force[next_cross];
+                            next_cross += 1;
+                            if *self.bonded.0.add(k) {
+                                fa += o.force;
+                                ta += o.torque_i;
+                            }
+                            continue;
+                        }
+                        Tag::Batch => {
+                            next += 1;
+                            *res.get_unchecked(next - 1)
+                        }
+                        Tag::Scalar => self.pair(k, q, j),
+                    };
+                    if let Some(o) = o {
+                        fa += o.force;
+                        ta += o.torque_i;
+                        *f.add(j) -= o.force;
+                        *t.add(j) += o.torque_j;
+                    }
+                }
+                self.walls_and_kick(q, fa, ta);
+            }
+            a = b;
+        }
+    }
+
+    /// Particle a's pairs in list order (each evaluated by the scalar law, cross pairs
+    /// taken from `cross_force` at `next_cross`), its walls and its second half kick.
+    ///
+    /// # Safety
+    /// As [`Sweep::chunk`], for a particle of the chunk ending at `e`.
+    #[inline(always)]
+    unsafe fn particle_scalar(
+        &self,
+        a: usize,
+        e: usize,
+        cross: &[(u32, u32)],
+        cross_force: &[PairForce],
+        next_cross: &mut usize,
+    ) {
+        let (f, t) = (self.force.0, self.torque.0);
+        let (mut fa, mut ta) = (*f.add(a), *t.add(a));
+        for k in *self.first.get_unchecked(a) as usize..*self.first.get_unchecked(a + 1) as usize {
+            let j = *self.pj.get_unchecked(k) as usize;
+            if j >= e {
+                debug_assert_eq!(cross[*next_cross].0 as usize, k);
+                let o = &cross_force[*next_cross];
+                *next_cross += 1;
+                if *self.bonded.0.add(k) {
+                    fa += o.force;
+                    ta += o.torque_i;
+                }
+                continue;
+            }
+            if let Some(o) = self.pair(k, a, j) {
+                fa += o.force;
+                ta += o.torque_i;
+                *f.add(j) -= o.force;
+                *t.add(j) += o.torque_j;
+            }
+        }
+        self.walls_and_kick(a, fa, ta);
+    }
+
+    /// Whether pair k = (i, j) is evaluated at all: touching or established
+    /// ([`Sweep::pair`]'s first test).
+    ///
+    /// # Safety
+    /// As [`Sweep::pair`].
+    #[inline(always)]
+    unsafe fn touching(&self, k: usize, i: usize, j: usize) -> bool {
+        let d = *self.pos.get_unchecked(i) - *self.pos.get_unchecked(j);
+        let sum_r = *self.radius.get_unchecked(i) + *self.radius.get_unchecked(j);
+        d.norm_squared() < sum_r * sum_r || *self.bonded.0.add(k)
+    }
+
+    /// Raw views for the batched kernel.
+    fn pair_data(&self) -> PairData {
+        PairData {
+            pos: self.pos.as_ptr(),
+            radius: self.radius.as_ptr(),
+            vel: self.vel.0,
+            omega: self.omega.0,
+            mass: self.mass.as_ptr(),
+            material: self.material.as_ptr(),
+            xi: self.xi.0,
+            bonded: self.bonded.0,
+            fn_out: self.fn_out.0,
+            ft2_out: self.ft2_out.0,
         }
     }
 
@@ -518,6 +664,7 @@ impl World {
             time: 0.0,
             team: None,
             team_size: None,
+            batched_pairs: true,
             params,
         };
         let (t_r, limit) = w.dt_limit();
@@ -630,6 +777,14 @@ impl World {
         if self.team.as_ref().map(Team::size) != self.team_size {
             self.team = None;
         }
+    }
+
+    /// Let the force sweep evaluate non-adhesive contacts four at a time with AVX2 (on,
+    /// the default, where the machine has it) or only with the scalar law (off). The
+    /// results are the same bits either way; the switch is for timing and for the test
+    /// that checks it.
+    pub fn set_batched_pairs(&mut self, on: bool) {
+        self.batched_pairs = on;
     }
 
     /// Number of completed steps.
@@ -925,6 +1080,7 @@ impl World {
         let sw = Sweep {
             law: self.law,
             epsd,
+            batch: self.batched_pairs && batch::available() && batch::law_batchable(&self.law),
             table: &self.table,
             walls: &self.walls,
             wall_kin: &self.wall_kin,
@@ -1397,17 +1553,24 @@ impl World {
 mod tests {
     use super::*;
     use crate::dem::material::{Material, PairCoefficients};
+    use crate::dem::params::CoulombLimit;
     use crate::dem::walls::WallShape;
 
     /// A converging, falling cloud in a cylinder on a floor: contacts, wall contacts and
     /// neighbour-list rebuilds within a few hundred steps.
     fn world(rolling: RollingModel) -> World {
+        world_with(rolling, CoulombLimit::Total, false)
+    }
+
+    /// As [`world`], with the Coulomb mode and, with `mixed`, a second, adhesive material
+    /// (every other particle) so that batched and scalar contacts share the sweep.
+    fn world_with(rolling: RollingModel, coulomb: CoulombLimit, mixed: bool) -> World {
         let mat = Material { name: "m".into(), density: 2500.0, youngs_modulus: 5e6, poisson: 0.3 };
         let c =
             PairCoefficients { restitution: 0.5, sliding_friction: 0.5, rolling_friction: 0.1, surface_energy: 0.0 };
         let r = 4e-4;
         let t_r = timestep::rayleigh_time(r, mat.density, mat.youngs_modulus, mat.poisson);
-        let params = SimParams { dt: 0.2 * t_r, rolling, skin: Some(0.2 * r), ..SimParams::default() };
+        let params = SimParams { dt: 0.2 * t_r, rolling, coulomb, skin: Some(0.2 * r), ..SimParams::default() };
         let mut p = Particles::default();
         let mut seed = 12345u64;
         let mut rnd = || {
@@ -1421,7 +1584,8 @@ mod tests {
                     let x = V3::new(i as f64 * s, j as f64 * s, r + k as f64 * s);
                     if x.xy().norm() < 5.2 * s {
                         let v = V3::new(-x.x * 20.0 + 0.05 * rnd(), -x.y * 20.0 + 0.05 * rnd(), -0.1 + 0.05 * rnd());
-                        p.push(0, r * (1.0 + 0.1 * rnd()), mat.density, x, v, V3::new(rnd(), rnd(), rnd()) * 10.0);
+                        let m = if mixed { (p.len() % 2) as u16 } else { 0 };
+                        p.push(m, r * (1.0 + 0.1 * rnd()), mat.density, x, v, V3::new(rnd(), rnd(), rnd()) * 10.0);
                     }
                 }
             }
@@ -1438,7 +1602,18 @@ mod tests {
                 until_step: Some(500),
             },
         ];
-        World::new(p, walls, InteractionTable::single(mat, c), params).unwrap()
+        let table = if mixed {
+            let sticky = Material { name: "s".into(), youngs_modulus: 8e6, ..mat.clone() };
+            // m–m plain, m–s and s–s adhesive (JKR, scalar law), so both paths run.
+            InteractionTable::new(vec![mat, sticky], |a, b| PairCoefficients {
+                surface_energy: if a + b > 0 { 0.02 } else { 0.0 },
+                sliding_friction: 0.3 + 0.1 * (a + b) as f64,
+                ..c
+            })
+        } else {
+            InteractionTable::single(mat, c)
+        };
+        World::new(p, walls, table, params).unwrap()
     }
 
     fn bits(w: &World) -> Vec<u64> {
@@ -1483,6 +1658,44 @@ mod tests {
             let (r, rb, _) = run(rolling, None, Some(2));
             assert_eq!(rb, rebuilds);
             assert!(r == serial, "rayon (2 threads) differs from the serial run ({rolling:?})");
+        }
+    }
+
+    /// The four-lane kernel gives the scalar law's bits: whole runs (contacts opening and
+    /// closing, sticking and sliding, rolling, rebuilds, wall removal) with and without
+    /// it, at one and two threads, for each Coulomb mode and rolling model it covers,
+    /// and with adhesive pairs (scalar) mixed into the batches.
+    #[test]
+    fn batched_and_scalar_pair_kernels_give_identical_bits() {
+        let run = |rolling, coulomb, mixed, batched: bool, team: usize| {
+            let mut w = world_with(rolling, coulomb, mixed);
+            w.set_batched_pairs(batched);
+            w.set_team_size(Some(team));
+            for _ in 0..700 {
+                w.step().unwrap();
+            }
+            let mut contacts = 0;
+            w.for_each_contact(|_| contacts += 1);
+            (bits(&w), contacts)
+        };
+        if !batch::available() {
+            eprintln!("no AVX2 on this machine: the batched kernel is never used here");
+        }
+        for (rolling, coulomb, mixed) in [
+            (RollingModel::Cdt, CoulombLimit::Spring, false),
+            (RollingModel::Cdt, CoulombLimit::Total, false),
+            (RollingModel::None, CoulombLimit::Spring, false),
+            (RollingModel::Cdt, CoulombLimit::Total, true),
+        ] {
+            let (scalar, contacts) = run(rolling, coulomb, mixed, false, 1);
+            assert!(contacts > 100, "the run should hold contacts (got {contacts})");
+            for team in [1, 2] {
+                let (b, _) = run(rolling, coulomb, mixed, true, team);
+                assert!(
+                    b == scalar,
+                    "batched ({team} threads) differs from scalar ({rolling:?}, {coulomb:?}, {mixed})"
+                );
+            }
         }
     }
 }

@@ -468,6 +468,49 @@ impl Sweep<'_> {
         }
     }
 
+    /// Evaluate the cross pairs `cross` (entries `lo..` of the plan's list) into their
+    /// buffer slots `out[lo..]`, the batchable ones four at a time. A slot is written only
+    /// where the pair is active (its `bonded` flag says which, as the readers check).
+    ///
+    /// # Safety
+    /// No other task may evaluate these pairs or write the buffer slots concurrently;
+    /// particle data must not be written during the pass.
+    unsafe fn cross_block(&self, lo: usize, cross: &[(u32, u32)], out: *mut PairForce) {
+        let data = self.pair_data();
+        let mut cand = [Candidate::default(); 4];
+        let mut slot = [0usize; 4];
+        let mut n = 0;
+        let flush = |cand: &[Candidate], slot: &[usize]| {
+            let mut r4 = [None; 4];
+            batch::eval4(&data, self.table, &self.law, cand, &mut r4);
+            for (&x, r) in slot.iter().zip(r4) {
+                if let Some(pf) = r {
+                    *out.add(x) = pf;
+                }
+            }
+        };
+        for (x, &(k, i)) in (lo..).zip(cross) {
+            let (k, i) = (k as usize, i as usize);
+            let j = *self.pj.get_unchecked(k) as usize;
+            if self.batch && batch::pair_batchable(self.table, self.material[i], self.material[j]) {
+                if self.touching(k, i, j) {
+                    cand[n] = Candidate { k: k as u32, i: i as u32, j: j as u32 };
+                    slot[n] = x;
+                    n += 1;
+                    if n == 4 {
+                        flush(&cand, &slot);
+                        n = 0;
+                    }
+                }
+            } else if let Some(pf) = self.pair(k, i, j) {
+                *out.add(x) = pf;
+            }
+        }
+        if n > 0 {
+            flush(&cand[..n], &slot[..n]);
+        }
+    }
+
     /// Particle a's pairs in list order (each evaluated by the scalar law, cross pairs
     /// taken from `cross_force` at `next_cross`), its walls and its second half kick.
     ///
@@ -1128,14 +1171,9 @@ impl World {
                 // 1. Cross pairs in blocks taken in turn (each pair once, into its slot).
                 cross_blocks.work(&|b| {
                     let (lo, hi) = (b * CROSS_BLOCK, ((b + 1) * CROSS_BLOCK).min(nx));
-                    for (x, &(k, i)) in (lo..hi).zip(&cross[lo..hi]) {
-                        let j = sw.pj[k as usize] as usize;
-                        // SAFETY: each cross pair is evaluated by one member; the pass only
-                        // reads particle data and writes the pair's own history and slot.
-                        if let Some(pf) = unsafe { sw.pair(k as usize, i as usize, j) } {
-                            unsafe { *fptr.0.add(x) = pf };
-                        }
-                    }
+                    // SAFETY: each cross pair is evaluated by one member; the pass only
+                    // reads particle data and writes the pair's own history and slot.
+                    unsafe { sw.cross_block(lo, &cross[lo..hi], fptr.0) };
                 });
                 cross_blocks.wait();
                 // SAFETY: the buffer is complete (all blocks done) and only read from here on.
@@ -1153,14 +1191,13 @@ impl World {
         } else {
             // 1. Cross pairs (each pair once, into its buffer slot).
             let cross = &plan.cross;
-            plan.force.par_iter_mut().enumerate().with_min_len(64).for_each(|(x, o)| {
-                let (k, i) = cross[x];
-                let j = sw.pj[k as usize] as usize;
+            let fptr = SyncPtr(plan.force.as_mut_ptr());
+            (0..cross.len().div_ceil(CROSS_BLOCK)).into_par_iter().with_min_len(1).for_each(|b| {
+                let (lo, hi) = (b * CROSS_BLOCK, ((b + 1) * CROSS_BLOCK).min(cross.len()));
+                let fptr = &fptr;
                 // SAFETY: each cross pair is evaluated by one task; the pass only reads
-                // particle data and writes the pair's own history.
-                if let Some(pf) = unsafe { sw.pair(k as usize, i as usize, j) } {
-                    *o = pf;
-                }
+                // particle data and writes the pair's own history and buffer slot.
+                unsafe { sw.cross_block(lo, &cross[lo..hi], fptr.0) };
             });
             // 2. Every chunk sweeps its own particles.
             let plan = &*plan;

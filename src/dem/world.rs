@@ -59,11 +59,9 @@ const PAR_INTEGRATE: usize = 20_000;
 /// Pairs per block of the batched force sweep (stack scratch of [`Sweep::chunk`]).
 const BLOCK_PAIRS: usize = 128;
 
-/// How the batched sweep treats a pair of its block.
+/// How the batched sweep takes the result of an active pair of its block.
 #[derive(Clone, Copy)]
 enum Tag {
-    /// Open (neither touching nor established): no force.
-    Open,
     /// Upper particle in a later chunk: result from the cross-pair buffer.
     Cross,
     /// Evaluated by the four-lane kernel.
@@ -257,6 +255,8 @@ struct Sweep<'a> {
     epsd: bool,
     /// Whether the four-lane kernel evaluates the batchable pairs ([`batch`]).
     batch: bool,
+    /// Whether every material pair of the table is batchable (no adhesive pair).
+    all_batchable: bool,
     table: &'a InteractionTable,
     walls: &'a [Wall],
     wall_kin: &'a [(V3, V3, V3)],
@@ -390,13 +390,18 @@ impl Sweep<'_> {
             }
             return;
         }
-        // Blocks of particles whose pairs fit the scratch: classify the block's pairs,
-        // evaluate its batchable contacts four at a time, then sweep it as above, taking
-        // each pair's result in list order (same terms, same order: same bits).
-        let mut tag = [Tag::Open; BLOCK_PAIRS];
-        let mut cand = [Candidate::default(); BLOCK_PAIRS];
+        // Blocks of particles whose pairs fit the scratch. For each block: list its active
+        // pairs in list order (touching or established; cross pairs active in pass 1),
+        // without a branch on the outcome; evaluate the batchable ones four at a time;
+        // then sweep the block as `particle_scalar` does, taking the listed results in
+        // order (same terms, same order: same bits).
+        let mut act = [Candidate::default(); BLOCK_PAIRS];
+        let mut kind = [Tag::Batch; BLOCK_PAIRS];
+        let mut bc = [Candidate::default(); BLOCK_PAIRS];
+        let mut bi = [0u16; BLOCK_PAIRS];
         let mut res: [Option<PairForce>; BLOCK_PAIRS] = [None; BLOCK_PAIRS];
         let first = self.first;
+        let data = self.pair_data();
         let mut a = s;
         while a < e {
             let p0 = first[a] as usize;
@@ -410,57 +415,63 @@ impl Sweep<'_> {
                 a += 1;
                 continue;
             }
-            let mut nc = 0;
+            let (mut n, mut nb) = (0usize, 0usize);
             for q in a..b {
                 for k in first[q] as usize..first[q + 1] as usize {
                     let j = *self.pj.get_unchecked(k) as usize;
-                    *tag.get_unchecked_mut(k - p0) = if j >= e {
-                        Tag::Cross
-                    } else if !self.touching(k, q, j) {
-                        Tag::Open
-                    } else if batch::pair_batchable(self.table, self.material[q], self.material[j]) {
-                        *cand.get_unchecked_mut(nc) = Candidate { k: k as u32, i: q as u32, j: j as u32 };
-                        nc += 1;
-                        Tag::Batch
-                    } else {
-                        Tag::Scalar
-                    };
+                    if j >= e {
+                        debug_assert_eq!(cross[next_cross].0 as usize, k);
+                        if *self.bonded.0.add(k) {
+                            *act.get_unchecked_mut(n) = Candidate { k: k as u32, i: q as u32, j: next_cross as u32 };
+                            *kind.get_unchecked_mut(n) = Tag::Cross;
+                            n += 1;
+                        }
+                        next_cross += 1;
+                        continue;
+                    }
+                    let on = self.touching(k, q, j);
+                    let batched =
+                        self.all_batchable || batch::pair_batchable(self.table, self.material[q], self.material[j]);
+                    let c = Candidate { k: k as u32, i: q as u32, j: j as u32 };
+                    *act.get_unchecked_mut(n) = c;
+                    *kind.get_unchecked_mut(n) = if batched { Tag::Batch } else { Tag::Scalar };
+                    *bc.get_unchecked_mut(nb) = c;
+                    *bi.get_unchecked_mut(nb) = n as u16;
+                    nb += (on & batched) as usize;
+                    n += on as usize;
                 }
             }
-            let data = self.pair_data();
-            for (cs, rs) in cand[..nc].chunks(4).zip(res.chunks_mut(4)) {
+            for (cs, is) in bc[..nb].chunks(4).zip(bi.chunks(4)) {
                 let mut r4 = [None; 4];
                 batch::eval4(&data, self.table, &self.law, cs, &mut r4);
-                rs[..cs.len()].copy_from_slice(&r4[..cs.len()]);
+                for (&x, r) in is.iter().zip(r4).take(cs.len()) {
+                    *res.get_unchecked_mut(x as usize) = r;
+                }
             }
-            let mut next = 0;
+            let mut x = 0;
             for q in a..b {
                 let (mut fa, mut ta) = (*f.add(q), *t.add(q));
-                for k in first[q] as usize..first[q + 1] as usize {
-                    let j = *self.pj.get_unchecked(k) as usize;
-                    let o = match *tag.get_unchecked(k - p0) {
-                        Tag::Open => continue,
+                while x < n && act.get_unchecked(x).i as usize == q {
+                    let c = *act.get_unchecked(x);
+                    let o = match *kind.get_unchecked(x) {
                         Tag::Cross => {
-                            let o = &cross_force[next_cross];
-                            next_cross += 1;
-                            if *self.bonded.0.add(k) {
-                                fa += o.force;
-                                ta += o.torque_i;
-                            }
+                            let o = cross_force.get_unchecked(c.j as usize);
+                            fa += o.force;
+                            ta += o.torque_i;
+                            x += 1;
                             continue;
                         }
-                        Tag::Batch => {
-                            next += 1;
-                            *res.get_unchecked(next - 1)
-                        }
-                        Tag::Scalar => self.pair(k, q, j),
+                        Tag::Batch => *res.get_unchecked(x),
+                        Tag::Scalar => self.pair(c.k as usize, q, c.j as usize),
                     };
                     if let Some(o) = o {
+                        let j = c.j as usize;
                         fa += o.force;
                         ta += o.torque_i;
                         *f.add(j) -= o.force;
                         *t.add(j) += o.torque_j;
                     }
+                    x += 1;
                 }
                 self.walls_and_kick(q, fa, ta);
             }
@@ -558,7 +569,8 @@ impl Sweep<'_> {
     unsafe fn touching(&self, k: usize, i: usize, j: usize) -> bool {
         let d = *self.pos.get_unchecked(i) - *self.pos.get_unchecked(j);
         let sum_r = *self.radius.get_unchecked(i) + *self.radius.get_unchecked(j);
-        d.norm_squared() < sum_r * sum_r || *self.bonded.0.add(k)
+        // `|`, not `||`: no branch on the outcome.
+        (d.norm_squared() < sum_r * sum_r) | *self.bonded.0.add(k)
     }
 
     /// Raw views for the batched kernel.
@@ -1124,6 +1136,8 @@ impl World {
             law: self.law,
             epsd,
             batch: self.batched_pairs && batch::available() && batch::law_batchable(&self.law),
+            all_batchable: (0..self.table.len())
+                .all(|a| (0..self.table.len()).all(|b| batch::pair_batchable(&self.table, a as u16, b as u16))),
             table: &self.table,
             walls: &self.walls,
             wall_kin: &self.wall_kin,

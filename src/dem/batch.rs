@@ -62,6 +62,36 @@ pub(super) struct Candidate {
     pub j: u32,
 }
 
+/// Results of up to `N` batched contacts in batch order, one array per component (the
+/// kernel stores four lanes at once).
+pub(super) struct BatchOut<const N: usize> {
+    /// Force on i (j gets −force), x/y/z, N.
+    pub force: [[f64; N]; 3],
+    /// Torque on i, N m.
+    pub torque_i: [[f64; N]; 3],
+    /// Torque on j, N m.
+    pub torque_j: [[f64; N]; 3],
+    /// Whether the contact turned out open (no force; history reset).
+    pub open: [bool; N],
+}
+
+impl<const N: usize> BatchOut<N> {
+    /// All zero.
+    pub fn new() -> Self {
+        Self { force: [[0.0; N]; 3], torque_i: [[0.0; N]; 3], torque_j: [[0.0; N]; 3], open: [false; N] }
+    }
+
+    /// The force of contact `y`, `None` when it was open.
+    #[inline(always)]
+    pub fn get(&self, y: usize) -> Option<PairForce> {
+        if self.open[y] {
+            return None;
+        }
+        let v = |a: &[[f64; N]; 3]| V3::new(a[0][y], a[1][y], a[2][y]);
+        Some(PairForce { force: v(&self.force), torque_i: v(&self.torque_i), torque_j: v(&self.torque_j) })
+    }
+}
+
 /// Whether this machine runs the four-lane kernel: AVX2 present and
 /// `REPRO_SCALAR_PAIRS` unset (checked once per process).
 pub(super) fn available() -> bool {
@@ -94,20 +124,26 @@ pub(super) fn pair_batchable(table: &InteractionTable, mi: u16, mj: u16) -> bool
 
 /// Evaluate the contacts `c` (1 to 4, each already found touching or established, of a
 /// batchable material pair under a batchable law), updating each pair's history and
-/// output as [`ContactLaw::evaluate`] does; `out[l]` is the force of `c[l]`, `None` when
-/// the contact turned out open (its history is then reset).
+/// output as [`ContactLaw::evaluate`] does; the result of `c[l]` goes to entry `at + l`
+/// of `out` (open: the contact turned out open and its history was reset). `uniform`:
+/// the properties of every pair when the table has one material (read once, not per
+/// lane).
 ///
 /// # Safety
-/// [`available`] must be true; every index in `c` must be valid for the arrays of `d`
-/// and no other thread may touch the pairs of `c` or write the particles they read.
+/// [`available`] must be true; `at + 4 ≤ N`; every index in `c` must be valid for the
+/// arrays of `d` and no other thread may touch the pairs of `c` or write the particles
+/// they read.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn eval4(
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe fn eval4<const N: usize>(
     d: &PairData,
     table: &InteractionTable,
+    uniform: Option<&super::InteractionProps>,
     law: &ContactLaw,
     c: &[Candidate],
-    out: &mut [Option<PairForce>; 4],
+    out: &mut BatchOut<N>,
+    at: usize,
 ) {
     use std::arch::x86_64::*;
     let n = c.len();
@@ -179,12 +215,19 @@ pub(super) unsafe fn eval4(
     let mj = gather!(|x| *d.mass.add(x.j as usize));
     let r_eff = div(mul(ri, rj), sum_r);
     let m_eff = div(mul(mi, mj), add(mi, mj));
-    let props = [c0, c1, c2, c3]
-        .map(|x| table.get(*d.material.add(x.i as usize) as usize, *d.material.add(x.j as usize) as usize));
+    let props = match uniform {
+        Some(p) => [p; 4],
+        None => [c0, c1, c2, c3]
+            .map(|x| table.get(*d.material.add(x.i as usize) as usize, *d.material.add(x.j as usize) as usize)),
+    };
     macro_rules! prop {
         (|$p:ident| $e:expr) => {{
             let f = |$p: &super::InteractionProps| $e;
-            _mm256_set_pd(f(props[3]), f(props[2]), f(props[1]), f(props[0]))
+            if uniform.is_some() {
+                _mm256_set1_pd(f(props[0]))
+            } else {
+                _mm256_set_pd(f(props[3]), f(props[2]), f(props[1]), f(props[0]))
+            }
         }};
     }
     let e_star = prop!(|p| p.e_star);
@@ -247,29 +290,35 @@ pub(super) unsafe fn eval4(
     let torque_j = sub3(scale(nxft, arm_j), roll);
     let ft2 = dot(ft, ft);
 
-    // Write back lane by lane.
+    // Forces in batch order, four lanes at a time; history and output lane by lane.
+    let put = |dst: &mut [[f64; N]; 3], v: [__m256d; 3]| {
+        for (row, x) in dst.iter_mut().zip(v) {
+            _mm256_storeu_pd(row.as_mut_ptr().add(at), x);
+        }
+    };
+    put(&mut out.force, force);
+    put(&mut out.torque_i, torque_i);
+    put(&mut out.torque_j, torque_j);
     let st = |v: __m256d| {
         let mut a = [0.0f64; 4];
         _mm256_storeu_pd(a.as_mut_ptr(), v);
         a
     };
-    let st3 = |v: [__m256d; 3]| v.map(st);
     let open = _mm256_movemask_pd(open);
-    let (force, torque_i, torque_j, xi_new) = (st3(force), st3(torque_i), st3(torque_j), st3(xi_new));
+    let xi_new = xi_new.map(st);
     let (fn_, ft2) = (st(fn_), st(ft2));
-    let v3 = |a: &[[f64; 4]; 3], l: usize| V3::new(a[0][l], a[1][l], a[2][l]);
     for (l, x) in c.iter().enumerate() {
         let k = x.k as usize;
-        if open & (1 << l) != 0 {
+        let is_open = open & (1 << l) != 0;
+        out.open[at + l] = is_open;
+        if is_open {
             *d.xi.add(k) = V3::zeros();
             *d.bonded.add(k) = false;
-            out[l] = None;
         } else {
-            *d.xi.add(k) = v3(&xi_new, l);
+            *d.xi.add(k) = V3::new(xi_new[0][l], xi_new[1][l], xi_new[2][l]);
             *d.bonded.add(k) = true;
             *d.fn_out.add(k) = fn_[l];
             *d.ft2_out.add(k) = ft2[l];
-            out[l] = Some(PairForce { force: v3(&force, l), torque_i: v3(&torque_i, l), torque_j: v3(&torque_j, l) });
         }
     }
 }
@@ -279,12 +328,15 @@ pub(super) unsafe fn eval4(
 /// # Safety
 /// Never to be called.
 #[cfg(not(target_arch = "x86_64"))]
-pub(super) unsafe fn eval4(
+#[allow(clippy::too_many_arguments)]
+pub(super) unsafe fn eval4<const N: usize>(
     _d: &PairData,
     _table: &InteractionTable,
+    _uniform: Option<&super::InteractionProps>,
     _law: &ContactLaw,
     _c: &[Candidate],
-    _out: &mut [Option<PairForce>; 4],
+    _out: &mut BatchOut<N>,
+    _at: usize,
 ) {
     unreachable!("the four-lane pair kernel needs x86_64 with AVX2")
 }

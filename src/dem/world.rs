@@ -31,14 +31,14 @@
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
 
-use super::batch::{self, Candidate, PairData};
+use super::batch::{self, BatchOut, Candidate, PairData};
 use super::clump::Bodies;
 use super::contact::{ContactGeom, ContactHistory, ContactLaw};
 pub use super::diagnostics::BlowUp;
 use super::diagnostics::{self, Energy};
 use super::hertz;
 use super::jkr;
-use super::material::InteractionTable;
+use super::material::{InteractionProps, InteractionTable};
 use super::neighbour::{room, CellGrid, PairForce, PairList, SyncPtr};
 use super::par;
 use super::params::{RollingModel, SimParams};
@@ -398,8 +398,8 @@ impl Sweep<'_> {
         let mut act = [Candidate::default(); BLOCK_PAIRS];
         let mut kind = [Tag::Batch; BLOCK_PAIRS];
         let mut bc = [Candidate::default(); BLOCK_PAIRS];
-        let mut bi = [0u16; BLOCK_PAIRS];
-        let mut res: [Option<PairForce>; BLOCK_PAIRS] = [None; BLOCK_PAIRS];
+        let mut res = BatchOut::<BLOCK_PAIRS>::new();
+        let uniform = self.uniform_props();
         let first = self.first;
         let data = self.pair_data();
         let mut a = s;
@@ -436,19 +436,15 @@ impl Sweep<'_> {
                     *act.get_unchecked_mut(n) = c;
                     *kind.get_unchecked_mut(n) = if batched { Tag::Batch } else { Tag::Scalar };
                     *bc.get_unchecked_mut(nb) = c;
-                    *bi.get_unchecked_mut(nb) = n as u16;
                     nb += (on & batched) as usize;
                     n += on as usize;
                 }
             }
-            for (cs, is) in bc[..nb].chunks(4).zip(bi.chunks(4)) {
-                let mut r4 = [None; 4];
-                batch::eval4(&data, self.table, &self.law, cs, &mut r4);
-                for (&x, r) in is.iter().zip(r4).take(cs.len()) {
-                    *res.get_unchecked_mut(x as usize) = r;
-                }
+            for (m, cs) in bc[..nb].chunks(4).enumerate() {
+                batch::eval4(&data, self.table, uniform, &self.law, cs, &mut res, 4 * m);
             }
-            let mut x = 0;
+            // Batched results are taken in batch order (the list order of their pairs).
+            let (mut x, mut y) = (0, 0);
             for q in a..b {
                 let (mut fa, mut ta) = (*f.add(q), *t.add(q));
                 while x < n && act.get_unchecked(x).i as usize == q {
@@ -461,7 +457,10 @@ impl Sweep<'_> {
                             x += 1;
                             continue;
                         }
-                        Tag::Batch => *res.get_unchecked(x),
+                        Tag::Batch => {
+                            y += 1;
+                            res.get(y - 1)
+                        }
                         Tag::Scalar => self.pair(c.k as usize, q, c.j as usize),
                     };
                     if let Some(o) = o {
@@ -491,11 +490,12 @@ impl Sweep<'_> {
         let mut cand = [Candidate::default(); 4];
         let mut slot = [0usize; 4];
         let mut n = 0;
+        let uniform = self.uniform_props();
         let flush = |cand: &[Candidate], slot: &[usize]| {
-            let mut r4 = [None; 4];
-            batch::eval4(&data, self.table, &self.law, cand, &mut r4);
-            for (&x, r) in slot.iter().zip(r4) {
-                if let Some(pf) = r {
+            let mut r4 = BatchOut::<4>::new();
+            batch::eval4(&data, self.table, uniform, &self.law, cand, &mut r4, 0);
+            for (l, &x) in slot.iter().enumerate() {
+                if let Some(pf) = r4.get(l) {
                     *out.add(x) = pf;
                 }
             }
@@ -571,6 +571,11 @@ impl Sweep<'_> {
         let sum_r = *self.radius.get_unchecked(i) + *self.radius.get_unchecked(j);
         // `|`, not `||`: no branch on the outcome.
         (d.norm_squared() < sum_r * sum_r) | *self.bonded.0.add(k)
+    }
+
+    /// The properties of every pair when the table has a single material.
+    fn uniform_props(&self) -> Option<&InteractionProps> {
+        (self.table.len() == 1).then(|| self.table.get(0, 0))
     }
 
     /// Raw views for the batched kernel.

@@ -114,8 +114,12 @@ impl CellGrid {
         loop {
             let d = [0, 1, 2].map(|k| ((ext[k] / h).floor() as usize + 1).max(1));
             if d[0].saturating_mul(d[1]).saturating_mul(d[2]) <= max_cells {
+                // x, y, z (z slowest) unless the slab across z is more than twice as
+                // thick as the thinnest one; then ascending cell count.
                 let mut axes = [0, 1, 2];
-                axes.sort_by_key(|&k| (d[k], k));
+                if d[0].max(d[1]) > 2 * d[2] {
+                    axes.sort_by_key(|&k| (d[k], k));
+                }
                 self.axes = axes;
                 self.dims = axes.map(|k| d[k]);
                 break;

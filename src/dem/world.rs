@@ -59,16 +59,13 @@ const PAR_INTEGRATE: usize = 20_000;
 /// Pairs per block of the batched force sweep (stack scratch of [`Sweep::chunk`]).
 const BLOCK_PAIRS: usize = 128;
 
-/// How the batched sweep takes the result of an active pair of its block.
-#[derive(Clone, Copy)]
-enum Tag {
-    /// Upper particle in a later chunk: result from the cross-pair buffer.
-    Cross,
-    /// Evaluated by the four-lane kernel.
-    Batch,
-    /// Evaluated by the scalar law (adhesive pair).
-    Scalar,
-}
+/// Kind bits of an active entry of the batched sweep (the rest is the pair index, or for
+/// a cross pair its index in the cross buffer): batched (0), scalar law, or cross.
+const ENTRY_KIND: u32 = 3 << 30;
+/// Entry evaluated by the scalar law (adhesive pair).
+const ENTRY_SCALAR: u32 = 1 << 30;
+/// Entry whose result is in the cross-pair buffer.
+const ENTRY_CROSS: u32 = 2 << 30;
 
 /// Cross pairs per block taken by a team member in the force pass.
 const CROSS_BLOCK: usize = 128;
@@ -395,18 +392,18 @@ impl Sweep<'_> {
         // without a branch on the outcome; evaluate the batchable ones four at a time;
         // then sweep the block as `particle_scalar` does, taking the listed results in
         // order (same terms, same order: same bits).
-        let mut act = [Candidate::default(); BLOCK_PAIRS];
-        let mut kind = [Tag::Batch; BLOCK_PAIRS];
+        let mut ent = [0u32; BLOCK_PAIRS];
+        let mut ends = [0u16; BLOCK_PAIRS];
         let mut bc = [Candidate::default(); BLOCK_PAIRS];
         let mut res = BatchOut::<BLOCK_PAIRS>::new();
         let uniform = self.uniform_props();
-        let first = self.first;
+        let (first, pj) = (self.first, self.pj);
         let data = self.pair_data();
         let mut a = s;
         while a < e {
             let p0 = first[a] as usize;
             let mut b = a;
-            while b < e && first[b + 1] as usize - p0 <= BLOCK_PAIRS {
+            while b < e && b - a < BLOCK_PAIRS && first[b + 1] as usize - p0 <= BLOCK_PAIRS {
                 b += 1;
             }
             if b == a {
@@ -415,62 +412,74 @@ impl Sweep<'_> {
                 a += 1;
                 continue;
             }
-            let (mut n, mut nb) = (0usize, 0usize);
+            // Active entries (one u32 store per listed pair, advanced by the test).
+            let mut n = 0usize;
             for q in a..b {
                 for k in first[q] as usize..first[q + 1] as usize {
-                    let j = *self.pj.get_unchecked(k) as usize;
+                    let j = *pj.get_unchecked(k) as usize;
                     if j >= e {
                         debug_assert_eq!(cross[next_cross].0 as usize, k);
                         if *self.bonded.0.add(k) {
-                            *act.get_unchecked_mut(n) = Candidate { k: k as u32, i: q as u32, j: next_cross as u32 };
-                            *kind.get_unchecked_mut(n) = Tag::Cross;
+                            *ent.get_unchecked_mut(n) = ENTRY_CROSS | next_cross as u32;
                             n += 1;
                         }
                         next_cross += 1;
                         continue;
                     }
                     let on = self.touching(k, q, j);
-                    let batched =
-                        self.all_batchable || batch::pair_batchable(self.table, self.material[q], self.material[j]);
-                    let c = Candidate { k: k as u32, i: q as u32, j: j as u32 };
-                    *act.get_unchecked_mut(n) = c;
-                    *kind.get_unchecked_mut(n) = if batched { Tag::Batch } else { Tag::Scalar };
-                    *bc.get_unchecked_mut(nb) = c;
-                    nb += (on & batched) as usize;
+                    let scalar =
+                        !(self.all_batchable || batch::pair_batchable(self.table, self.material[q], self.material[j]));
+                    *ent.get_unchecked_mut(n) = k as u32 | if scalar { ENTRY_SCALAR } else { 0 };
                     n += on as usize;
+                }
+                *ends.get_unchecked_mut(q - a) = n as u16;
+            }
+            // The batched ones, in order, four at a time.
+            let (mut nb, mut x) = (0usize, 0usize);
+            for q in a..b {
+                while x < *ends.get_unchecked(q - a) as usize {
+                    let v = *ent.get_unchecked(x);
+                    if v & ENTRY_KIND == 0 {
+                        let k = v as usize;
+                        *bc.get_unchecked_mut(nb) = Candidate { k: v, i: q as u32, j: *pj.get_unchecked(k) };
+                        nb += 1;
+                    }
+                    x += 1;
                 }
             }
             for (m, cs) in bc[..nb].chunks(4).enumerate() {
                 batch::eval4(&data, self.table, uniform, &self.law, cs, &mut res, 4 * m);
             }
-            // Batched results are taken in batch order (the list order of their pairs).
-            let (mut x, mut y) = (0, 0);
+            // The sweep, taking batched results in batch order (their list order).
+            let (mut x, mut y) = (0usize, 0usize);
             for q in a..b {
                 let (mut fa, mut ta) = (*f.add(q), *t.add(q));
-                while x < n && act.get_unchecked(x).i as usize == q {
-                    let c = *act.get_unchecked(x);
-                    let o = match *kind.get_unchecked(x) {
-                        Tag::Cross => {
-                            let o = cross_force.get_unchecked(c.j as usize);
+                while x < *ends.get_unchecked(q - a) as usize {
+                    let v = *ent.get_unchecked(x);
+                    x += 1;
+                    let idx = (v & !ENTRY_KIND) as usize;
+                    let (j, o) = match v & ENTRY_KIND {
+                        0 => {
+                            y += 1;
+                            (*pj.get_unchecked(idx) as usize, res.get(y - 1))
+                        }
+                        ENTRY_SCALAR => {
+                            let j = *pj.get_unchecked(idx) as usize;
+                            (j, self.pair(idx, q, j))
+                        }
+                        _ => {
+                            let o = cross_force.get_unchecked(idx);
                             fa += o.force;
                             ta += o.torque_i;
-                            x += 1;
                             continue;
                         }
-                        Tag::Batch => {
-                            y += 1;
-                            res.get(y - 1)
-                        }
-                        Tag::Scalar => self.pair(c.k as usize, q, c.j as usize),
                     };
                     if let Some(o) = o {
-                        let j = c.j as usize;
                         fa += o.force;
                         ta += o.torque_i;
                         *f.add(j) -= o.force;
                         *t.add(j) += o.torque_j;
                     }
-                    x += 1;
                 }
                 self.walls_and_kick(q, fa, ta);
             }
@@ -1131,6 +1140,8 @@ impl World {
         };
         if self.plan.threads != threads || self.plan.build != self.pairs.rebuilds {
             self.plan_chunks(threads);
+            // The batched sweep keeps pair and cross indices in 30 bits.
+            assert!(self.pairs.pj.len() < 1 << 30, "more than 2^30 listed pairs");
         }
         let epsd = matches!(self.law.rolling, RollingModel::Epsd { .. });
         let Particles { material, body, radius, mass, inertia, pos, vel, omega, force, torque, .. } =

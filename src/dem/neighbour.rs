@@ -75,11 +75,7 @@ unsafe impl<T> Sync for SyncPtr<T> {}
 pub struct CellGrid {
     origin: V3,
     inv_h: f64,
-    /// Cells along each grid axis (grid axis 0 varies fastest in linear order).
     dims: [usize; 3],
-    /// World axis of each grid axis: ascending cell count, so the axis with the most
-    /// cells varies slowest (see [`CellGrid::bin`]).
-    axes: [usize; 3],
     /// First slot of each cell (length cells + 1), valid after sorting.
     pub cell_start: Vec<u32>,
     /// New order: slot k of the sorted store holds old slot `order[k]`.
@@ -89,13 +85,6 @@ pub struct CellGrid {
 impl CellGrid {
     /// Bin `pos` into cells of edge ≥ `h`, computing `order` (a stable counting sort)
     /// and `cell_start`. The cell count is capped at 8 N + 64 by enlarging cells.
-    ///
-    /// Linear cell order runs fastest along the world axis with the fewest cells and
-    /// slowest along the one with the most (ties in x, y, z order). A particle's
-    /// partners then lie at most one slab of cells (one step of the slowest axis) ahead
-    /// in memory, and the thinnest slab holds the fewest particles: on a heap 40 cells
-    /// wide and 7 high, about N/40 instead of N/7. Fewer slots between i and j keep the
-    /// sweep's working set in cache and cut fewer pairs at the parallel chunk seams.
     pub fn bin(&mut self, pos: &[V3], h: f64) {
         let n = pos.len();
         let mut lo = V3::repeat(f64::INFINITY);
@@ -114,14 +103,7 @@ impl CellGrid {
         loop {
             let d = [0, 1, 2].map(|k| ((ext[k] / h).floor() as usize + 1).max(1));
             if d[0].saturating_mul(d[1]).saturating_mul(d[2]) <= max_cells {
-                // x, y, z (z slowest) unless the slab across z is more than twice as
-                // thick as the thinnest one; then ascending cell count.
-                let mut axes = [0, 1, 2];
-                if d[0].max(d[1]) > 2 * d[2] {
-                    axes.sort_by_key(|&k| (d[k], k));
-                }
-                self.axes = axes;
-                self.dims = axes.map(|k| d[k]);
+                self.dims = d;
                 break;
             }
             h *= 1.26;
@@ -167,11 +149,11 @@ impl CellGrid {
     #[inline]
     fn coords(&self, p: &V3) -> [usize; 3] {
         let r = (p - self.origin) * self.inv_h;
-        let (d, a) = (&self.dims, &self.axes);
+        let d = &self.dims;
         [
-            (r[a[0]].max(0.0) as usize).min(d[0] - 1),
-            (r[a[1]].max(0.0) as usize).min(d[1] - 1),
-            (r[a[2]].max(0.0) as usize).min(d[2] - 1),
+            (r.x.max(0.0) as usize).min(d[0] - 1),
+            (r.y.max(0.0) as usize).min(d[1] - 1),
+            (r.z.max(0.0) as usize).min(d[2] - 1),
         ]
     }
 

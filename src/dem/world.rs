@@ -67,6 +67,11 @@ const ENTRY_SCALAR: u32 = 1 << 30;
 /// Entry whose result is in the cross-pair buffer.
 const ENTRY_CROSS: u32 = 2 << 30;
 
+/// Work chunks per thread of the parallel force sweep (taken in turn: 2 balance the
+/// work; each seam adds cross pairs: 2 threads on the peer scene, 2 per thread ran 0.93×
+/// the wall time of 4).
+const CHUNKS_PER_THREAD: usize = 2;
+
 /// Cross pairs per block taken by a team member in the force pass.
 const CROSS_BLOCK: usize = 128;
 
@@ -1066,7 +1071,7 @@ impl World {
         let first = &self.pairs.first;
         let pj = &self.pairs.pj;
         let plan = &mut self.plan;
-        let chunks = if threads <= 1 { 1 } else { (4 * threads).min(n / 512).max(1) };
+        let chunks = if threads <= 1 { 1 } else { (CHUNKS_PER_THREAD * threads).min(n / 512).max(1) };
         // Equal work: a particle costs 2, each of its listed pairs 1 and each established
         // contact 7 more (callgrind on a collapsing pile: ~60 instructions per particle,
         // ~30 per listed pair, ~250 per contact). The results do not depend on the cut.

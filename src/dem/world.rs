@@ -20,6 +20,10 @@
 //!   adding the incoming cross pairs (in pair order) before its own pairs. Each
 //!   particle therefore sums the same terms in the same order whatever the chunking:
 //!   the results are bit-identical at any thread count.
+//! - where AVX2 is present (`super::batch`) a chunk is swept in blocks: each block's
+//!   active pairs are listed without branching on touching/open, the non-adhesive ones
+//!   evaluated four at a time, then the block swept as above taking the results in list
+//!   order; every lane computes the scalar law's bits, so this too changes no result.
 //!
 //! Threads. A step called from outside any rayon pool (a scene run from `main`) with
 //! several threads runs on the world's own [`Team`] (`super::team`): the calling thread

@@ -161,6 +161,13 @@ struct ChunkPlan {
     incoming_start: Vec<u32>,
     /// Force buffer of the cross pairs (valid where the pair is bonded).
     force: Vec<PairForce>,
+    /// Modelled cost of each particle (scratch of [`World::plan_chunks`]).
+    cost: Vec<u64>,
+    /// Modelled cost of each chunk when the plan was made.
+    modelled: Vec<u64>,
+    /// Measured sweep time of each chunk since the plan was made, ns (each chunk's
+    /// slot written only by the member sweeping it).
+    spent: Vec<u64>,
 }
 
 /// Wall contacts of every particle: the walls that may touch particle a before the next
@@ -224,6 +231,9 @@ pub struct World {
     team_size: Option<usize>,
     /// Whether the force sweep may use the four-lane pair kernel (see [`super::batch`]).
     batched_pairs: bool,
+    /// Fewest particles per work chunk of a parallel force sweep (512; tests lower it to
+    /// cut small worlds into several chunks).
+    chunk_min: usize,
 }
 
 /// The first half kick and the drift of one particle (a method marked for inlining: the
@@ -743,6 +753,7 @@ impl World {
             team: None,
             team_size: None,
             batched_pairs: true,
+            chunk_min: 512,
             params,
         };
         let (t_r, limit) = w.dt_limit();
@@ -1070,28 +1081,55 @@ impl World {
     }
 
     /// Cut the slots into work chunks for `threads` threads and list the cross pairs.
+    ///
+    /// The chunks are cut at equal cost: a modelled cost per particle, corrected by how
+    /// long each chunk of the previous plan actually took to sweep per modelled unit
+    /// (the time is measured, so the cut varies from run to run; the results do not
+    /// depend on the cut, see the module doc).
     fn plan_chunks(&mut self, threads: usize) {
         let n = self.particles.len();
         let first = &self.pairs.first;
         let pj = &self.pairs.pj;
         let plan = &mut self.plan;
-        let chunks = if threads <= 1 { 1 } else { (CHUNKS_PER_THREAD * threads).min(n / 512).max(1) };
-        // Equal work: a particle costs 2, each of its listed pairs 1 and each established
+        let chunks = if threads <= 1 { 1 } else { (CHUNKS_PER_THREAD * threads).min(n / self.chunk_min).max(1) };
+        // The model: a particle costs 2, each of its listed pairs 1 and each established
         // contact 7 more (callgrind on a collapsing pile: ~60 instructions per particle,
-        // ~30 per listed pair, ~250 per contact). The results do not depend on the cut.
+        // ~30 per listed pair, ~250 per contact).
         let bonded = &self.pairs.bonded;
-        let cost = |a: usize| -> u64 {
+        let model = |a: usize| -> u64 {
             let r = first[a] as usize..first[a + 1] as usize;
             2 + r.len() as u64 + 7 * bonded[r].iter().filter(|&&b| b).count() as u64
         };
-        let total: u64 = if chunks > 1 { (0..n).map(cost).sum() } else { 0 };
+        room(&mut plan.cost, n);
+        plan.cost.clear();
+        if chunks > 1 {
+            plan.cost.extend((0..n).map(model));
+        }
+        // The correction: each old chunk's measured time per modelled unit, relative to
+        // the mean, clamped to [1/2, 2], as a factor /256 on the slots the chunk covered
+        // (a rebuild's re-sort moves particles little in slot order).
+        let old = plan.bounds.len() == chunks + 1
+            && plan.bounds.last() == Some(&(n as u32))
+            && plan.spent.len() == chunks
+            && plan.modelled.len() == chunks
+            && plan.spent.iter().chain(&plan.modelled).all(|&x| x > 0);
+        if old && chunks > 1 {
+            let (ts, tm) = (plan.spent.iter().sum::<u64>() as f64, plan.modelled.iter().sum::<u64>() as f64);
+            for c in 0..chunks {
+                let density = (plan.spent[c] as f64 / plan.modelled[c] as f64) / (ts / tm);
+                let w = (256.0 * density.clamp(0.5, 2.0)) as u64;
+                let (s, e) = (plan.bounds[c] as usize, plan.bounds[c + 1] as usize);
+                plan.cost[s..e].iter_mut().for_each(|x| *x *= w);
+            }
+        }
+        let total: u64 = plan.cost.iter().sum();
         plan.bounds.clear();
         plan.bounds.push(0);
         let (mut a, mut acc) = (0usize, 0u64);
         for c in 1..chunks {
             let target = total * c as u64 / chunks as u64;
-            while a < n && acc + cost(a) <= target {
-                acc += cost(a);
+            while a < n && acc + plan.cost[a] <= target {
+                acc += plan.cost[a];
                 a += 1;
             }
             plan.bounds.push(a as u32);
@@ -1132,6 +1170,13 @@ impl World {
         }
         plan.force.clear();
         plan.force.resize(plan.cross.len(), PairForce::default());
+        // The raw model of each new chunk (the weights above are left out: the next
+        // correction is measured against the raw model again, so it does not compound).
+        let bounds = &plan.bounds;
+        plan.modelled.clear();
+        plan.modelled.extend((0..chunks).map(|c| (bounds[c] as usize..bounds[c + 1] as usize).map(model).sum::<u64>()));
+        plan.spent.clear();
+        plan.spent.resize(chunks, 0);
         plan.threads = threads;
         plan.build = self.pairs.rebuilds;
     }
@@ -1200,13 +1245,14 @@ impl World {
             // SAFETY: one chunk, no concurrency.
             unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0) };
         } else if let Some(team) = team {
-            let ChunkPlan { bounds, cross, cross_start, incoming, incoming_start, force, .. } = plan;
+            let ChunkPlan { bounds, cross, cross_start, incoming, incoming_start, force, spent, .. } = plan;
             let (bounds, cross, cross_start, incoming, incoming_start) =
                 (&*bounds, &*cross, &*cross_start, &*incoming, &*incoming_start);
+            let spent = SyncPtr(spent.as_mut_ptr());
             let (nx, fptr) = (force.len(), SyncPtr(force.as_mut_ptr()));
             let (cross_blocks, chunks) = (Blocks::new(nx.div_ceil(CROSS_BLOCK)), Blocks::new(nchunks));
             team.run(&|_| {
-                let fptr = &fptr;
+                let (fptr, spent) = (&fptr, &spent);
                 // 1. Cross pairs in blocks taken in turn (each pair once, into its slot).
                 cross_blocks.work(&|b| {
                     let (lo, hi) = (b * CROSS_BLOCK, ((b + 1) * CROSS_BLOCK).min(nx));
@@ -1221,9 +1267,13 @@ impl World {
                 chunks.work(&|c| {
                     let (s, e) = (bounds[c] as usize, bounds[c + 1] as usize);
                     let inc = &incoming[incoming_start[c] as usize..incoming_start[c + 1] as usize];
+                    let t = Instant::now();
                     // SAFETY: chunks write disjoint particles, their own pairs and wall
-                    // entries; each chunk is taken by one member.
-                    unsafe { sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize) };
+                    // entries (and their own `spent` slot); each chunk is taken by one member.
+                    unsafe {
+                        sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize);
+                        *spent.0.add(c) += t.elapsed().as_nanos() as u64;
+                    }
                 });
                 chunks.wait();
             });
@@ -1239,13 +1289,18 @@ impl World {
                 unsafe { sw.cross_block(lo, &cross[lo..hi], fptr.0) };
             });
             // 2. Every chunk sweeps its own particles.
+            let spent = SyncPtr(plan.spent.as_mut_ptr());
             let plan = &*plan;
             (0..nchunks).into_par_iter().with_min_len(1).for_each(|c| {
                 let (s, e) = (plan.bounds[c] as usize, plan.bounds[c + 1] as usize);
                 let inc = &plan.incoming[plan.incoming_start[c] as usize..plan.incoming_start[c + 1] as usize];
-                // SAFETY: chunks write disjoint particles, their own pairs and wall entries;
-                // cross pairs were evaluated in pass 1.
-                unsafe { sw.chunk(s, e, &plan.cross, &plan.force, inc, plan.cross_start[c] as usize) };
+                let (t, spent) = (Instant::now(), &spent);
+                // SAFETY: chunks write disjoint particles, their own pairs and wall entries
+                // (and their own `spent` slot); cross pairs were evaluated in pass 1.
+                unsafe {
+                    sw.chunk(s, e, &plan.cross, &plan.force, inc, plan.cross_start[c] as usize);
+                    *spent.0.add(c) += t.elapsed().as_nanos() as u64;
+                }
             });
         }
         let t1 = Instant::now();
@@ -1741,6 +1796,36 @@ mod tests {
     /// closing, sticking and sliding, rolling, rebuilds, wall removal) with and without
     /// it, at one and two threads, for each Coulomb mode and rolling model it covers,
     /// and with adhesive pairs (scalar) mixed into the batches.
+    #[test]
+    fn any_chunk_cut_gives_identical_bits() {
+        // Several chunks in a small world (cross pairs, incoming lists), and before every
+        // step arbitrary "measured" chunk times, so that every replan cuts elsewhere.
+        let go = |team: usize, scramble: bool| {
+            let mut w = world_with(RollingModel::Cdt, CoulombLimit::Spring, true);
+            w.chunk_min = 32;
+            w.set_team_size(Some(team));
+            let mut seed = 7u64;
+            let mut cuts = std::collections::BTreeSet::new();
+            for _ in 0..1200 {
+                if scramble {
+                    for t in w.plan.spent.iter_mut() {
+                        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                        *t = 1 + (seed >> 40);
+                    }
+                }
+                w.step().unwrap();
+                cuts.insert(w.plan.bounds.clone());
+            }
+            (bits(&w), cuts.len(), w.plan.cross.len())
+        };
+        let (serial, _, _) = go(1, false);
+        for team in [2, 3] {
+            let (b, cuts, cross) = go(team, true);
+            assert!(cuts > 10 && cross > 0, "team {team}: {cuts} distinct cuts, {cross} cross pairs");
+            assert!(b == serial, "a team of {team} with varying cuts differs from the serial run");
+        }
+    }
+
     #[test]
     fn batched_and_scalar_pair_kernels_give_identical_bits() {
         let run = |rolling, coulomb, mixed, batched: bool, team: usize| {

@@ -163,6 +163,14 @@ struct ChunkPlan {
     force: Vec<PairForce>,
     /// Modelled cost of each particle (scratch of [`World::plan_chunks`]).
     cost: Vec<u64>,
+    /// Chunk boundaries of the previous plan, and the weights /256 of its chunks
+    /// (scratch of [`World::plan_chunks`]).
+    prev_bounds: Vec<u32>,
+    weights: Vec<u64>,
+    /// Cross pairs of each chunk, and incoming cross pairs of each chunk, as listed by
+    /// the members (scratch of [`World::plan_chunks`]).
+    local: Vec<Vec<(u32, u32)>>,
+    incoming_local: Vec<Vec<u32>>,
     /// Modelled cost of each chunk when the plan was made.
     modelled: Vec<u64>,
     /// Measured sweep time of each chunk since the plan was made, ns (each chunk's
@@ -1080,13 +1088,22 @@ impl World {
         wl.first[n] = wl.wall.len() as u32;
     }
 
-    /// Cut the slots into work chunks for `threads` threads and list the cross pairs.
+    /// Cut the slots into work chunks for `threads` threads and list the cross pairs,
+    /// the members of `team` (or rayon, unless serial) sharing the per-particle costs
+    /// and the per-chunk lists.
     ///
     /// The chunks are cut at equal cost: a modelled cost per particle, corrected by how
     /// long each chunk of the previous plan actually took to sweep per modelled unit
     /// (the time is measured, so the cut varies from run to run; the results do not
     /// depend on the cut, see the module doc).
-    fn plan_chunks(&mut self, threads: usize) {
+    fn plan_chunks(&mut self, threads: usize, team: Option<&Team>) {
+        /// `f(c)` for every c in `0..m`, shared by the team (or rayon, unless serial).
+        fn each(team: Option<&Team>, m: usize, f: impl Fn(usize) + Sync + Send) {
+            match team {
+                Some(t) => t.blocks(m, f),
+                None => par::for_each_index(m, 1, f),
+            }
+        }
         let n = self.particles.len();
         let first = &self.pairs.first;
         let pj = &self.pairs.pj;
@@ -1103,80 +1120,127 @@ impl World {
         room(&mut plan.cost, n);
         plan.cost.clear();
         if chunks > 1 {
-            plan.cost.extend((0..n).map(model));
+            plan.cost.resize(n, 0);
+            let cp = SyncPtr(plan.cost.as_mut_ptr());
+            par::ranges(team, n, |lo, hi| {
+                let cp = &cp;
+                for a in lo..hi {
+                    // SAFETY: a < n = cost.len(); pieces write disjoint entries.
+                    unsafe { *cp.0.add(a) = model(a) };
+                }
+            });
         }
         // The correction: each old chunk's measured time per modelled unit, relative to
         // the mean, clamped to [1/2, 2], as a factor /256 on the slots the chunk covered
         // (a rebuild's re-sort moves particles little in slot order).
-        let old = plan.bounds.len() == chunks + 1
-            && plan.bounds.last() == Some(&(n as u32))
+        std::mem::swap(&mut plan.bounds, &mut plan.prev_bounds);
+        let prev = &plan.prev_bounds;
+        let measured = prev.len() == chunks + 1
+            && prev.last() == Some(&(n as u32))
             && plan.spent.len() == chunks
             && plan.modelled.len() == chunks
             && plan.spent.iter().chain(&plan.modelled).all(|&x| x > 0);
-        if old && chunks > 1 {
-            let (ts, tm) = (plan.spent.iter().sum::<u64>() as f64, plan.modelled.iter().sum::<u64>() as f64);
-            for c in 0..chunks {
+        let (ts, tm) = (plan.spent.iter().sum::<u64>() as f64, plan.modelled.iter().sum::<u64>() as f64);
+        plan.weights.clear();
+        plan.weights.extend((0..chunks).map(|c| {
+            if measured {
                 let density = (plan.spent[c] as f64 / plan.modelled[c] as f64) / (ts / tm);
-                let w = (256.0 * density.clamp(0.5, 2.0)) as u64;
-                let (s, e) = (plan.bounds[c] as usize, plan.bounds[c + 1] as usize);
-                plan.cost[s..e].iter_mut().for_each(|x| *x *= w);
+                (256.0 * density.clamp(0.5, 2.0)) as u64
+            } else {
+                256
             }
-        }
-        let total: u64 = plan.cost.iter().sum();
+        }));
+        let (cost, weights) = (&plan.cost, &plan.weights);
+        // Weighted costs on the fly (old chunk oc covers the slots prev[oc]..prev[oc + 1]).
+        let weighted = |a: usize, oc: &mut usize| -> u64 {
+            while measured && a >= prev[*oc + 1] as usize {
+                *oc += 1;
+            }
+            cost[a] * weights[*oc]
+        };
+        let mut oc = 0usize;
+        let total: u64 = (0..cost.len()).map(|a| weighted(a, &mut oc)).sum();
         plan.bounds.clear();
         plan.bounds.push(0);
-        let (mut a, mut acc) = (0usize, 0u64);
+        plan.modelled.clear();
+        let (mut a, mut acc, mut raw) = (0usize, 0u64, 0u64);
+        let mut oc = 0usize;
         for c in 1..chunks {
             let target = total * c as u64 / chunks as u64;
-            while a < n && acc + plan.cost[a] <= target {
-                acc += plan.cost[a];
+            let mut chunk_raw = 0;
+            while a < n {
+                let x = weighted(a, &mut oc);
+                if acc + x > target {
+                    break;
+                }
+                acc += x;
+                chunk_raw += cost[a];
                 a += 1;
             }
+            raw += chunk_raw;
             plan.bounds.push(a as u32);
+            plan.modelled.push(chunk_raw);
         }
         plan.bounds.push(n as u32);
-        plan.cross.clear();
-        plan.cross_start.clear();
-        plan.cross_start.push(0);
-        for c in 0..chunks {
-            let (s, e) = (plan.bounds[c] as usize, plan.bounds[c + 1] as usize);
+        // The raw model of each chunk (not the weighted one: the next correction is
+        // measured against the raw model again, so it does not compound).
+        plan.modelled.push(cost.iter().sum::<u64>() - raw);
+        plan.spent.clear();
+        plan.spent.resize(chunks, 0);
+        // Cross pairs of each chunk (pair order), then concatenated.
+        let bounds = &plan.bounds;
+        plan.local.resize_with(chunks, Vec::new);
+        let lp = SyncPtr(plan.local.as_mut_ptr());
+        each(team, chunks, |c| {
+            let lp = &lp;
+            // SAFETY: chunk c alone uses local[c].
+            let out = unsafe { &mut *lp.0.add(c) };
+            out.clear();
+            let (s, e) = (bounds[c] as usize, bounds[c + 1] as usize);
             for i in s..e {
                 let r = first[i] as usize..first[i + 1] as usize;
                 for (k, &j) in r.clone().zip(&pj[r]) {
                     if j as usize >= e {
-                        plan.cross.push((k as u32, i as u32));
+                        out.push((k as u32, i as u32));
                     }
                 }
             }
+        });
+        plan.cross.clear();
+        plan.cross_start.clear();
+        plan.cross_start.push(0);
+        for l in &plan.local[..chunks] {
+            plan.cross.extend_from_slice(l);
             plan.cross_start.push(plan.cross.len() as u32);
         }
-        // Incoming lists: group the cross pairs by the chunk of j (stable: pair order).
-        let chunk_of = |j: u32| plan.bounds.partition_point(|&b| b <= j) - 1;
-        plan.incoming_start.clear();
-        plan.incoming_start.resize(chunks + 1, 0);
-        for &(k, _) in &plan.cross {
-            plan.incoming_start[chunk_of(pj[k as usize]) + 1] += 1;
-        }
-        for c in 0..chunks {
-            plan.incoming_start[c + 1] += plan.incoming_start[c];
-        }
+        // Incoming lists: the cross pairs whose j lies in chunk t (all from earlier
+        // chunks), in pair order; built per t, then concatenated.
+        let (cross, cross_start) = (&plan.cross, &plan.cross_start);
+        plan.incoming_local.resize_with(chunks, Vec::new);
+        let ip = SyncPtr(plan.incoming_local.as_mut_ptr());
+        each(team, chunks, |t| {
+            let ip = &ip;
+            // SAFETY: chunk t alone uses incoming_local[t].
+            let out = unsafe { &mut *ip.0.add(t) };
+            out.clear();
+            let (s, e) = (bounds[t], bounds[t + 1]);
+            for (x, &(k, _)) in cross[..cross_start[t] as usize].iter().enumerate() {
+                let j = pj[k as usize];
+                if s <= j && j < e {
+                    out.push(x as u32);
+                }
+            }
+        });
         plan.incoming.clear();
-        plan.incoming.resize(plan.cross.len(), 0);
-        let mut cursor: Vec<u32> = plan.incoming_start[..chunks].to_vec();
-        for (x, &(k, _)) in plan.cross.iter().enumerate() {
-            let c = chunk_of(pj[k as usize]);
-            plan.incoming[cursor[c] as usize] = x as u32;
-            cursor[c] += 1;
+        plan.incoming_start.clear();
+        plan.incoming_start.push(0);
+        for l in &plan.incoming_local[..chunks] {
+            plan.incoming.extend_from_slice(l);
+            plan.incoming_start.push(plan.incoming.len() as u32);
         }
-        plan.force.clear();
+        // A slot is read only where its pair is bonded, and then written this step: no
+        // need to clear the buffer.
         plan.force.resize(plan.cross.len(), PairForce::default());
-        // The raw model of each new chunk (the weights above are left out: the next
-        // correction is measured against the raw model again, so it does not compound).
-        let bounds = &plan.bounds;
-        plan.modelled.clear();
-        plan.modelled.extend((0..chunks).map(|c| (bounds[c] as usize..bounds[c + 1] as usize).map(model).sum::<u64>()));
-        plan.spent.clear();
-        plan.spent.resize(chunks, 0);
         plan.threads = threads;
         plan.build = self.pairs.rebuilds;
     }
@@ -1193,7 +1257,7 @@ impl World {
             None => rayon::current_num_threads().max(1),
         };
         if self.plan.threads != threads || self.plan.build != self.pairs.rebuilds {
-            self.plan_chunks(threads);
+            self.plan_chunks(threads, team);
             // The batched sweep keeps pair and cross indices in 30 bits.
             assert!(self.pairs.pj.len() < 1 << 30, "more than 2^30 listed pairs");
         }

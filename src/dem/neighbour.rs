@@ -278,34 +278,68 @@ impl PairList {
     }
 
     /// Remember the history of every established contact, by the current (pre-sort)
-    /// slots; [`PairList::build`] maps them through the re-sort's permutation.
-    pub fn save_history(&mut self) {
-        self.carry_first.clear();
-        self.carry_j.clear();
-        self.carry_xi.clear();
-        self.carry_roll.clear();
+    /// slots; [`PairList::build`] maps them through the re-sort's permutation. The
+    /// members of `team` (or rayon, unless serial) share a counting pass and a filling
+    /// pass.
+    pub fn save_history(&mut self, team: Option<&super::team::Team>) {
         let epsd = !self.roll.is_empty();
-        let nparticles = self.first.len().saturating_sub(1);
-        let nb = self.bonded.iter().filter(|&&b| b).count();
-        room(&mut self.carry_first, nparticles + 1);
+        let n = self.first.len().saturating_sub(1);
+        room(&mut self.carry_first, n + 1);
+        self.carry_first.clear();
+        self.carry_first.resize(n + 1, 0);
+        let (first, bonded) = (&self.first, &self.bonded);
+        // 1. Established contacts of each particle (into carry_first[a + 1]).
+        let cf = SyncPtr(self.carry_first.as_mut_ptr());
+        par::ranges(team, n, |lo, hi| {
+            let cf = &cf;
+            for a in lo..hi {
+                let c = bonded[first[a] as usize..first[a + 1] as usize].iter().filter(|&&b| b).count();
+                // SAFETY: a + 1 <= n < carry_first.len(); pieces write disjoint entries.
+                unsafe { *cf.0.add(a + 1) = c as u32 };
+            }
+        });
+        for a in 0..n {
+            self.carry_first[a + 1] += self.carry_first[a];
+        }
+        let nb = self.carry_first[n] as usize;
+        for v in [&mut self.carry_xi, &mut self.carry_roll] {
+            v.clear();
+        }
         room(&mut self.carry_j, nb);
+        self.carry_j.clear();
+        self.carry_j.resize(nb, 0);
         room(&mut self.carry_xi, nb);
+        self.carry_xi.resize(nb, V3::zeros());
         if epsd {
             room(&mut self.carry_roll, nb);
+            self.carry_roll.resize(nb, V3::zeros());
         }
-        for a in 0..nparticles {
-            self.carry_first.push(self.carry_j.len() as u32);
-            for p in self.first[a] as usize..self.first[a + 1] as usize {
-                if self.bonded[p] {
-                    self.carry_j.push(self.pj[p]);
-                    self.carry_xi.push(self.xi[p]);
-                    if epsd {
-                        self.carry_roll.push(self.roll[p]);
+        // 2. Each particle's contacts into its range.
+        let (pj, xi, roll, cf) = (&self.pj, &self.xi, &self.roll, &self.carry_first);
+        let (cj, cx, cr) = (
+            SyncPtr(self.carry_j.as_mut_ptr()),
+            SyncPtr(self.carry_xi.as_mut_ptr()),
+            SyncPtr(self.carry_roll.as_mut_ptr()),
+        );
+        par::ranges(team, n, |lo, hi| {
+            let (cj, cx, cr) = (&cj, &cx, &cr);
+            for a in lo..hi {
+                let mut q = cf[a] as usize;
+                for p in first[a] as usize..first[a + 1] as usize {
+                    if bonded[p] {
+                        // SAFETY: q < carry_first[a + 1] <= nb; particles fill disjoint ranges.
+                        unsafe {
+                            *cj.0.add(q) = pj[p];
+                            *cx.0.add(q) = xi[p];
+                            if epsd {
+                                *cr.0.add(q) = roll[p];
+                            }
+                        }
+                        q += 1;
                     }
                 }
             }
-        }
-        self.carry_first.push(self.carry_j.len() as u32);
+        });
     }
 
     /// Rebuild the pairs of particles already sorted into `grid` order, listing pairs
@@ -410,28 +444,35 @@ impl PairList {
         }
         let np = self.pj.len();
         self.first[n] = np as u32;
-        // Restore history from the saved table.
-        room(&mut self.xi, np);
-        self.xi.clear();
-        self.xi.resize(np, V3::zeros());
-        room(&mut self.bonded, np);
-        self.bonded.clear();
-        self.bonded.resize(np, false);
-        self.roll.clear();
-        if epsd {
-            room(&mut self.roll, np);
-            self.roll.resize(np, V3::zeros());
+        /// `v` at length `np`, keeping (not clearing) what it held.
+        fn sized<T: Clone>(v: &mut Vec<T>, np: usize, fill: T) {
+            room(v, np);
+            v.resize(np, fill);
         }
-        room(&mut self.fn_out, np);
-        self.fn_out.clear();
-        self.fn_out.resize(np, 0.0);
-        room(&mut self.ft2_out, np);
-        self.ft2_out.clear();
-        self.ft2_out.resize(np, 0.0);
+        // The outputs are valid only where bonded: left as they are.
+        sized(&mut self.fn_out, np, 0.0);
+        sized(&mut self.ft2_out, np, 0.0);
         // Nothing saved, or the particle count changed since (no mapping): no history.
         if self.carry_j.is_empty() || self.carry_first.len() != n + 1 {
+            for v in [&mut self.xi, &mut self.roll] {
+                v.clear();
+            }
+            sized(&mut self.xi, np, V3::zeros());
+            if epsd {
+                sized(&mut self.roll, np, V3::zeros());
+            }
+            self.bonded.clear();
+            sized(&mut self.bonded, np, false);
             self.rebuilds += 1;
             return;
+        }
+        // Every entry is written below (the restored history, or none).
+        sized(&mut self.xi, np, V3::zeros());
+        sized(&mut self.bonded, np, false);
+        if epsd {
+            sized(&mut self.roll, np, V3::zeros());
+        } else {
+            self.roll.clear();
         }
         let (pxi, pb, pr) =
             (SyncPtr(self.xi.as_mut_ptr()), SyncPtr(self.bonded.as_mut_ptr()), SyncPtr(self.roll.as_mut_ptr()));
@@ -445,16 +486,14 @@ impl PairList {
                 let oj = old_of[pj[p] as usize];
                 let (lo, hi) = if oa < oj { (oa, oj) } else { (oj, oa) };
                 let row = cf[lo as usize] as usize..cf[lo as usize + 1] as usize;
-                if let Some(q) = cj[row.clone()].iter().position(|&x| x == hi) {
-                    let q = row.start + q;
-                    // SAFETY: particle a writes only its own pair range.
-                    unsafe {
-                        *pxi.0.add(p) = cx[q];
-                        if with_roll {
-                            *pr.0.add(p) = cr[q];
-                        }
-                        *pb.0.add(p) = true;
+                let q = cj[row.clone()].iter().position(|&x| x == hi).map(|q| row.start + q);
+                // SAFETY: particle a writes only its own pair range.
+                unsafe {
+                    *pxi.0.add(p) = q.map_or_else(V3::zeros, |q| cx[q]);
+                    if epsd {
+                        *pr.0.add(p) = q.filter(|_| with_roll).map_or_else(V3::zeros, |q| cr[q]);
                     }
+                    *pb.0.add(p) = q.is_some();
                 }
             }
         };

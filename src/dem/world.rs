@@ -909,7 +909,7 @@ impl World {
     /// the wall candidates and the pair list (see [`PairList::build`]).
     fn rebuild(&mut self, team: Option<&Team>) {
         let t0 = Instant::now();
-        self.pairs.save_history();
+        self.pairs.save_history(team);
         self.save_wall_history();
         let r_max = self.particles.radius.iter().cloned().fold(0.0, f64::max);
         let margin = self.skin + self.reach;

@@ -14,8 +14,9 @@
 //! particles in slot order (pairs, walls, kick of each particle in turn), with no
 //! per-pair force buffer:
 //! - with one work chunk (one thread) the sweep is serial;
-//! - with several threads the slots are cut into contiguous chunks of about equal
-//!   work. A pair whose j lies in a later chunk (a "cross" pair) is evaluated first, in
+//! - with several threads the slots are cut into contiguous chunks (one per thread) of
+//!   about equal work: a modelled cost, corrected at every rebuild by the time each
+//!   chunk took to sweep since the last one. A pair whose j lies in a later chunk (a "cross" pair) is evaluated first, in
 //!   a parallel pass, into a small buffer; then every chunk sweeps its own particles,
 //!   adding the incoming cross pairs (in pair order) before its own pairs. Each
 //!   particle therefore sums the same terms in the same order whatever the chunking:
@@ -71,10 +72,12 @@ const ENTRY_SCALAR: u32 = 1 << 30;
 /// Entry whose result is in the cross-pair buffer.
 const ENTRY_CROSS: u32 = 2 << 30;
 
-/// Work chunks per thread of the parallel force sweep (taken in turn: 2 balance the
-/// work; each seam adds cross pairs: 2 threads on the peer scene, 2 per thread ran 0.93×
-/// the wall time of 4).
-const CHUNKS_PER_THREAD: usize = 2;
+/// Work chunks per thread of the parallel force sweep (taken in turn). Each seam adds
+/// cross pairs (three seams: 18 % of the heap's listed pairs, +5 % instructions). With
+/// static cuts 2 per thread balanced better (0.93x the wall time of 4 on the peer scene,
+/// 2 threads); with cuts corrected by measured chunk times one per thread is best
+/// (0.78x the wall time of 2, paired, 2 threads, peer scene).
+const CHUNKS_PER_THREAD: usize = 1;
 
 /// Cross pairs per block taken by a team member in the force pass.
 const CROSS_BLOCK: usize = 128;

@@ -165,7 +165,7 @@ struct ChunkPlan {
     /// Force buffer of the cross pairs (valid where the pair is bonded).
     force: Vec<PairForce>,
     /// Modelled cost of each particle (scratch of [`World::plan_chunks`]).
-    cost: Vec<u64>,
+    cost: Vec<u32>,
     /// Chunk boundaries of the previous plan, and the weights /256 of its chunks
     /// (scratch of [`World::plan_chunks`]).
     prev_bounds: Vec<u32>,
@@ -1116,9 +1116,9 @@ impl World {
         // contact 7 more (callgrind on a collapsing pile: ~60 instructions per particle,
         // ~30 per listed pair, ~250 per contact).
         let bonded = &self.pairs.bonded;
-        let model = |a: usize| -> u64 {
+        let model = |a: usize| -> u32 {
             let r = first[a] as usize..first[a + 1] as usize;
-            2 + r.len() as u64 + 7 * bonded[r].iter().filter(|&&b| b).count() as u64
+            2 + r.len() as u32 + 7 * bonded[r].iter().filter(|&&b| b).count() as u32
         };
         room(&mut plan.cost, n);
         plan.cost.clear();
@@ -1159,7 +1159,7 @@ impl World {
             while measured && a >= prev[*oc + 1] as usize {
                 *oc += 1;
             }
-            cost[a] * weights[*oc]
+            cost[a] as u64 * weights[*oc]
         };
         let mut oc = 0usize;
         let total: u64 = (0..cost.len()).map(|a| weighted(a, &mut oc)).sum();
@@ -1177,7 +1177,7 @@ impl World {
                     break;
                 }
                 acc += x;
-                chunk_raw += cost[a];
+                chunk_raw += cost[a] as u64;
                 a += 1;
             }
             raw += chunk_raw;
@@ -1187,7 +1187,7 @@ impl World {
         plan.bounds.push(n as u32);
         // The raw model of each chunk (not the weighted one: the next correction is
         // measured against the raw model again, so it does not compound).
-        plan.modelled.push(cost.iter().sum::<u64>() - raw);
+        plan.modelled.push(cost.iter().map(|&x| x as u64).sum::<u64>() - raw);
         plan.spent.clear();
         plan.spent.resize(chunks, 0);
         // Cross pairs of each chunk (pair order), then concatenated.

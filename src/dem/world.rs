@@ -1721,7 +1721,14 @@ impl World {
                     + b(&plan.cross_start)
                     + b(&plan.incoming)
                     + b(&plan.incoming_start)
-                    + b(&plan.force),
+                    + b(&plan.force)
+                    + b(&plan.cost)
+                    + b(&plan.prev_bounds)
+                    + b(&plan.weights)
+                    + b(&plan.modelled)
+                    + b(&plan.spent)
+                    + plan.local.iter().map(b).sum::<usize>()
+                    + plan.incoming_local.iter().map(b).sum::<usize>(),
             ),
         ]
     }

@@ -29,9 +29,10 @@
 //! Threads. A step called from outside any rayon pool (a scene run from `main`) with
 //! several threads runs on the world's own [`Team`] (`super::team`): the calling thread
 //! and its helpers share the integration pass (equal slot ranges), the neighbour-list
-//! rebuild (permutation, wall candidates, pair visits, history restore) and the force
-//! pass (cross pairs in blocks taken in turn, a wait for all of them, then the chunks taken in
-//! turn), with two team jobs per step and no thread put to sleep between them. Called
+//! rebuild (history save, permutation, wall candidates, pair visits, history restore),
+//! the chunk plan (costs, cross and incoming lists) and the force pass (cross pairs in
+//! blocks taken in turn, a wait for all of them, then the chunks taken in turn), with two
+//! team jobs per step and no thread put to sleep between them. Called
 //! from inside a rayon pool (worlds run as parallel tasks) the passes run on rayon.
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).

@@ -65,6 +65,32 @@ const PAR_INTEGRATE: usize = 20_000;
 /// Pairs per block of the batched force sweep (stack scratch of [`Sweep::chunk`]).
 const BLOCK_PAIRS: usize = 128;
 
+/// Marks a block end of [`block_ends`] whose block is one particle with more pairs than
+/// the scratch holds (swept by the scalar law).
+const BLOCK_ALONE: u32 = 1 << 31;
+
+/// Append to `out` the blocks of the batched sweep of slots `s..e` as block ends
+/// (exclusive): at most [`BLOCK_PAIRS`] particles and pairs each; a particle with more
+/// pairs is a block of its own, marked [`BLOCK_ALONE`]. Fixed between rebuilds (it
+/// depends only on the pair list and the chunk), so the plan computes it once.
+fn block_ends(first: &[u32], s: usize, e: usize, out: &mut Vec<u32>) {
+    let mut a = s;
+    while a < e {
+        let p0 = first[a] as usize;
+        let mut b = a;
+        while b < e && b - a < BLOCK_PAIRS && first[b + 1] as usize - p0 <= BLOCK_PAIRS {
+            b += 1;
+        }
+        if b == a {
+            out.push((a + 1) as u32 | BLOCK_ALONE);
+            a += 1;
+        } else {
+            out.push(b as u32);
+            a = b;
+        }
+    }
+}
+
 /// Kind bits of an active entry of the batched sweep (the rest is the pair index, or for
 /// a cross pair its index in the cross buffer): batched (0), scalar law, or cross.
 const ENTRY_KIND: u32 = 3 << 30;
@@ -171,9 +197,14 @@ struct ChunkPlan {
     /// (scratch of [`World::plan_chunks`]).
     prev_bounds: Vec<u32>,
     weights: Vec<u64>,
-    /// Cross pairs of each chunk, and incoming cross pairs of each chunk, as listed by
-    /// the members (scratch of [`World::plan_chunks`]).
+    /// Block ends of the batched sweep ([`block_ends`]), every chunk's in turn; chunk c's
+    /// are `blocks[blocks_start[c]..blocks_start[c + 1]]`.
+    blocks: Vec<u32>,
+    blocks_start: Vec<u32>,
+    /// Cross pairs and block ends of each chunk, and incoming cross pairs of each chunk,
+    /// as listed by the members (scratch of [`World::plan_chunks`]).
     local: Vec<Vec<(u32, u32)>>,
+    blocks_local: Vec<Vec<u32>>,
     incoming_local: Vec<Vec<u32>>,
     /// Modelled cost of each chunk when the plan was made.
     modelled: Vec<u64>,
@@ -386,9 +417,11 @@ impl Sweep<'_> {
     /// Sweep particles `s..e` (one chunk): gravity, incoming cross pairs `incoming`
     /// (indices into `cross`), then in slot order each particle's pairs, its walls and
     /// its second half kick. Pairs with j ≥ e take their result from `cross_force`.
+    /// `blocks`: the chunk's [`block_ends`] (for the batched sweep).
     ///
     /// # Safety
-    /// Chunks must be disjoint, and the cross pairs of the chunks evaluated beforehand.
+    /// Chunks must be disjoint, the cross pairs of the chunks evaluated beforehand, and
+    /// `blocks` made by [`block_ends`] for this chunk and the current pair list.
     unsafe fn chunk(
         &self,
         s: usize,
@@ -397,6 +430,7 @@ impl Sweep<'_> {
         cross_force: &[PairForce],
         incoming: &[u32],
         mut next_cross: usize,
+        blocks: &[u32],
     ) {
         let (f, t) = (self.force.0, self.torque.0);
         for a in s..e {
@@ -431,18 +465,14 @@ impl Sweep<'_> {
         let (first, pj) = (self.first, self.pj);
         let data = self.pair_data();
         let mut a = s;
-        while a < e {
-            let p0 = first[a] as usize;
-            let mut b = a;
-            while b < e && b - a < BLOCK_PAIRS && first[b + 1] as usize - p0 <= BLOCK_PAIRS {
-                b += 1;
-            }
-            if b == a {
+        for &end in blocks {
+            if end & BLOCK_ALONE != 0 {
                 // One particle with more pairs than the scratch holds.
                 self.particle_scalar(a, e, cross, cross_force, &mut next_cross);
                 a += 1;
                 continue;
             }
+            let b = end as usize;
             // Active entries (one u32 store per listed pair, advanced by the test).
             let mut n = 0usize;
             for q in a..b {
@@ -1191,16 +1221,20 @@ impl World {
         plan.modelled.push(cost.iter().map(|&x| x as u64).sum::<u64>() - raw);
         plan.spent.clear();
         plan.spent.resize(chunks, 0);
-        // Cross pairs of each chunk (pair order), then concatenated.
+        // Cross pairs (pair order) and block ends of each chunk, then concatenated.
+        assert!(n < BLOCK_ALONE as usize, "more than 2^31 particles");
         let bounds = &plan.bounds;
         plan.local.resize_with(chunks, Vec::new);
-        let lp = SyncPtr(plan.local.as_mut_ptr());
+        plan.blocks_local.resize_with(chunks, Vec::new);
+        let (lp, bp) = (SyncPtr(plan.local.as_mut_ptr()), SyncPtr(plan.blocks_local.as_mut_ptr()));
         each(team, chunks, |c| {
-            let lp = &lp;
-            // SAFETY: chunk c alone uses local[c].
-            let out = unsafe { &mut *lp.0.add(c) };
+            let (lp, bp) = (&lp, &bp);
+            // SAFETY: chunk c alone uses local[c] and blocks_local[c].
+            let (out, blk) = unsafe { (&mut *lp.0.add(c), &mut *bp.0.add(c)) };
             out.clear();
+            blk.clear();
             let (s, e) = (bounds[c] as usize, bounds[c + 1] as usize);
+            block_ends(first, s, e, blk);
             for i in s..e {
                 let r = first[i] as usize..first[i + 1] as usize;
                 for (k, &j) in r.clone().zip(&pj[r]) {
@@ -1216,6 +1250,13 @@ impl World {
         for l in &plan.local[..chunks] {
             plan.cross.extend_from_slice(l);
             plan.cross_start.push(plan.cross.len() as u32);
+        }
+        plan.blocks.clear();
+        plan.blocks_start.clear();
+        plan.blocks_start.push(0);
+        for l in &plan.blocks_local[..chunks] {
+            plan.blocks.extend_from_slice(l);
+            plan.blocks_start.push(plan.blocks.len() as u32);
         }
         // Incoming lists: the cross pairs whose j lies in chunk t (all from earlier
         // chunks), in pair order; built per t, then concatenated.
@@ -1311,11 +1352,23 @@ impl World {
         let nchunks = plan.bounds.len() - 1;
         if nchunks == 1 {
             // SAFETY: one chunk, no concurrency.
-            unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0) };
+            unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0, &plan.blocks) };
         } else if let Some(team) = team {
-            let ChunkPlan { bounds, cross, cross_start, incoming, incoming_start, force, spent, .. } = plan;
+            let ChunkPlan {
+                bounds,
+                cross,
+                cross_start,
+                incoming,
+                incoming_start,
+                force,
+                spent,
+                blocks,
+                blocks_start,
+                ..
+            } = plan;
             let (bounds, cross, cross_start, incoming, incoming_start) =
                 (&*bounds, &*cross, &*cross_start, &*incoming, &*incoming_start);
+            let (blocks, blocks_start) = (&*blocks, &*blocks_start);
             let spent = SyncPtr(spent.as_mut_ptr());
             let (nx, fptr) = (force.len(), SyncPtr(force.as_mut_ptr()));
             let (cross_blocks, chunks) = (Blocks::new(nx.div_ceil(CROSS_BLOCK)), Blocks::new(nchunks));
@@ -1339,7 +1392,8 @@ impl World {
                     // SAFETY: chunks write disjoint particles, their own pairs and wall
                     // entries (and their own `spent` slot); each chunk is taken by one member.
                     unsafe {
-                        sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize);
+                        let blk = &blocks[blocks_start[c] as usize..blocks_start[c + 1] as usize];
+                        sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize, blk);
                         *spent.0.add(c) += t.elapsed().as_nanos() as u64;
                     }
                 });
@@ -1366,7 +1420,8 @@ impl World {
                 // SAFETY: chunks write disjoint particles, their own pairs and wall entries
                 // (and their own `spent` slot); cross pairs were evaluated in pass 1.
                 unsafe {
-                    sw.chunk(s, e, &plan.cross, &plan.force, inc, plan.cross_start[c] as usize);
+                    let blk = &plan.blocks[plan.blocks_start[c] as usize..plan.blocks_start[c + 1] as usize];
+                    sw.chunk(s, e, &plan.cross, &plan.force, inc, plan.cross_start[c] as usize, blk);
                     *spent.0.add(c) += t.elapsed().as_nanos() as u64;
                 }
             });
@@ -1728,7 +1783,10 @@ impl World {
                     + b(&plan.weights)
                     + b(&plan.modelled)
                     + b(&plan.spent)
+                    + b(&plan.blocks)
+                    + b(&plan.blocks_start)
                     + plan.local.iter().map(b).sum::<usize>()
+                    + plan.blocks_local.iter().map(b).sum::<usize>()
                     + plan.incoming_local.iter().map(b).sum::<usize>(),
             ),
         ]

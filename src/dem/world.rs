@@ -422,6 +422,7 @@ impl Sweep<'_> {
     /// # Safety
     /// Chunks must be disjoint, the cross pairs of the chunks evaluated beforehand, and
     /// `blocks` made by [`block_ends`] for this chunk and the current pair list.
+    #[allow(clippy::too_many_arguments)]
     unsafe fn chunk(
         &self,
         s: usize,

@@ -166,6 +166,12 @@ impl CellGrid {
     /// the adjacent cells of larger linear index), in ascending j.
     #[inline]
     fn visit_half(&self, i: usize, pos: &V3, mut f: impl FnMut(usize)) {
+        self.half_ranges(i, pos, |s, e| (s..e).for_each(&mut f));
+    }
+
+    /// [`CellGrid::visit_half`] as contiguous slot ranges `f(start, end)`, ascending.
+    #[inline]
+    fn half_ranges(&self, i: usize, pos: &V3, mut f: impl FnMut(usize, usize)) {
         let c = self.coords(pos);
         let d = self.dims;
         let cs = &self.cell_start;
@@ -176,23 +182,17 @@ impl CellGrid {
         let own = self.linear(c);
         let row_end = cs[self.linear([x1, c[1], c[2]]) + 1] as usize;
         debug_assert!(cs[own] as usize <= i);
-        for j in i + 1..row_end {
-            f(j);
-        }
+        f(i + 1, row_end.max(i + 1));
         // dz = 0, dy = +1.
         if c[1] + 1 < d[1] {
             let (s, e) = (cs[self.linear([x0, c[1] + 1, c[2]])], cs[self.linear([x1, c[1] + 1, c[2]]) + 1]);
-            for j in s as usize..e as usize {
-                f(j);
-            }
+            f(s as usize, e as usize);
         }
         // dz = +1, dy = -1, 0, +1.
         if c[2] + 1 < d[2] {
             for cy in y0..=y1 {
                 let (s, e) = (cs[self.linear([x0, cy, c[2] + 1])], cs[self.linear([x1, cy, c[2] + 1]) + 1]);
-                for j in s as usize..e as usize {
-                    f(j);
-                }
+                f(s as usize, e as usize);
             }
         }
     }
@@ -219,6 +219,33 @@ impl Visit<'_> {
             if (xi - pos[j]).norm_squared() < cut * cut && (bi == super::particles::FREE || bi != body[j]) {
                 f(j);
             }
+        });
+    }
+
+    /// [`Visit::visit`] appending the partners to `out`, without a branch on each
+    /// candidate's outcome (every candidate is written, the length advanced by the test).
+    #[inline(always)]
+    fn visit_into(&self, i: usize, out: &mut Vec<u32>) {
+        let (pos, radius, body) = (self.pos, self.radius, self.body);
+        let (xi, ri, bi) = (pos[i], radius[i], body[i]);
+        self.grid.half_ranges(i, &xi, |s, e| {
+            let need = e.saturating_sub(s);
+            if out.capacity() - out.len() < need {
+                // Grow by an eighth (not Vec's doubling: the list is sized by `room`).
+                out.reserve_exact(need.max(out.len() / 8));
+            }
+            let mut len = out.len();
+            let p = out.as_mut_ptr();
+            for j in s..e {
+                let cut = ri + radius[j] + self.margin;
+                let near = (xi - pos[j]).norm_squared() < cut * cut;
+                let other = (bi == super::particles::FREE) | (bi != body[j]);
+                // SAFETY: len < capacity: at most e - s writes after reserving e - s.
+                unsafe { *p.add(len) = j as u32 };
+                len += (near & other) as usize;
+            }
+            // SAFETY: the first len entries are initialised (written above or before).
+            unsafe { out.set_len(len) };
         });
     }
 }
@@ -390,7 +417,7 @@ impl PairList {
                 buf.clear();
                 for i in range(b) {
                     unsafe { *pf.0.add(i) = buf.len() as u32 };
-                    v.visit(i, &mut |j| buf.push(j as u32));
+                    v.visit_into(i, buf);
                 }
             });
             let total: usize = self.local[..nb].iter().map(Vec::len).sum();
@@ -413,8 +440,7 @@ impl PairList {
             room(&mut self.pj, np_before);
             for i in 0..n {
                 self.first[i] = self.pj.len() as u32;
-                let pj = &mut self.pj;
-                v.visit(i, &mut |j| pj.push(j as u32));
+                v.visit_into(i, &mut self.pj);
             }
         } else {
             par::for_each_mut(&mut self.first[..n], 64, |i, c| {

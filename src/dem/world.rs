@@ -16,11 +16,12 @@
 //! - with one work chunk (one thread) the sweep is serial;
 //! - with several threads the slots are cut into contiguous chunks (one per thread) of
 //!   about equal work: a modelled cost, corrected at every rebuild by the time each
-//!   chunk took to sweep since the last one. A pair whose j lies in a later chunk (a "cross" pair) is evaluated first, in
-//!   a parallel pass, into a small buffer; then every chunk sweeps its own particles,
-//!   adding the incoming cross pairs (in pair order) before its own pairs. Each
-//!   particle therefore sums the same terms in the same order whatever the chunking:
-//!   the results are bit-identical at any thread count.
+//!   chunk took to sweep since the last one. A pair whose j lies in a later chunk (a
+//!   "cross" pair) is evaluated first, in a parallel pass, into a small buffer; then
+//!   every chunk sweeps its own particles, adding the incoming cross pairs (in pair
+//!   order) before its own pairs. Each particle therefore sums the same terms in the
+//!   same order whatever the chunking: the results are bit-identical at any thread
+//!   count.
 //! - where AVX2 is present (`super::batch`) a chunk is swept in blocks: each block's
 //!   active pairs are listed without branching on touching/open, the non-adhesive ones
 //!   evaluated four at a time, then the block swept as above taking the results in list

@@ -404,7 +404,7 @@ impl PairList {
         self.first.resize(n + 1, 0);
         self.pj.clear();
         if let Some(team) = team {
-            // Blocks of slots, each visited by whichever member takes it into its own buffer.
+            // Blocks of slots, each visited into its own buffer (in per-member shares).
             let nb = n.div_ceil(BUILD_BLOCK);
             let range = |b: usize| b * BUILD_BLOCK..((b + 1) * BUILD_BLOCK).min(n);
             self.local.resize_with(nb, Vec::new);

@@ -56,13 +56,13 @@ pub fn for_each_mut<T: Send, F: Fn(usize, &mut T) + Sync + Send>(v: &mut [T], mi
     }
 }
 
-/// Pieces of this many indices for a team (taken in turn by its members).
+/// Pieces of this many indices for a team (in one share of pieces per member).
 const TEAM_PIECE: usize = 1024;
 
-/// `f(lo, hi)` over contiguous pieces `lo..hi` covering `0..n`: pieces of
-/// `TEAM_PIECE` taken in turn by the members of `team`, else rayon pieces (four per
-/// thread), else one piece inline when [`serial`]. The pieces must write disjoint data;
-/// the results then do not depend on how `0..n` was cut.
+/// `f(lo, hi)` over contiguous pieces `lo..hi` covering `0..n`: pieces of `TEAM_PIECE`
+/// shared by the members of `team` ([`super::team::Team::blocks`]), else rayon pieces
+/// (four per thread), else one piece inline when [`serial`]. The pieces must write
+/// disjoint data; the results then do not depend on how `0..n` was cut.
 pub fn ranges<F: Fn(usize, usize) + Sync>(team: Option<&super::team::Team>, n: usize, f: F) {
     if let Some(t) = team {
         t.blocks(n.div_ceil(TEAM_PIECE), |b| f(b * TEAM_PIECE, ((b + 1) * TEAM_PIECE).min(n)));

@@ -12,11 +12,13 @@
 //! thread, which is member 0 and works on every job. Between jobs a helper spins, then
 //! yields its core, and only after that parks; a waiting member spins, then yields (and
 //! sleeps between checks only when the machine is oversubscribed). A job is one closure
-//! `f(member)`; its work is cut into [`Blocks`] that the members take in turn, so a
-//! helper that is late (descheduled by a loaded machine) or never joins holds nobody
-//! up: the caller then does the work alone. Results never depend on the team: every
-//! block writes disjoint data, and which member runs which block does not change any
-//! value (the engine's sums have a fixed order independent of the split).
+//! `f(member)`; its work is cut into [`Shares`], one per member, taken in blocks: each
+//! member does its own share first (the same data at every step, kept in its core's
+//! cache), then helps with the others', so a helper that is late (descheduled by a
+//! loaded machine) or never joins holds nobody up: the caller then does the work alone.
+//! Results never depend on the team: every block writes disjoint data, and which member
+//! runs which block does not change any value (the engine's sums have a fixed order
+//! independent of the split).
 
 use std::cell::UnsafeCell;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -117,7 +119,7 @@ impl Team {
     /// `f(member)`; return once `f(0)` has returned and every helper that joined has
     /// left. Helpers may join late or not at all (a helper descheduled by the system
     /// never holds the caller up), so `f` must share its work dynamically (e.g. through
-    /// [`Blocks`]) and `f(0)` must return only when all of it is done. A panic in any
+    /// [`Shares`]) and `f(0)` must return only when all of it is done. A panic in any
     /// member is re-raised here, after every member has stopped using `f`.
     pub fn run(&self, f: &(dyn Fn(usize) + Sync)) {
         let s = &*self.shared;
@@ -147,13 +149,14 @@ impl Team {
         }
     }
 
-    /// `f(b)` for every block b in `0..n`, the blocks taken in turn by the members;
-    /// returns when all are done.
+    /// `f(b)` for every block b in `0..n`, in near-equal [`Shares`] of consecutive blocks,
+    /// one per member (member m takes its own share first: the same blocks at every call
+    /// of the same size); returns when all are done.
     pub fn blocks(&self, n: usize, f: impl Fn(usize) + Sync) {
-        let b = Blocks::new(n);
-        self.run(&|_| {
-            b.work(&f);
-            b.wait();
+        let sh = Shares::even(n, self.size(), 1);
+        self.run(&|m| {
+            sh.work(m, &|b, _| f(b));
+            sh.wait();
         });
     }
 }
@@ -224,37 +227,83 @@ impl std::fmt::Debug for Team {
     }
 }
 
-/// `n` blocks of work shared by the members of a team job: each member takes the next
-/// free block until none is left ([`Blocks::work`]); [`Blocks::wait`] returns when every
-/// block is done (whoever took it), with its writes visible.
+/// Most shares a [`Shares`] keeps apart (more requested shares are merged into this many
+/// groups of neighbours).
+pub const MAX_SHARES: usize = 16;
+
+/// A counter on a cache line of its own (members take blocks from different shares
+/// without contending for one line).
+#[repr(align(64))]
+#[derive(Debug, Default)]
+struct Padded(AtomicUsize);
+
+/// Items `0..n` cut into contiguous shares, one per member, each taken in blocks: member
+/// m works through share m first, then helps with the others' shares in turn
+/// ([`Shares::work`]); [`Shares::wait`] returns when every item is done (whoever did it),
+/// with its writes visible.
+///
+/// Why shares: with blocks taken in turn by whichever member is free, the member that
+/// updates a particle changed from pass to pass and step to step, and the particle's
+/// cache lines travelled between the cores with it. Keeping each member on the same
+/// slots, pairs and chunk step after step ran the N = 8000 benchmark at 2 threads in
+/// 0.90× the wall time (paired runs, 6 pairs, 0.82–0.94×), with the same bits. A late
+/// member still holds nobody up: its share is taken over block by block.
 #[derive(Debug)]
-pub struct Blocks {
-    n: usize,
-    next: AtomicUsize,
+pub struct Shares {
+    count: usize,
+    block: usize,
+    total: usize,
+    end: [usize; MAX_SHARES],
+    next: [Padded; MAX_SHARES],
     done: AtomicUsize,
 }
 
-impl Blocks {
-    /// `n` blocks, none taken.
-    pub fn new(n: usize) -> Self {
-        Self { n, next: AtomicUsize::new(0), done: AtomicUsize::new(0) }
+impl Shares {
+    /// Share s holds the items `cuts[s]..cuts[s + 1]` (ascending cuts from 0), taken in
+    /// blocks of at most `block` ≥ 1 items; shares beyond [`MAX_SHARES`] are merged.
+    pub fn new(cuts: &[usize], block: usize) -> Self {
+        assert!(!cuts.is_empty() && cuts[0] == 0, "share cuts start at 0");
+        let asked = cuts.len() - 1;
+        let count = asked.clamp(1, MAX_SHARES);
+        let cut = |g: usize| cuts[(g * asked).div_ceil(count).min(asked)];
+        let next: [Padded; MAX_SHARES] = Default::default();
+        let mut end = [0usize; MAX_SHARES];
+        for g in 0..count {
+            next[g].0.store(cut(g), Ordering::Relaxed);
+            end[g] = cut(g + 1);
+        }
+        let total = *cuts.last().unwrap_or(&0);
+        Self { count, block: block.max(1), total, end, next, done: AtomicUsize::new(0) }
     }
 
-    /// Take free blocks and run `f(block)` on each until none is left.
-    pub fn work(&self, f: &(impl Fn(usize) + ?Sized)) {
-        loop {
-            let b = self.next.fetch_add(1, Ordering::Relaxed);
-            if b >= self.n {
-                return;
+    /// `n` items in `shares` near-equal shares.
+    pub fn even(n: usize, shares: usize, block: usize) -> Self {
+        let shares = shares.clamp(1, MAX_SHARES);
+        let cuts: [usize; MAX_SHARES + 1] = std::array::from_fn(|s| n * s.min(shares) / shares);
+        Self::new(&cuts[..=shares], block)
+    }
+
+    /// As member `member`: run `f(lo, hi)` on free blocks of items, own share first
+    /// (share `member % shares`), then the others' in turn, until none is left.
+    pub fn work(&self, member: usize, f: &(impl Fn(usize, usize) + ?Sized)) {
+        let own = member % self.count;
+        for g in (own..self.count).chain(0..own) {
+            let end = self.end[g];
+            loop {
+                let lo = self.next[g].0.fetch_add(self.block, Ordering::Relaxed);
+                if lo >= end {
+                    break;
+                }
+                let hi = (lo + self.block).min(end);
+                f(lo, hi);
+                self.done.fetch_add(hi - lo, Ordering::Release);
             }
-            f(b);
-            self.done.fetch_add(1, Ordering::Release);
         }
     }
 
-    /// Wait until every block is done.
+    /// Wait until every item is done.
     pub fn wait(&self) {
-        wait_until(|| self.done.load(Ordering::Acquire) >= self.n);
+        wait_until(|| self.done.load(Ordering::Acquire) >= self.total);
     }
 }
 
@@ -267,14 +316,18 @@ mod tests {
         let team = Team::new(3);
         let data: Vec<AtomicUsize> = (0..64).map(|_| AtomicUsize::new(0)).collect();
         for round in 1..=300usize {
-            let (p1, p2) = (Blocks::new(64), Blocks::new(64));
-            team.run(&|_| {
-                p1.work(&|b| {
+            let (p1, p2) = (Shares::even(64, 3, 1), Shares::even(64, 2, 5));
+            team.run(&|m| {
+                p1.work(m, &|b, _| {
                     data[b].fetch_add(round, Ordering::Relaxed);
                 });
                 p1.wait();
                 // After the wait every block of phase 1 is done, whoever ran it.
-                p2.work(&|b| assert_eq!(data[63 - b].load(Ordering::Relaxed), round * (round + 1) / 2));
+                p2.work(m, &|lo, hi| {
+                    for b in lo..hi {
+                        assert_eq!(data[63 - b].load(Ordering::Relaxed), round * (round + 1) / 2);
+                    }
+                });
                 p2.wait();
             });
         }
@@ -283,6 +336,36 @@ mod tests {
             hits.fetch_add(1, Ordering::Relaxed);
         });
         assert_eq!(hits.load(Ordering::Relaxed), 1000);
+    }
+
+    #[test]
+    fn every_share_item_runs_once_whoever_joins() {
+        for size in [1usize, 2, 3] {
+            let team = Team::new(size);
+            for cuts in [vec![0usize, 0, 5], vec![0, 7, 7, 30], vec![0, 100], (0..=40).map(|x| 3 * x).collect()] {
+                let n = *cuts.last().unwrap();
+                let hits: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
+                let sh = Shares::new(&cuts, 4);
+                team.run(&|m| {
+                    sh.work(m, &|lo, hi| {
+                        assert!(lo < hi && hi - lo <= 4);
+                        for h in &hits[lo..hi] {
+                            h.fetch_add(1, Ordering::Relaxed);
+                        }
+                    });
+                    sh.wait();
+                });
+                assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 1), "cuts {cuts:?}");
+            }
+            // A member alone does every share.
+            let sh = Shares::even(1000, 2, 16);
+            let sum = AtomicUsize::new(0);
+            sh.work(1, &|lo, hi| {
+                sum.fetch_add((lo..hi).sum::<usize>(), Ordering::Relaxed);
+            });
+            sh.wait();
+            assert_eq!(sum.load(Ordering::Relaxed), 999 * 1000 / 2);
+        }
     }
 
     #[test]

@@ -29,11 +29,14 @@
 //!
 //! Threads. A step called from outside any rayon pool (a scene run from `main`) with
 //! several threads runs on the world's own [`Team`] (`super::team`): the calling thread
-//! and its helpers share the integration pass (equal slot ranges), the neighbour-list
-//! rebuild (history save, permutation, wall candidates, pair visits, history restore),
-//! the chunk plan (costs, cross and incoming lists) and the force pass (cross pairs in
-//! blocks taken in turn, a wait for all of them, then the chunks taken in turn), with two
-//! team jobs per step and no thread put to sleep between them. Called
+//! and its helpers share the integration pass, the neighbour-list rebuild (history save,
+//! permutation, wall candidates, pair visits, history restore), the chunk plan (costs,
+//! cross and incoming lists) and the force pass (cross pairs, a wait for all of them,
+//! then the chunks), with two team jobs per step and no thread put to sleep between
+//! them. Every pass is cut into one share per member ([`super::team::Shares`]), each
+//! member doing its own share first: the slots of its chunk when integrating, its part
+//! of the cross pairs, then its chunk; so the same member touches the same particles and
+//! pairs at every step, and a late member's share is taken over by the others. Called
 //! from inside a rayon pool (worlds run as parallel tasks) the passes run on rayon.
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).
@@ -51,7 +54,7 @@ use super::par;
 use super::params::{RollingModel, SimParams};
 use super::particles::{Particles, FREE};
 use super::rolling;
-use super::team::{Blocks, Team};
+use super::team::{Shares, Team, MAX_SHARES};
 use super::timestep;
 use super::walls::{MovingWall, Wall};
 use super::V3;
@@ -100,14 +103,14 @@ const ENTRY_SCALAR: u32 = 1 << 30;
 /// Entry whose result is in the cross-pair buffer.
 const ENTRY_CROSS: u32 = 2 << 30;
 
-/// Work chunks per thread of the parallel force sweep (taken in turn). Each seam adds
+/// Work chunks per thread of the parallel force sweep. Each seam adds
 /// cross pairs (three seams: 18 % of the heap's listed pairs, +5 % instructions). With
 /// static cuts 2 per thread balanced better (0.93x the wall time of 4 on the peer scene,
 /// 2 threads); with cuts corrected by measured chunk times one per thread is best
 /// (0.78x the wall time of 2, paired, 2 threads, peer scene).
 const CHUNKS_PER_THREAD: usize = 1;
 
-/// Cross pairs per block taken by a team member in the force pass.
+/// Cross pairs per block of a team member's share in the force pass.
 const CROSS_BLOCK: usize = 128;
 
 /// Particle slots per block taken by a team member in the integration pass.
@@ -212,6 +215,28 @@ struct ChunkPlan {
     /// Measured sweep time of each chunk since the plan was made, ns (each chunk's
     /// slot written only by the member sweeping it).
     spent: Vec<u64>,
+}
+
+impl ChunkPlan {
+    /// Slots `0..n` as one share per member of a team of `size`, in blocks of `block`:
+    /// the plan's chunks when it was made for this team and pair-list `build` (one chunk
+    /// per member), else near-equal shares.
+    fn slot_shares(&self, n: usize, size: usize, build: u64, block: usize) -> Shares {
+        let valid = self.threads == size
+            && self.build == build
+            && self.bounds.len() == size + 1
+            && size <= MAX_SHARES
+            && self.bounds.last() == Some(&(n as u32));
+        if valid {
+            let mut cuts = [0usize; MAX_SHARES + 1];
+            for (c, &b) in cuts.iter_mut().zip(&self.bounds) {
+                *c = b as usize;
+            }
+            Shares::new(&cuts[..=size], block)
+        } else {
+            Shares::even(n, size, block)
+        }
+    }
 }
 
 /// Wall contacts of every particle: the walls that may touch particle a before the next
@@ -1294,7 +1319,7 @@ impl World {
 
     /// The force sweep (pairs, walls, gravity; see the module doc); with `kick`, the
     /// second half kick too. With a `team`, its members share the passes (one team job:
-    /// cross pairs split evenly, a barrier, then the chunks taken in turn); otherwise
+    /// cross pairs split evenly, a barrier, then chunk m to member m); otherwise
     /// rayon does (or the calling thread alone, when serial).
     fn compute_forces(&mut self, kick: bool, team: Option<&Team>) {
         let t0 = Instant::now();
@@ -1373,21 +1398,23 @@ impl World {
             let (blocks, blocks_start) = (&*blocks, &*blocks_start);
             let spent = SyncPtr(spent.as_mut_ptr());
             let (nx, fptr) = (force.len(), SyncPtr(force.as_mut_ptr()));
-            let (cross_blocks, chunks) = (Blocks::new(nx.div_ceil(CROSS_BLOCK)), Blocks::new(nchunks));
-            team.run(&|_| {
+            // Member m's own shares: the m-th part of the cross pairs and chunk m (the
+            // same every step of a plan, so each member keeps its data in its cache).
+            let size = team.size();
+            let (cross_shares, chunks) = (Shares::even(nx, size, CROSS_BLOCK), Shares::even(nchunks, size, 1));
+            team.run(&|m| {
                 let (fptr, spent) = (&fptr, &spent);
-                // 1. Cross pairs in blocks taken in turn (each pair once, into its slot).
-                cross_blocks.work(&|b| {
-                    let (lo, hi) = (b * CROSS_BLOCK, ((b + 1) * CROSS_BLOCK).min(nx));
+                // 1. Cross pairs (each pair once, into its slot).
+                cross_shares.work(m, &|lo, hi| {
                     // SAFETY: each cross pair is evaluated by one member; the pass only
                     // reads particle data and writes the pair's own history and slot.
                     unsafe { sw.cross_block(lo, &cross[lo..hi], fptr.0) };
                 });
-                cross_blocks.wait();
+                cross_shares.wait();
                 // SAFETY: the buffer is complete (all blocks done) and only read from here on.
                 let cross_force = unsafe { std::slice::from_raw_parts(fptr.0, nx) };
-                // 2. Chunks, taken in turn by whichever member is free.
-                chunks.work(&|c| {
+                // 2. Chunks, each member its own first, then whichever is left.
+                chunks.work(m, &|c, _| {
                     let (s, e) = (bounds[c] as usize, bounds[c + 1] as usize);
                     let inc = &incoming[incoming_start[c] as usize..incoming_start[c + 1] as usize];
                     let t = Instant::now();
@@ -1483,20 +1510,25 @@ impl World {
         // Below PAR_INTEGRATE particles the parallel split costs more than the loop (idle
         // machine, N = 8000: 1.43 s with 2 threads against 1.08 s serial over 30000 steps).
         let max_d2 = if let Some(team) = team {
-            // Blocks of slots taken in turn by the members.
+            // Blocks of slots, each member's own share first: the slots of the chunk it
+            // swept last step.
             let n = pos.len();
             let (px, pv, pw) = (SyncPtr(pos.as_mut_ptr()), SyncPtr(vel.as_mut_ptr()), SyncPtr(omega.as_mut_ptr()));
             // max over non-negative, non-NaN values: their bit patterns order as the values.
             let max_bits = AtomicU64::new(0.0f64.to_bits());
-            team.blocks(n.div_ceil(TEAM_BLOCK), |b| {
-                let (px, pv, pw) = (&px, &pv, &pw);
-                let mut mx = 0.0f64;
-                for i in b * TEAM_BLOCK..((b + 1) * TEAM_BLOCK).min(n) {
-                    // SAFETY: blocks integrate disjoint slot ranges.
-                    let d2 = unsafe { kick.apply(i, &mut *px.0.add(i), &mut *pv.0.add(i), &mut *pw.0.add(i)) };
-                    mx = mx.max(d2);
-                }
-                max_bits.fetch_max(mx.to_bits(), Ordering::Relaxed);
+            let shares = self.plan.slot_shares(n, team.size(), self.pairs.rebuilds, TEAM_BLOCK);
+            team.run(&|m| {
+                shares.work(m, &|lo, hi| {
+                    let (px, pv, pw) = (&px, &pv, &pw);
+                    let mut mx = 0.0f64;
+                    for i in lo..hi {
+                        // SAFETY: blocks integrate disjoint slot ranges.
+                        let d2 = unsafe { kick.apply(i, &mut *px.0.add(i), &mut *pv.0.add(i), &mut *pw.0.add(i)) };
+                        mx = mx.max(d2);
+                    }
+                    max_bits.fetch_max(mx.to_bits(), Ordering::Relaxed);
+                });
+                shares.wait();
             });
             f64::from_bits(max_bits.into_inner())
         } else if par::serial() || pos.len() < PAR_INTEGRATE {

@@ -62,6 +62,9 @@ unsafe impl Send for Shared {}
 pub struct Team {
     shared: Arc<Shared>,
     handles: Vec<JoinHandle<()>>,
+    /// Where [`Team::blocks`] cuts its shares, as fractions of the blocks (f64 bits, one
+    /// more than the members; [`Team::set_split`]).
+    split: [AtomicU64; MAX_SHARES + 1],
 }
 
 /// Wait until `done()` holds: spin first, then yield the core between checks, and on an
@@ -107,7 +110,24 @@ impl Team {
                     .expect("spawning a DEM team thread")
             })
             .collect();
-        Self { shared, handles }
+        let split = std::array::from_fn(|m| AtomicU64::new((m.min(size) as f64 / size as f64).to_bits()));
+        Self { shared, handles, split }
+    }
+
+    /// Cut the shares of later [`Team::blocks`] calls where `cuts` (ascending, one more than
+    /// the members, from 0 to its last value) cuts its range, in proportion: the engine
+    /// passes the force sweep's chunk bounds, so that the passes over particle slots give
+    /// each member about the slots it sweeps. Ignored unless it has one cut per member
+    /// plus one and a positive last value.
+    pub fn set_split(&self, cuts: &[u32]) {
+        let size = self.size();
+        let total = cuts.last().copied().unwrap_or(0);
+        if cuts.len() != size + 1 || total == 0 || size > MAX_SHARES {
+            return;
+        }
+        for (a, &c) in self.split.iter().zip(cuts) {
+            a.store((c as f64 / total as f64).to_bits(), Ordering::Relaxed);
+        }
     }
 
     /// Number of members (the caller included).
@@ -149,11 +169,18 @@ impl Team {
         }
     }
 
-    /// `f(b)` for every block b in `0..n`, in near-equal [`Shares`] of consecutive blocks,
-    /// one per member (member m takes its own share first: the same blocks at every call
-    /// of the same size); returns when all are done.
+    /// `f(b)` for every block b in `0..n`, in [`Shares`] of consecutive blocks, one per
+    /// member, cut as [`Team::set_split`] last said (near-equal shares until then): member
+    /// m takes its own share first, the same blocks at every call of the same size;
+    /// returns when all are done.
     pub fn blocks(&self, n: usize, f: impl Fn(usize) + Sync) {
-        let sh = Shares::even(n, self.size(), 1);
+        let size = self.size().min(MAX_SHARES);
+        let mut cuts = [0usize; MAX_SHARES + 1];
+        for m in 1..=size {
+            let x = (n as f64 * f64::from_bits(self.split[m].load(Ordering::Relaxed))).round() as usize;
+            cuts[m] = if m == size { n } else { x.clamp(cuts[m - 1], n) };
+        }
+        let sh = Shares::new(&cuts[..=size], 1);
         self.run(&|m| {
             sh.work(m, &|b, _| f(b));
             sh.wait();

@@ -1330,6 +1330,11 @@ impl World {
         };
         if self.plan.threads != threads || self.plan.build != self.pairs.rebuilds {
             self.plan_chunks(threads, team);
+            if let Some(team) = team {
+                // The passes over slots until the next plan (the rebuild's among them:
+                // its re-sort moves particles little in slot order) follow the chunks.
+                team.set_split(&self.plan.bounds);
+            }
             // The batched sweep keeps pair and cross indices in 30 bits.
             assert!(self.pairs.pj.len() < 1 << 30, "more than 2^30 listed pairs");
         }

@@ -149,12 +149,14 @@ impl CellGrid {
     #[inline]
     fn coords(&self, p: &V3) -> [usize; 3] {
         let r = (p - self.origin) * self.inv_h;
-        let d = &self.dims;
-        [
-            (r.x.max(0.0) as usize).min(d[0] - 1),
-            (r.y.max(0.0) as usize).min(d[1] - 1),
-            (r.z.max(0.0) as usize).min(d[2] - 1),
-        ]
+        // Clamped to [0, d − 1] as floats (NaN → 0), then truncated: the cells of
+        // `(x.max(0) as usize).min(d − 1)` without the saturating cast's range checks.
+        let cell = |x: f64, d: usize| -> usize {
+            let x = x.max(0.0).min((d - 1) as f64);
+            // SAFETY: x is in [0, d − 1] (not NaN), so its truncation fits a usize.
+            unsafe { x.to_int_unchecked() }
+        };
+        [cell(r.x, self.dims[0]), cell(r.y, self.dims[1]), cell(r.z, self.dims[2])]
     }
 
     #[inline]

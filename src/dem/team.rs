@@ -311,9 +311,12 @@ impl Shares {
     }
 
     /// As member `member`: run `f(lo, hi)` on free blocks of items, own share first
-    /// (share `member % shares`), then the others' in turn, until none is left.
+    /// (share `member % shares`), then the others' in turn, until none is left. The
+    /// member's items are counted done once, at the end (one write to the shared
+    /// counter per member, not one per block).
     pub fn work(&self, member: usize, f: &(impl Fn(usize, usize) + ?Sized)) {
         let own = member % self.count;
+        let mut mine = 0;
         for g in (own..self.count).chain(0..own) {
             let end = self.end[g];
             loop {
@@ -323,8 +326,11 @@ impl Shares {
                 }
                 let hi = (lo + self.block).min(end);
                 f(lo, hi);
-                self.done.fetch_add(hi - lo, Ordering::Release);
+                mine += hi - lo;
             }
+        }
+        if mine > 0 {
+            self.done.fetch_add(mine, Ordering::Release);
         }
     }
 

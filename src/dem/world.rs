@@ -1523,16 +1523,17 @@ impl World {
             let max_bits = AtomicU64::new(0.0f64.to_bits());
             let shares = self.plan.slot_shares(n, team.size(), self.pairs.rebuilds, TEAM_BLOCK);
             team.run(&|m| {
+                // The member's largest displacement, published once.
+                let mx = std::cell::Cell::new(0.0f64);
                 shares.work(m, &|lo, hi| {
                     let (px, pv, pw) = (&px, &pv, &pw);
-                    let mut mx = 0.0f64;
                     for i in lo..hi {
                         // SAFETY: blocks integrate disjoint slot ranges.
                         let d2 = unsafe { kick.apply(i, &mut *px.0.add(i), &mut *pv.0.add(i), &mut *pw.0.add(i)) };
-                        mx = mx.max(d2);
+                        mx.set(mx.get().max(d2));
                     }
-                    max_bits.fetch_max(mx.to_bits(), Ordering::Relaxed);
                 });
+                max_bits.fetch_max(mx.get().to_bits(), Ordering::Relaxed);
                 shares.wait();
             });
             f64::from_bits(max_bits.into_inner())

@@ -70,12 +70,27 @@ pub(crate) struct SyncPtr<T>(pub(crate) *mut T);
 unsafe impl<T> Send for SyncPtr<T> {}
 unsafe impl<T> Sync for SyncPtr<T> {}
 
+/// Share of the longest extent above which the slowest grid axis is kept (hysteresis of
+/// [`CellGrid::bin`]'s choice).
+const KEEP_SLOW_AXIS: f64 = 0.8;
+
 /// Uniform cell grid over the particles' bounding box.
+///
+/// Cells are numbered with the bounding box's longest axis slowest, so that slot order
+/// runs in slabs across that axis and the force sweep's chunks (ranges of slots) meet in
+/// the smallest cross-section. The benchmark's poured heap, wide and low, cut into two
+/// z-slabs had ~3000 of its ~25000 listed pairs (12 %) straddling the seam; cut across x,
+/// ~550 (2 %), and 2 threads ran the scene in 0.92× the wall time (paired, 5 pairs,
+/// 0.89–0.96) at an unchanged 1-thread time (0.99×). The axis changes only when another
+/// is longer by more than 1 / [`KEEP_SLOW_AXIS`].
 #[derive(Debug, Clone, Default)]
 pub struct CellGrid {
     origin: V3,
     inv_h: f64,
+    /// Cells along each grid axis (fastest first).
     dims: [usize; 3],
+    /// The world axis of each grid axis (fastest first); `None` before the first binning.
+    axes: Option<[usize; 3]>,
     /// First slot of each cell (length cells + 1), valid after sorting.
     pub cell_start: Vec<u32>,
     /// New order: slot k of the sorted store holds old slot `order[k]`.
@@ -99,9 +114,21 @@ impl CellGrid {
         }
         let mut h = h;
         let ext = hi - lo;
+        // The slowest axis: the longest extent, unless the current one is nearly as long.
+        let longest = (0..3).fold(2, |a, k| if ext[k] > ext[a] { k } else { a });
+        let slow = match self.axes {
+            Some([_, _, s]) if ext[s] >= KEEP_SLOW_AXIS * ext[longest] => s,
+            _ => longest,
+        };
+        let axes = match slow {
+            0 => [1, 2, 0],
+            1 => [0, 2, 1],
+            _ => [0, 1, 2],
+        };
+        self.axes = Some(axes);
         let max_cells = 8 * n + 64;
         loop {
-            let d = [0, 1, 2].map(|k| ((ext[k] / h).floor() as usize + 1).max(1));
+            let d = axes.map(|k| ((ext[k] / h).floor() as usize + 1).max(1));
             if d[0].saturating_mul(d[1]).saturating_mul(d[2]) <= max_cells {
                 self.dims = d;
                 break;
@@ -146,9 +173,11 @@ impl CellGrid {
         (self.cell_start.capacity() + self.order.capacity()) * std::mem::size_of::<u32>()
     }
 
-    #[inline]
+    #[inline(always)]
     fn coords(&self, p: &V3) -> [usize; 3] {
         let r = (p - self.origin) * self.inv_h;
+        let r = [r.x, r.y, r.z];
+        let a = self.axes.unwrap_or([0, 1, 2]);
         // Clamped to [0, d − 1] as floats (NaN → 0), then truncated: the cells of
         // `(x.max(0) as usize).min(d − 1)` without the saturating cast's range checks.
         let cell = |x: f64, d: usize| -> usize {
@@ -156,7 +185,9 @@ impl CellGrid {
             // SAFETY: x is in [0, d − 1] (not NaN), so its truncation fits a usize.
             unsafe { x.to_int_unchecked() }
         };
-        [cell(r.x, self.dims[0]), cell(r.y, self.dims[1]), cell(r.z, self.dims[2])]
+        // SAFETY: `axes` is a permutation of 0, 1, 2.
+        let at = |g: usize| unsafe { *r.get_unchecked(*a.get_unchecked(g)) };
+        [cell(at(0), self.dims[0]), cell(at(1), self.dims[1]), cell(at(2), self.dims[2])]
     }
 
     #[inline]

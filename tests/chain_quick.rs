@@ -38,7 +38,9 @@ fn quick_profile_runs_the_whole_pipeline_with_verify_records_for_tables_5_to_12(
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let locs: Vec<String> =
         v.as_array().unwrap().iter().map(|r| r["location"].as_str().unwrap_or("").to_string()).collect();
-    for t in ["Table 5 /", "Table 6 /", "Table 7 /", "Table 10 /", "Table 11 /", "Table 12 /", "Eq. 27 /"] {
+    // Table 10 is checked below: its rows exist only for the paper's factors that our PB
+    // also chose (which factors pass depends on the quick profile's DEM realisation).
+    for t in ["Table 5 /", "Table 6 /", "Table 7 /", "Table 11 /", "Table 12 /", "Eq. 27 /"] {
         assert!(locs.iter().any(|l| l.starts_with(t)), "no verify record for {t}");
     }
     // Tables 8-9 are comparable only when our PB picked the paper's X0, X1, X5.

@@ -82,7 +82,7 @@ const KEEP_SLOW_AXIS: f64 = 0.8;
 /// z-slabs had ~3000 of its ~25000 listed pairs (12 %) straddling the seam; cut across x,
 /// ~550 (2 %), and 2 threads ran the scene in 0.92× the wall time (paired, 5 pairs,
 /// 0.89–0.96) at an unchanged 1-thread time (0.99×). The axis changes only when another
-/// is longer by more than 1 / [`KEEP_SLOW_AXIS`].
+/// is longer by more than 1 / `KEEP_SLOW_AXIS`.
 #[derive(Debug, Clone, Default)]
 pub struct CellGrid {
     origin: V3,

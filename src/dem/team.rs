@@ -110,7 +110,8 @@ impl Team {
                     .expect("spawning a DEM team thread")
             })
             .collect();
-        let split = std::array::from_fn(|m| AtomicU64::new((m.min(size) as f64 / size as f64).to_bits()));
+        let shares = size.min(MAX_SHARES);
+        let split = std::array::from_fn(|m| AtomicU64::new((m.min(shares) as f64 / shares as f64).to_bits()));
         Self { shared, handles, split }
     }
 

@@ -33,7 +33,10 @@
 //! permutation, wall candidates, pair visits, history restore), the chunk plan (costs,
 //! cross and incoming lists) and the force pass (cross pairs, a wait for all of them,
 //! then the chunks), with two team jobs per step and no thread put to sleep between
-//! them. Every pass is cut into one share per member ([`super::team::Shares`]), each
+//! them. Within one call of [`World::steps`] a step is a single pass and a single team
+//! job: each particle takes the next step's first half kick and drift in the force
+//! sweep, as soon as its own force is complete (nothing reads it again in that pass),
+//! with the same operations in the same order, so the bits are those of single steps. Every pass is cut into one share per member ([`super::team::Shares`]), each
 //! member doing its own share first: the slots of its chunk when integrating, its part
 //! of the cross pairs, then its chunk; so the same member touches the same particles and
 //! pairs at every step, and a late member's share is taken over by the others. Called
@@ -119,7 +122,8 @@ const TEAM_BLOCK: usize = 1024;
 /// Wall-clock time spent per phase (measurement only; never in outputs).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Timings {
-    /// First half kick + drift.
+    /// First half kick + drift, where a pass of its own does it (the first step of each
+    /// [`World::steps`] call; the others drift within `pairs`).
     pub integrate: Duration,
     /// Neighbour-list rebuilds (binning, sorting, pair build, history carry).
     pub neighbour: Duration,
@@ -303,6 +307,9 @@ pub struct World {
     /// Fewest particles per work chunk of a parallel force sweep (512; tests lower it to
     /// cut small worlds into several chunks).
     chunk_min: usize,
+    /// Inside [`World::steps`] only: the last force sweep already did the next step's
+    /// first half kick and drift, to this largest displacement² since the last rebuild.
+    ahead: Option<f64>,
 }
 
 /// The first half kick and the drift of one particle (a method marked for inlining: the
@@ -350,12 +357,19 @@ struct Sweep<'a> {
     g: V3,
     half_dt: f64,
     kick: bool,
+    /// Whether each particle, once swept, also takes the next step's first half kick and
+    /// drift ([`World::steps`]); needs `kick`.
+    drift: bool,
+    dt: f64,
+    /// Positions at the last rebuild (for the displacement the drift returns).
+    xb: &'a [V3],
     material: &'a [u16],
     body: &'a [u32],
     radius: &'a [f64],
     mass: &'a [f64],
     inertia: &'a [f64],
-    pos: &'a [V3],
+    /// Written only by the drift, each particle by the task that swept it.
+    pos: SyncPtr<V3>,
     vel: SyncPtr<V3>,
     omega: SyncPtr<V3>,
     force: SyncPtr<V3>,
@@ -383,7 +397,7 @@ impl Sweep<'_> {
     /// task may access pair `k` or write particles i, j concurrently.
     #[inline(always)]
     unsafe fn pair(&self, k: usize, i: usize, j: usize) -> Option<PairForce> {
-        let d = *self.pos.get_unchecked(i) - *self.pos.get_unchecked(j);
+        let d = *self.pos.0.add(i) - *self.pos.0.add(j);
         let (ri, rj) = (*self.radius.get_unchecked(i), *self.radius.get_unchecked(j));
         let dist2 = d.norm_squared();
         let sum_r = ri + rj;
@@ -443,7 +457,8 @@ impl Sweep<'_> {
     /// Sweep particles `s..e` (one chunk): gravity, incoming cross pairs `incoming`
     /// (indices into `cross`), then in slot order each particle's pairs, its walls and
     /// its second half kick. Pairs with j ≥ e take their result from `cross_force`.
-    /// `blocks`: the chunk's [`block_ends`] (for the batched sweep).
+    /// `blocks`: the chunk's [`block_ends`] (for the batched sweep). Returns the largest
+    /// displacement² of the drift (0 without [`Sweep::drift`]).
     ///
     /// # Safety
     /// Chunks must be disjoint, the cross pairs of the chunks evaluated beforehand, and
@@ -458,8 +473,9 @@ impl Sweep<'_> {
         incoming: &[u32],
         mut next_cross: usize,
         blocks: &[u32],
-    ) {
+    ) -> f64 {
         let (f, t) = (self.force.0, self.torque.0);
+        let mut mx = 0.0f64;
         for a in s..e {
             *f.add(a) = if self.body[a] == FREE { self.g * self.mass[a] } else { V3::zeros() };
             *t.add(a) = V3::zeros();
@@ -475,9 +491,9 @@ impl Sweep<'_> {
         }
         if !self.batch {
             for a in s..e {
-                self.particle_scalar(a, e, cross, cross_force, &mut next_cross);
+                mx = mx.max(self.particle_scalar(a, e, cross, cross_force, &mut next_cross));
             }
-            return;
+            return mx;
         }
         // Blocks of particles whose pairs fit the scratch. For each block: list its active
         // pairs in list order (touching or established; cross pairs active in pass 1),
@@ -495,7 +511,7 @@ impl Sweep<'_> {
         for &end in blocks {
             if end & BLOCK_ALONE != 0 {
                 // One particle with more pairs than the scratch holds.
-                self.particle_scalar(a, e, cross, cross_force, &mut next_cross);
+                mx = mx.max(self.particle_scalar(a, e, cross, cross_force, &mut next_cross));
                 a += 1;
                 continue;
             }
@@ -569,10 +585,11 @@ impl Sweep<'_> {
                         *t.add(j) += o.torque_j;
                     }
                 }
-                self.walls_and_kick(q, fa, ta);
+                mx = mx.max(self.walls_and_kick(q, fa, ta));
             }
             a = b;
         }
+        mx
     }
 
     /// Evaluate the cross pairs `cross` (entries `lo..` of the plan's list) into their
@@ -620,7 +637,8 @@ impl Sweep<'_> {
     }
 
     /// Particle a's pairs in list order (each evaluated by the scalar law, cross pairs
-    /// taken from `cross_force` at `next_cross`), its walls and its second half kick.
+    /// taken from `cross_force` at `next_cross`), its walls and its second half kick (and
+    /// drift: returns [`Sweep::walls_and_kick`]'s displacement²).
     ///
     /// # Safety
     /// As [`Sweep::chunk`], for a particle of the chunk ending at `e`.
@@ -632,7 +650,7 @@ impl Sweep<'_> {
         cross: &[(u32, u32)],
         cross_force: &[PairForce],
         next_cross: &mut usize,
-    ) {
+    ) -> f64 {
         let (f, t) = (self.force.0, self.torque.0);
         let (mut fa, mut ta) = (*f.add(a), *t.add(a));
         for k in *self.first.get_unchecked(a) as usize..*self.first.get_unchecked(a + 1) as usize {
@@ -654,7 +672,7 @@ impl Sweep<'_> {
                 *t.add(j) += o.torque_j;
             }
         }
-        self.walls_and_kick(a, fa, ta);
+        self.walls_and_kick(a, fa, ta)
     }
 
     /// Whether pair k = (i, j) is evaluated at all: touching or established
@@ -664,7 +682,7 @@ impl Sweep<'_> {
     /// As [`Sweep::pair`].
     #[inline(always)]
     unsafe fn touching(&self, k: usize, i: usize, j: usize) -> bool {
-        let d = *self.pos.get_unchecked(i) - *self.pos.get_unchecked(j);
+        let d = *self.pos.0.add(i) - *self.pos.0.add(j);
         let sum_r = *self.radius.get_unchecked(i) + *self.radius.get_unchecked(j);
         // `|`, not `||`: no branch on the outcome.
         (d.norm_squared() < sum_r * sum_r) | *self.bonded.0.add(k)
@@ -678,7 +696,7 @@ impl Sweep<'_> {
     /// Raw views for the batched kernel.
     fn pair_data(&self) -> PairData {
         PairData {
-            pos: self.pos.as_ptr(),
+            pos: self.pos.0,
             radius: self.radius.as_ptr(),
             vel: self.vel.0,
             omega: self.omega.0,
@@ -692,13 +710,15 @@ impl Sweep<'_> {
     }
 
     /// Add particle a's wall contacts (in wall order) to its pair force `fi`, torque
-    /// `ti`, store them, and take the second half kick.
+    /// `ti`, store them, and take the second half kick; with `drift`, then the next
+    /// step's first half kick and drift too ([`KickDrift::apply`]'s operations), returning
+    /// |x − x_build|² (else 0).
     ///
     /// # Safety
     /// Only the task owning particle a may call this, after all its pairs.
     #[inline(always)]
-    unsafe fn walls_and_kick(&self, a: usize, mut fi: V3, mut ti: V3) {
-        let (x, r, m) = (&self.pos[a], self.radius[a], self.mass[a]);
+    unsafe fn walls_and_kick(&self, a: usize, mut fi: V3, mut ti: V3) -> f64 {
+        let (x, r, m) = (&*self.pos.0.add(a), self.radius[a], self.mass[a]);
         let v = self.vel.0.add(a);
         let w = self.omega.0.add(a);
         for en in self.wfirst[a] as usize..self.wfirst[a + 1] as usize {
@@ -750,9 +770,20 @@ impl Sweep<'_> {
         *self.force.0.add(a) = fi;
         *self.torque.0.add(a) = ti;
         if self.kick && self.body[a] == FREE {
-            *v += fi * (self.half_dt / m);
-            *w += ti * (self.half_dt / self.inertia[a]);
+            let (kv, kw) = (self.half_dt / m, self.half_dt / self.inertia[a]);
+            *v += fi * kv;
+            *w += ti * kw;
+            if self.drift {
+                // Particle a is never read again in this pass (its pairs with later slots are
+                // done, earlier slots' pairs with it too, and cross pairs in pass 1).
+                *v += fi * kv;
+                *w += ti * kw;
+                let x = self.pos.0.add(a);
+                *x += *v * self.dt;
+                return (*x - *self.xb.get_unchecked(a)).norm_squared();
+            }
         }
+        0.0
     }
 }
 
@@ -823,6 +854,7 @@ impl World {
             team_size: None,
             batched_pairs: true,
             chunk_min: 512,
+            ahead: None,
             params,
         };
         let (t_r, limit) = w.dt_limit();
@@ -835,7 +867,7 @@ impl World {
             });
         }
         w.rebuild(None);
-        w.compute_forces(false, None);
+        w.compute_forces(false, false, None);
         // Reference speed for the blow-up detector.
         let p = &w.particles;
         let v0 = p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
@@ -1318,10 +1350,13 @@ impl World {
     }
 
     /// The force sweep (pairs, walls, gravity; see the module doc); with `kick`, the
-    /// second half kick too. With a `team`, its members share the passes (one team job:
-    /// cross pairs split evenly, a barrier, then chunk m to member m); otherwise
-    /// rayon does (or the calling thread alone, when serial).
-    fn compute_forces(&mut self, kick: bool, team: Option<&Team>) {
+    /// second half kick too; with `drift` (and `kick`), the next step's first half kick
+    /// and drift as well, returning the largest displacement² since the last rebuild
+    /// (else `None`). With a `team`, its members share the passes (one team job: cross
+    /// pairs split evenly, a barrier, then chunk m to member m); otherwise rayon does (or
+    /// the calling thread alone, when serial).
+    fn compute_forces(&mut self, kick: bool, drift: bool, team: Option<&Team>) -> Option<f64> {
+        debug_assert!(kick || !drift);
         let t0 = Instant::now();
         let threads = match team {
             Some(t) => t.size(),
@@ -1357,12 +1392,15 @@ impl World {
             g: self.params.gravity,
             half_dt: 0.5 * self.params.dt,
             kick,
+            drift,
+            dt: self.params.dt,
+            xb: &self.x_build,
             material,
             body,
             radius,
             mass,
             inertia,
-            pos,
+            pos: SyncPtr(pos.as_mut_ptr()),
             vel: SyncPtr(vel.as_mut_ptr()),
             omega: SyncPtr(omega.as_mut_ptr()),
             force: SyncPtr(force.as_mut_ptr()),
@@ -1382,9 +1420,13 @@ impl World {
         };
         let plan = &mut self.plan;
         let nchunks = plan.bounds.len() - 1;
+        // The largest drift displacement² (max over non-negative, non-NaN values: their
+        // bit patterns order as the values, and max does not depend on the order).
+        let max_bits = AtomicU64::new(0.0f64.to_bits());
         if nchunks == 1 {
             // SAFETY: one chunk, no concurrency.
-            unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0, &plan.blocks) };
+            let mx = unsafe { sw.chunk(0, plan.bounds[1] as usize, &[], &[], &[], 0, &plan.blocks) };
+            max_bits.store(mx.to_bits(), Ordering::Relaxed);
         } else if let Some(team) = team {
             let ChunkPlan {
                 bounds,
@@ -1409,6 +1451,7 @@ impl World {
             let (cross_shares, chunks) = (Shares::even(nx, size, CROSS_BLOCK), Shares::even(nchunks, size, 1));
             team.run(&|m| {
                 let (fptr, spent) = (&fptr, &spent);
+                let mx = std::cell::Cell::new(0.0f64);
                 // 1. Cross pairs (each pair once, into its slot).
                 cross_shares.work(m, &|lo, hi| {
                     // SAFETY: each cross pair is evaluated by one member; the pass only
@@ -1427,10 +1470,14 @@ impl World {
                     // entries (and their own `spent` slot); each chunk is taken by one member.
                     unsafe {
                         let blk = &blocks[blocks_start[c] as usize..blocks_start[c + 1] as usize];
-                        sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize, blk);
+                        let d2 = sw.chunk(s, e, cross, cross_force, inc, cross_start[c] as usize, blk);
+                        mx.set(mx.get().max(d2));
                         *spent.0.add(c) += t.elapsed().as_nanos() as u64;
                     }
                 });
+                if drift {
+                    max_bits.fetch_max(mx.get().to_bits(), Ordering::Relaxed);
+                }
                 chunks.wait();
             });
         } else {
@@ -1455,7 +1502,8 @@ impl World {
                 // (and their own `spent` slot); cross pairs were evaluated in pass 1.
                 unsafe {
                     let blk = &plan.blocks[plan.blocks_start[c] as usize..plan.blocks_start[c + 1] as usize];
-                    sw.chunk(s, e, &plan.cross, &plan.force, inc, plan.cross_start[c] as usize, blk);
+                    let d2 = sw.chunk(s, e, &plan.cross, &plan.force, inc, plan.cross_start[c] as usize, blk);
+                    max_bits.fetch_max(d2.to_bits(), Ordering::Relaxed);
                     *spent.0.add(c) += t.elapsed().as_nanos() as u64;
                 }
             });
@@ -1472,6 +1520,7 @@ impl World {
             }
         }
         self.timings.gather += t1.elapsed();
+        drift.then(|| f64::from_bits(max_bits.into_inner()))
     }
 
     /// Advance one step.
@@ -1482,29 +1531,56 @@ impl World {
     /// calling thread taking part; called from inside a pool (worlds run as parallel
     /// tasks), on rayon. The results are the same bits in every case.
     pub fn step(&mut self) -> Result<(), BlowUp> {
+        self.steps(1)
+    }
+
+    /// Advance `n` steps, as `n` calls of [`World::step`] do, to the same bits.
+    ///
+    /// Faster: within the call, each particle takes the next step's first half kick and
+    /// drift in the force sweep, right after its second half kick (the same operations
+    /// in the same order), instead of in a pass of its own; so a step is one pass over
+    /// the particles and, with a team, one team job. Worlds with clumps step singly (the
+    /// bodies' kick sits between the two), as does a step with a blow-up check after it;
+    /// the world is never left mid-step between calls.
+    pub fn steps(&mut self, n: u64) -> Result<(), BlowUp> {
         let outside = rayon::current_thread_index().is_none();
         if outside && self.team_size == Some(1) {
-            par::serially(|| self.step_inner(None))
+            par::serially(|| self.steps_on(n, None))
         } else if par::serial() {
-            self.step_inner(None)
+            self.steps_on(n, None)
         } else if outside {
             let threads = self.team_size.unwrap_or_else(rayon::current_num_threads);
             if self.team.as_ref().map(Team::size) != Some(threads) {
                 self.team = Some(Team::new(threads));
             }
             let team = self.team.take();
-            let r = self.step_inner(team.as_ref());
+            let r = self.steps_on(n, team.as_ref());
             self.team = team;
             r
         } else {
-            // One hand-off to the pool per step (the passes inside then split their work
+            // One hand-off to the pool per call (the passes inside then split their work
             // from a worker thread) instead of one per parallel pass.
-            rayon::scope(|_| self.step_inner(None))
+            rayon::scope(|_| self.steps_on(n, None))
         }
     }
 
-    fn step_inner(&mut self, team: Option<&Team>) -> Result<(), BlowUp> {
+    /// [`World::steps`] on `team` (or rayon, or serially).
+    fn steps_on(&mut self, n: u64, team: Option<&Team>) -> Result<(), BlowUp> {
+        for s in 0..n {
+            let r = self.step_inner(team, s + 1 < n);
+            debug_assert!(self.ahead.is_none() || (r.is_ok() && s + 1 < n));
+            r?;
+        }
+        Ok(())
+    }
+
+    /// One step; with `fuse`, the force sweep also does the next step's first half kick
+    /// and drift where it may (recorded in `ahead`, which the next step then skips).
+    fn step_inner(&mut self, team: Option<&Team>, fuse: bool) -> Result<(), BlowUp> {
         let t0 = Instant::now();
+        if let Some(max_d2) = self.ahead.take() {
+            return self.step_forces(team, fuse, max_d2);
+        }
         let dt = self.params.dt;
         let half_dt = 0.5 * dt;
         let Particles { body, mass, inertia, pos, vel, omega, force, torque, .. } = &mut self.particles;
@@ -1562,6 +1638,14 @@ impl World {
             }
         }
         self.timings.integrate += t0.elapsed();
+        self.step_forces(team, fuse, max_d2)
+    }
+
+    /// The rest of a step once the particles have drifted `max_d2` (largest squared
+    /// displacement since the last rebuild): rebuild if needed, walls, forces with the
+    /// second half kick (and, with `fuse` where allowed, the next step's drift), check.
+    fn step_forces(&mut self, team: Option<&Team>, fuse: bool, max_d2: f64) -> Result<(), BlowUp> {
+        let dt = self.params.dt;
         // NaN positions make max_d2 NaN-free (max ignores NaN); the check below catches them.
         if max_d2 > 0.25 * self.skin * self.skin {
             match team {
@@ -1571,10 +1655,12 @@ impl World {
             }
         }
         self.update_walls(self.step + 1);
-        self.compute_forces(true, team);
+        let checks = self.params.check_every > 0 && (self.step + 1).is_multiple_of(self.params.check_every);
+        let drift = fuse && self.bodies.is_empty() && !checks;
+        self.ahead = self.compute_forces(true, drift, team);
         self.step += 1;
         self.time = self.step as f64 * dt;
-        if self.params.check_every > 0 && self.step.is_multiple_of(self.params.check_every) {
+        if checks {
             match team {
                 Some(_) => par::serially(|| self.check_with(team))?,
                 None => self.check()?,
@@ -1585,10 +1671,13 @@ impl World {
 
     /// Run `steps` steps, calling `progress(done, total)` every 1000 steps.
     pub fn run(&mut self, steps: u64, progress: &mut dyn FnMut(u64, u64)) -> Result<(), BlowUp> {
-        for s in 0..steps {
-            self.step()?;
-            if (s + 1).is_multiple_of(1000) {
-                progress(s + 1, steps);
+        let mut done = 0;
+        while done < steps {
+            let n = (steps - done).min(1000);
+            self.steps(n)?;
+            done += n;
+            if done.is_multiple_of(1000) {
+                progress(done, steps);
             }
         }
         self.check()
@@ -1932,12 +2021,24 @@ mod tests {
     }
 
     fn run(rolling: RollingModel, team: Option<usize>, pool: Option<usize>) -> (Vec<u64>, u64, usize) {
+        run_in(rolling, team, pool, &[1; 1200])
+    }
+
+    /// As [`run`], the 1200 steps taken as calls of [`World::steps`] of the given lengths.
+    fn run_in(
+        rolling: RollingModel,
+        team: Option<usize>,
+        pool: Option<usize>,
+        calls: &[u64],
+    ) -> (Vec<u64>, u64, usize) {
+        assert_eq!(calls.iter().sum::<u64>(), 1200);
         let go = || {
             let mut w = world(rolling);
             w.set_team_size(team);
             let mut contacts = 0;
-            for _ in 0..1200 {
-                w.step().unwrap();
+            for &n in calls {
+                w.steps(n).unwrap();
+                assert!(w.ahead.is_none(), "a call of steps must not leave the world mid-step");
             }
             w.for_each_contact(|_| contacts += 1);
             (bits(&w), w.rebuilds(), contacts)
@@ -1962,6 +2063,25 @@ mod tests {
             let (r, rb, _) = run(rolling, None, Some(2));
             assert_eq!(rb, rebuilds);
             assert!(r == serial, "rayon (2 threads) differs from the serial run ({rolling:?})");
+        }
+    }
+
+    /// Steps fused in one call of [`World::steps`] (each particle's drift in the force
+    /// sweep) give the bits of single steps, serially, on a team and on rayon, with
+    /// blow-up checks falling inside the calls.
+    #[test]
+    fn fused_steps_give_the_bits_of_single_steps() {
+        let calls = [1, 2, 7, 90, 500, 3, 597];
+        for rolling in [RollingModel::Cdt, RollingModel::Epsd { damping_ratio: 0.3 }] {
+            let (single, rebuilds, _) = run(rolling, Some(1), None);
+            for (team, pool) in [(Some(1), None), (Some(2), None), (None, Some(2))] {
+                let (f, rb, _) = run_in(rolling, team, pool, &calls);
+                assert_eq!(rb, rebuilds);
+                assert!(
+                    f == single,
+                    "fused steps (team {team:?}, pool {pool:?}) differ from single steps ({rolling:?})"
+                );
+            }
         }
     }
 

@@ -50,13 +50,18 @@ pub fn run_scene_file(path: &Path, out: &Path, quiet: bool) -> anyhow::Result<()
         w.write(world)?;
     }
     let pb = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(steps) };
-    for s in 1..=steps {
-        if let Err(e) = world.step() {
+    let mut s = 0;
+    while s < steps {
+        // Up to the next output, progress tick or the end, in one call (fused steps).
+        let next = [steps, (s / 1000 + 1) * 1000, if o.final_only { steps } else { (s / every + 1) * every }];
+        let n = next.into_iter().min().unwrap_or(steps) - s;
+        if let Err(e) = world.steps(n) {
             let msg = format!("{}: {e}", path.display());
             w.mark_incomplete(&msg)?;
             pb.abandon();
             anyhow::bail!("{msg}; outputs in {} are INCOMPLETE", out.display());
         }
+        s += n;
         if (!o.final_only && s.is_multiple_of(every)) || s == steps {
             if s == steps {
                 if let Err(e) = world.check() {

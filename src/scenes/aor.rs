@@ -438,17 +438,17 @@ fn run_cylinder(
     let table = contacts.interaction_table(materials.clone(), red.gamma_scale(mix.coarse_graining));
     let params = SimParams { dt, rolling: red.rolling(), ..SimParams::default() };
     let mut w = World::with_bodies(particles, bodies, walls, table, params)?;
-    for _ in 0..settle_steps {
-        w.step()?;
-    }
+    w.steps(settle_steps)?;
     let max_steps = (scene.max_time / dt).ceil() as u64;
     let min_steps = (scene.min_time / dt).ceil() as u64;
     let check = 200u64;
     let mut k = 0u64;
     let mut at_rest = false;
     while k < max_steps {
-        w.step()?;
-        k += 1;
+        // To the next rest check (or the end) in one call.
+        let n = (check - k % check).min(max_steps - k);
+        w.steps(n)?;
+        k += n;
         if k >= min_steps && k.is_multiple_of(check) && max_speed(&w) < scene.rest_speed {
             at_rest = true;
             break;

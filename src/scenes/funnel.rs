@@ -429,7 +429,9 @@ pub fn run_funnel(
     let check = 200u64;
     let mut at_rest = false;
     while w.step_count() < max_steps {
-        w.step()?;
+        // To the next rest check (or the end) in one call.
+        let k = w.step_count();
+        w.steps((check - k % check).min(max_steps - k))?;
         let k = w.step_count();
         if k >= min_steps && k.is_multiple_of(check) {
             let emptied = w.particles.pos.iter().all(|x| x.z < g.z_outlet);

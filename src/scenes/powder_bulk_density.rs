@@ -222,8 +222,10 @@ pub fn run_bulk_density(
     let mut at_rest = false;
     let mut k = 0u64;
     while k < max_steps {
-        w.step()?;
-        k += 1;
+        // To the next rest check (or the end) in one call.
+        let n = (200 - k % 200).min(max_steps - k);
+        w.steps(n)?;
+        k += n;
         if k >= min_steps && k.is_multiple_of(200) && max_speed(&w) < scene.rest_speed && in_funnel(&w) == 0 {
             at_rest = true;
             break;

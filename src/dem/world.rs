@@ -2013,11 +2013,17 @@ mod tests {
         let mut slots = Vec::new();
         w.slots_by_id(&mut slots);
         let p = &w.particles;
-        slots
+        let mut b: Vec<u64> = slots
             .iter()
             .flat_map(|&s| [p.pos[s], p.vel[s], p.omega[s], p.force[s], p.torque[s]])
             .flat_map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
-            .collect()
+            .collect();
+        // The contact outputs too, sorted (their listing order follows the slots).
+        let mut rows = Vec::new();
+        w.for_each_contact(|c| rows.push([c.i as u64, c.overlap.to_bits(), c.fn_signed.to_bits(), c.ft.to_bits()]));
+        rows.sort_unstable();
+        b.extend(rows.into_iter().flatten());
+        b
     }
 
     fn run(rolling: RollingModel, team: Option<usize>, pool: Option<usize>) -> (Vec<u64>, u64, usize) {

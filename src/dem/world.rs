@@ -36,10 +36,11 @@
 //! them. Within one call of [`World::steps`] a step is a single pass and a single team
 //! job: each particle takes the next step's first half kick and drift in the force
 //! sweep, as soon as its own force is complete (nothing reads it again in that pass),
-//! with the same operations in the same order, so the bits are those of single steps. Every pass is cut into one share per member ([`super::team::Shares`]), each
-//! member doing its own share first: the slots of its chunk when integrating, its part
-//! of the cross pairs, then its chunk; so the same member touches the same particles and
-//! pairs at every step, and a late member's share is taken over by the others. Called
+//! with the same operations in the same order, so the bits are those of single steps.
+//! Every pass is cut into one share per member ([`super::team::Shares`]), each member
+//! doing its own share first: the slots of its chunk when integrating, its part of the
+//! cross pairs, then its chunk; so the same member touches the same particles and pairs
+//! at every step, and a late member's share is taken over by the others. Called
 //! from inside a rayon pool (worlds run as parallel tasks) the passes run on rayon.
 //!
 //! No allocation in the time loop once the buffers have grown (rebuilds reuse them).

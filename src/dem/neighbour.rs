@@ -17,7 +17,7 @@
 //!   list); in parallel it counts, takes a prefix sum and fills each particle's range.
 //! - Contact history (established contacts only) is saved before the re-sort, compressed
 //!   by the old lower slot, and found again through the re-sort's permutation: the new
-//!   pair (a, j) was the old pair (old_of[a], old_of[j]), looked up in the short saved
+//!   pair (a, j) was the old pair `(old_of[a], old_of[j])`, looked up in the short saved
 //!   row of the lower of the two (no keys, no sort, no binary search).
 
 use super::par;

@@ -81,7 +81,7 @@ pub struct Motion {
 /// One wall.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wall {
-    /// Geometry (current pose for moving walls; see [`Wall::update_pose`]).
+    /// Geometry (current pose for moving walls; see [`MovingWall::pose`]).
     pub shape: WallShape,
     /// Material index.
     pub material: u16,

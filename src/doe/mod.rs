@@ -2,9 +2,9 @@
 //! response-surface fits.
 //!
 //! - [`coding`]: factor ranges and the coding `X = (x - x0)/Δx` of Eq. 23, validated parameters.
-//! - [`plackett_burman`]: cyclic Plackett–Burman screening designs (N = 8, 12, 16, 20, 24),
+//! - [`mod@plackett_burman`]: cyclic Plackett–Burman screening designs (N = 8, 12, 16, 20, 24),
 //!   dummy columns, orthogonality checks, main-effect ANOVA with the dummies as error.
-//! - [`box_behnken`]: Box–Behnken designs for 3–5 factors with a configurable number of centre points.
+//! - [`mod@box_behnken`]: Box–Behnken designs for 3–5 factors with a configurable number of centre points.
 //! - [`params`]: validated parameter structs for the PB and BBD stages.
 //! - [`response_surface`]: full quadratic fit, backward elimination to a reduced model, the model
 //!   printed in coded and actual units (the forms of Eqs. 26 and 25), checked prediction.

@@ -34,7 +34,7 @@ pub enum Crossover {
     },
 }
 
-/// Every numeric knob of [`crate::ga::minimize`]. `None` fields take a value
+/// Every numeric knob of [`fn@crate::ga::minimize`]. `None` fields take a value
 /// that depends on the number of variables n (see each field).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

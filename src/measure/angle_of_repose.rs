@@ -31,9 +31,9 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AorParams {
-    /// Reference particle diameter d [m]. `None` (default): the mean diameter of the set.
+    /// Reference particle diameter d (m). `None` (default): the mean diameter of the set.
     pub diameter: Option<f64>,
-    /// Height of the floor [m]; every height is measured from it. Default 0.
+    /// Height of the floor (m); every height is measured from it. Default 0.
     pub floor_z: f64,
     /// Radial bin width, in d. Default 1.
     pub bin_width: f64,
@@ -50,7 +50,7 @@ pub struct AorParams {
     /// Half opening of each direction's wedge, in degrees (45: four quadrants centred on
     /// x+, y+, x−, y−). Default 45.
     pub direction_half_angle_deg: f64,
-    /// Heap axis (x, y) [m]. `None` (default): the centre of the particles above the base cut.
+    /// Heap axis (x, y) (m). `None` (default): the centre of the particles above the base cut.
     pub axis: Option<[f64; 2]>,
 }
 
@@ -126,7 +126,7 @@ impl Direction {
         }
     }
 
-    /// Azimuth of the direction about the heap axis [rad].
+    /// Azimuth of the direction about the heap axis (rad).
     pub fn azimuth(self) -> f64 {
         match self {
             Direction::XPlus => 0.0,
@@ -140,9 +140,9 @@ impl Direction {
 /// The sector-averaged surface height h(r) of a heap (or of one wedge of it).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RadialProfile {
-    /// Bin centres r [m] from the heap axis.
+    /// Bin centres r (m) from the heap axis.
     pub r: Vec<f64>,
-    /// Surface height above the floor [m], mean over the bin's sectors.
+    /// Surface height above the floor (m), mean over the bin's sectors.
     pub h: Vec<f64>,
     /// Number of azimuthal sectors of each bin.
     pub sectors: Vec<usize>,
@@ -151,29 +151,29 @@ pub struct RadialProfile {
 /// A straight-line fit h = intercept + slope·r over the fit window of a profile.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LineFit {
-    /// Angle of repose atan(−slope) [deg].
+    /// Angle of repose atan(−slope) (deg).
     pub angle_deg: f64,
-    /// The angle at slope ∓ one standard error [deg] (low, high).
+    /// The angle at slope ∓ one standard error (deg) (low, high).
     pub angle_deg_1se: [f64; 2],
     /// Fitted slope dh/dr (negative for a heap).
     pub slope: f64,
     /// Standard error of the slope.
     pub slope_se: f64,
-    /// Fitted height at the axis [m].
+    /// Fitted height at the axis (m).
     pub intercept: f64,
     /// Coefficient of determination of the fit.
     pub r2: f64,
-    /// First bin centre in the window [m].
+    /// First bin centre in the window (m).
     pub r_from: f64,
-    /// Last bin centre in the window [m].
+    /// Last bin centre in the window (m).
     pub r_to: f64,
     /// Number of bins in the window.
     pub n_bins: usize,
-    /// Heap height H: the profile's maximum [m].
+    /// Heap height H: the profile's maximum (m).
     pub h_max: f64,
-    /// Base cut used [m].
+    /// Base cut used (m).
     pub h_lo: f64,
-    /// Top-cap cut used [m].
+    /// Top-cap cut used (m).
     pub h_hi: f64,
 }
 
@@ -191,15 +191,15 @@ pub struct DirectionReading {
 /// Everything the angle-of-repose reading produces.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AorReading {
-    /// Reference diameter used [m].
+    /// Reference diameter used (m).
     pub diameter: f64,
-    /// Heap axis (x, y) [m].
+    /// Heap axis (x, y) (m).
     pub centre: [f64; 2],
     /// Particles in the set.
     pub n_particles: usize,
     /// Particles whose top is above the base cut.
     pub n_heap: usize,
-    /// Highest particle top above the floor [m].
+    /// Highest particle top above the floor (m).
     pub max_top: f64,
     /// All-round profile.
     pub profile: RadialProfile,
@@ -207,9 +207,9 @@ pub struct AorReading {
     pub overall: LineFit,
     /// Readings in x+, x−, y+, y− (paper's Table 12 columns).
     pub directions: Vec<DirectionReading>,
-    /// Mean of the directions that could be fitted [deg] (Table 12 "Average").
+    /// Mean of the directions that could be fitted (deg) (Table 12 "Average").
     pub direction_mean_deg: f64,
-    /// Population standard deviation of those directions [deg].
+    /// Population standard deviation of those directions (deg).
     pub direction_std_deg: f64,
 }
 

@@ -26,18 +26,18 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CylinderRegion {
-    /// Axis position (x, y) [m].
+    /// Axis position (x, y) (m).
     pub centre: [f64; 2],
-    /// Inner radius [m].
+    /// Inner radius (m).
     pub radius: f64,
-    /// Bottom height [m].
+    /// Bottom height (m).
     pub z_bottom: f64,
-    /// Rim height (strike-off level) [m].
+    /// Rim height (strike-off level) (m).
     pub z_top: f64,
 }
 
 impl CylinderRegion {
-    /// Volume of the region [m³].
+    /// Volume of the region (m³).
     pub fn volume(&self) -> f64 {
         PI * self.radius * self.radius * (self.z_top - self.z_bottom)
     }
@@ -92,23 +92,23 @@ impl Validate for BulkDensityParams {
 /// The bulk-density reading.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BulkDensityReading {
-    /// Cup volume [m³].
+    /// Cup volume (m³).
     pub region_volume: f64,
     /// Particles kept after strike-off.
     pub kept: usize,
-    /// Total mass of the kept particles [kg].
+    /// Total mass of the kept particles (kg).
     pub kept_mass: f64,
-    /// Solid volume inside the cup of every particle not struck off [m³] (exact cuts).
+    /// Solid volume inside the cup of every particle not struck off (m³) (exact cuts).
     pub solid_volume: f64,
     /// solid_volume / region_volume.
     pub packing_fraction: f64,
-    /// kept_mass / region_volume [kg/m³] (what weighing the cup gives).
+    /// kept_mass / region_volume (kg/m³) (what weighing the cup gives).
     pub mass_bulk_density: f64,
-    /// Σ ρᵢ V(sphereᵢ ∩ cup) / region_volume [kg/m³].
+    /// Σ ρᵢ V(sphereᵢ ∩ cup) / region_volume (kg/m³).
     pub volume_bulk_density: f64,
 }
 
-/// Bulk density of spheres (`positions`, `radii`, material `densities` [kg/m³], one per
+/// Bulk density of spheres (`positions`, `radii`, material `densities` (kg/m³), one per
 /// particle) in the cup `region` after strike-off.
 pub fn bulk_density(
     positions: &[[f64; 3]],

@@ -4,13 +4,13 @@
 //! Nothing here knows about stages, files or scenes: a stage or a benchmark reads the
 //! particles, calls these functions and writes the readings.
 //!
-//! - [`angle_of_repose`]: the heap slope read the way `bench/liggghts/aor_from_dump.py`
+//! - [`mod@angle_of_repose`]: the heap slope read the way `bench/liggghts/aor_from_dump.py`
 //!   reads it (sector-averaged radial profile of the highest particle tops, straight-line
 //!   fit between the base layer and the top cap), plus the paper's Table 12 reading in the
 //!   four directions x+, x−, y+, y−.
-//! - [`bulk_density`]: solid volume and mass of the particles left in a cylindrical cup
+//! - [`mod@bulk_density`]: solid volume and mass of the particles left in a cylindrical cup
 //!   after strike-off, divided by the cup volume (the paper's Section 3.1(3)).
-//! - [`surface_profile`]: the height of the deposited layer along a cross-section and its
+//! - [`mod@surface_profile`]: the height of the deposited layer along a cross-section and its
 //!   standard deviation (the paper's Table 13 statistic).
 //! - [`packing_profile`]: the solid fraction of a layer as a function of height.
 //! - [`sphere_volume`]: exact volumes of a sphere cut by planes and by a vertical cylinder.
@@ -54,7 +54,7 @@ pub enum MeasureError {
     /// No particle top is above the base cut: there is no heap.
     #[error("no particle top above the base cut {base_cut} m: no heap")]
     NoHeap {
-        /// The base cut height above the floor [m].
+        /// The base cut height above the floor (m).
         base_cut: f64,
     },
     /// The fit window between the base layer and the top cap has fewer than 3 bins.

@@ -15,14 +15,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct XyWindow {
-    /// x range [m] (min, max).
+    /// x range (m) (min, max).
     pub x: [f64; 2],
-    /// y range [m] (min, max).
+    /// y range (m) (min, max).
     pub y: [f64; 2],
 }
 
 impl XyWindow {
-    /// Area of the window [m²].
+    /// Area of the window (m²).
     pub fn area(&self) -> f64 {
         (self.x[1] - self.x[0]) * (self.y[1] - self.y[0])
     }
@@ -36,11 +36,11 @@ impl XyWindow {
 /// Solid fraction per horizontal slab.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PackingProfile {
-    /// Slab centre heights [m].
+    /// Slab centre heights (m).
     pub z: Vec<f64>,
     /// Solid fraction of each slab.
     pub fraction: Vec<f64>,
-    /// Slab thickness [m].
+    /// Slab thickness (m).
     pub dz: f64,
 }
 

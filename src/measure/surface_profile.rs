@@ -15,14 +15,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CrossSection {
-    /// Start point (x, y) [m].
+    /// Start point (x, y) (m).
     pub start: [f64; 2],
-    /// End point (x, y) [m].
+    /// End point (x, y) (m).
     pub end: [f64; 2],
 }
 
 impl CrossSection {
-    /// Length of the line [m].
+    /// Length of the line (m).
     pub fn length(&self) -> f64 {
         (self.end[0] - self.start[0]).hypot(self.end[1] - self.start[1])
     }
@@ -32,9 +32,9 @@ impl CrossSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SurfaceProfileParams {
-    /// Grid spacing along the line [m]. Choose well below the smallest particle radius.
+    /// Grid spacing along the line (m). Choose well below the smallest particle radius.
     pub spacing: f64,
-    /// Height reported where no particle covers a grid point (the substrate / groove bottom) [m].
+    /// Height reported where no particle covers a grid point (the substrate / groove bottom) (m).
     pub floor_z: f64,
 }
 
@@ -51,9 +51,9 @@ impl Validate for SurfaceProfileParams {
 /// Heights along the section.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SurfaceProfile {
-    /// Distance of each grid point from the start [m].
+    /// Distance of each grid point from the start (m).
     pub s: Vec<f64>,
-    /// Surface height at each grid point [m].
+    /// Surface height at each grid point (m).
     pub height: Vec<f64>,
     /// Whether a particle covers the grid point (false: floor height reported).
     pub covered: Vec<bool>,
@@ -64,11 +64,11 @@ pub struct SurfaceProfile {
 pub struct ProfileRoughness {
     /// Number of points.
     pub n: usize,
-    /// Mean height [m].
+    /// Mean height (m).
     pub mean: f64,
-    /// Population standard deviation about the mean [m] (the Table 13 statistic).
+    /// Population standard deviation about the mean (m) (the Table 13 statistic).
     pub std: f64,
-    /// Population standard deviation about the least-squares line h = a + b s [m]
+    /// Population standard deviation about the least-squares line h = a + b s (m)
     /// (removes a tilt of the layer).
     pub std_detrended: f64,
 }

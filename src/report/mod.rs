@@ -7,7 +7,7 @@
 //! - [`bundle`]: what one upstream stage contributes ([`StageBundle`]), read
 //!   leniently from its outputs (a malformed file becomes a visible problem,
 //!   never a crash), and the dependency order of the bundles.
-//! - [`format`]: number formatting, HTML escaping, base64 and SVG inlining.
+//! - [`mod@format`]: number formatting, HTML escaping, base64 and SVG inlining.
 //! - [`html`]: the HTML page.
 //! - [`markdown`]: the Markdown twin.
 //!

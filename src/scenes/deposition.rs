@@ -331,9 +331,9 @@ pub struct DepositionScene {
 /// The final state of a deposition run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DepositionResult {
-    /// Sphere centres [m] (clump members included).
+    /// Sphere centres (m) (clump members included).
     pub positions: Vec<[f64; 3]>,
-    /// Sphere radii [m].
+    /// Sphere radii (m).
     pub radii: Vec<f64>,
     /// Material of each sphere.
     pub material: Vec<u16>,

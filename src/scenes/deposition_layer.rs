@@ -2,7 +2,7 @@
 //! groove (paper Fig. 7(d), Fig. 12), its standard deviation (Table 13), and the
 //! layer's packing fraction against depth.
 //!
-//! The contour is [`crate::measure::surface_profile`] (the highest sphere surface
+//! The contour is [`fn@crate::measure::surface_profile`] (the highest sphere surface
 //! above each point of the line, the groove bottom where nothing covers it). The
 //! sections run along the spreading direction x over the groove, shortened by
 //! `section_margin_mm` at each groove end, at `sections` positions in y spread evenly

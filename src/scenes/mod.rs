@@ -1,7 +1,7 @@
 //! DEM scenes: the TOML scene format run by `repro scene` (documented in
 //! `docs/scene.md`) and the built-in experiments.
 //!
-//! - [`format`]: the serde structures of a scene file (version 1);
+//! - [`mod@format`]: the serde structures of a scene file (version 1);
 //! - [`assemble`]: validation and construction of the [`crate::dem::World`];
 //! - [`output`]: CSV, VTK and ParaView series writers;
 //! - [`tilting_plane`]: the built-in tilting-plane friction experiment;

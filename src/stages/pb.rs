@@ -36,7 +36,7 @@ pub struct PbParams {
     pub aor_tolerance: f64,
     /// Relative tolerance of the Table 7 F- and p-values.
     pub anova_tolerance: f64,
-    /// Table 1 solids (pipeline.toml [materials]).
+    /// Table 1 solids (pipeline.toml `[materials]`).
     pub materials: Solids,
 }
 

@@ -2,7 +2,7 @@
 //!
 //! - [`terms`]: polynomial model terms (intercept, main effects, interactions, squares) and their design matrix.
 //! - [`least_squares`]: rank-checked least squares by Householder QR (never the normal equations).
-//! - [`anova`]: Design-Expert style ANOVA with Type III (partial) sums of squares, R², adjusted and
+//! - [`mod@anova`]: Design-Expert style ANOVA with Type III (partial) sums of squares, R², adjusted and
 //!   predicted R² (PRESS), adequate precision, lack of fit and pure error.
 //! - [`fdist`]: F-distribution upper tail (statrs `FisherSnedecor::sf`).
 //! - [`elimination`]: backward elimination of insignificant terms, optionally hierarchical.

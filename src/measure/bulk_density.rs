@@ -98,11 +98,11 @@ pub struct BulkDensityReading {
     pub kept: usize,
     /// Total mass of the kept particles (kg).
     pub kept_mass: f64,
-    /// Solid volume inside the cup of every particle not struck off (m³) (exact cuts).
+    /// Solid volume inside the cup of every particle not struck off, m³ (exact cuts).
     pub solid_volume: f64,
     /// solid_volume / region_volume.
     pub packing_fraction: f64,
-    /// kept_mass / region_volume (kg/m³) (what weighing the cup gives).
+    /// kept_mass / region_volume, kg/m³ (what weighing the cup gives).
     pub mass_bulk_density: f64,
     /// Σ ρᵢ V(sphereᵢ ∩ cup) / region_volume (kg/m³).
     pub volume_bulk_density: f64,

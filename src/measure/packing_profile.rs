@@ -15,9 +15,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct XyWindow {
-    /// x range (m) (min, max).
+    /// x range, m (min, max).
     pub x: [f64; 2],
-    /// y range (m) (min, max).
+    /// y range, m (min, max).
     pub y: [f64; 2],
 }
 

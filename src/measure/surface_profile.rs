@@ -66,7 +66,7 @@ pub struct ProfileRoughness {
     pub n: usize,
     /// Mean height (m).
     pub mean: f64,
-    /// Population standard deviation about the mean (m) (the Table 13 statistic).
+    /// Population standard deviation about the mean, m (the Table 13 statistic).
     pub std: f64,
     /// Population standard deviation about the least-squares line h = a + b s (m)
     /// (removes a tilt of the layer).

@@ -331,7 +331,7 @@ pub struct DepositionScene {
 /// The final state of a deposition run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DepositionResult {
-    /// Sphere centres (m) (clump members included).
+    /// Sphere centres, m (clump members included).
     pub positions: Vec<[f64; 3]>,
     /// Sphere radii (m).
     pub radii: Vec<f64>,

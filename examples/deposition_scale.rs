@@ -60,13 +60,6 @@ fn main() -> anyhow::Result<()> {
         let e = std::env::var("DEPO_E").ok().and_then(|v| v.parse().ok()).unwrap_or(e0);
         PairContact { mu: r.mu, e, mu_r, gamma }
     };
-    let contacts = Contacts {
-        peek_peek: pr("PEEK-PEEK", g("peek_peek_rolling"), g("peek_peek_surface_energy")),
-        peek_cf: pr("CF-PEEK", g("peek_cf_rolling"), g("peek_cf_surface_energy")),
-        cf_cf: pr("CF-CF", g("cf_cf_rolling"), g("cf_cf_surface_energy")),
-        peek_glass: pr("PEEK-glass", g("peek_glass_rolling"), 0.0),
-        cf_glass: pr("CF-glass", g("cf_glass_rolling"), 0.0),
-    };
     let m = |n: &str, e: f64, nu: f64, rho: f64| repro::dem::Material {
         name: n.into(),
         density: rho,
@@ -81,6 +74,15 @@ fn main() -> anyhow::Result<()> {
     };
     let peek = repro::artifacts::psd_samples::read(&psd.join("peek_samples.csv"))?;
     let cfl = repro::artifacts::psd_samples::read(&psd.join("cf_samples.csv"))?;
+    let contacts = Contacts {
+        peek_peek: pr("PEEK-PEEK", g("peek_peek_rolling"), g("peek_peek_surface_energy")),
+        peek_cf: pr("CF-PEEK", g("peek_cf_rolling"), g("peek_cf_surface_energy")),
+        cf_cf: pr("CF-CF", g("cf_cf_rolling"), g("cf_cf_surface_energy")),
+        peek_glass: pr("PEEK-glass", g("peek_glass_rolling"), 0.0),
+        cf_glass: pr("CF-glass", g("cf_glass_rolling"), 0.0),
+        // Table 10's surface energies, as given (real grains, real sizes)
+        bond: dep::own_bond_reference(&scene, &solids, &peek),
+    };
     let powder = Powder { name: format!("cf{cf}"), cf_mass_fraction: cf };
     let t0 = Instant::now();
     let sc = dep::build(&scene, &solids, &contacts, &powder, &peek, &cfl, seed)?;

@@ -1,7 +1,8 @@
 //! `contacts.json` of the deposition stage: the pair coefficients it ran with, where each
-//! came from, and the surface-energy scaling of its reduced stiffness.
+//! came from, and the Bond numbers its surface energies keep ([`crate::scenes::bond`]).
 
 use super::{f64_or_nan, read_json, write_sorted_json};
+use crate::scenes::bond::BondReference;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -21,12 +22,11 @@ pub struct DepositionContacts {
     pub e_source: String,
     /// Why the glass pairs have no surface energy.
     pub glass_surface_energy: String,
-    /// The stiffness reduction of the scene.
-    #[serde(deserialize_with = "f64_or_nan")]
-    pub youngs_scale: f64,
-    /// The factor applied to every surface energy for that reduction.
-    #[serde(deserialize_with = "f64_or_nan")]
-    pub surface_energy_factor: f64,
+    /// The Bond numbers per J/m² of calibrated surface energy the powder pairs keep
+    /// (those of the scene the surface energies were calibrated in).
+    pub bond_reference: BondReference,
+    /// Which scene `bond_reference` is that of.
+    pub bond_reference_source: String,
     /// The coefficients per pair label (`PEEK-PEEK`, `CF-PEEK`, `CF-CF`, `PEEK-glass`, `CF-glass`).
     pub pairs: BTreeMap<String, PairContacts>,
 }
@@ -46,9 +46,13 @@ pub struct PairContacts {
     /// Surface energy, J/m².
     #[serde(deserialize_with = "f64_or_nan")]
     pub surface_energy: f64,
-    /// The surface energy the reduced-stiffness scene uses, J/m².
+    /// The surface energy the stage's scene uses (its reference Bond number at its own
+    /// grain sizes), J/m².
     #[serde(deserialize_with = "f64_or_nan")]
     pub surface_energy_simulated: f64,
+    /// The pair's Bond number in the stage's scene (powder pairs; 0 for the glass pairs).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub bond_number: f64,
 }
 
 impl DepositionContacts {

@@ -8,6 +8,7 @@ use crate::artifacts::psd_samples;
 use crate::error::{check_positive, FieldError, Validate};
 use crate::measure::AorParams;
 use crate::scenes::aor::{AorScene, DemReduction, PowderModel, Solids};
+use crate::scenes::bond::BondReference;
 use crate::scenes::contact_table::{pair_label, parse_pair, ContactTable, Phase, PAIRS};
 use crate::scenes::powder_mix::{MixScaling, Powder};
 use serde::{Deserialize, Serialize};
@@ -98,6 +99,12 @@ impl ModelFile {
             .filter_map(|p| self.inputs.e.get(pair_label(*p)))
             .map(|&e| crate::dem::timestep::damped_step_factor(e.clamp(1e-6, 1.0)))
             .fold(1.0, f64::min)
+    }
+
+    /// The Bond numbers the calibration scene gives the powder pairs, per J/m² of the
+    /// calibrated surface energy: what every other scene keeps ([`crate::scenes::bond`]).
+    pub fn bond_reference(&self) -> BondReference {
+        crate::scenes::powder_model::bond_reference(&self.model.reduction, &self.model.mix, &self.powder(0.0))
     }
 
     /// The powder at CF mass fraction `w`.

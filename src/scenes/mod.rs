@@ -8,6 +8,7 @@
 //! - [`deposition`]: blade deposition of a powder layer over a groove (Section 3.2);
 //! - [`powder_model`]: the simulated powder, one value every powder scene takes;
 //! - [`air`]: still air, the drag a pour or the deposition can run in;
+//! - [`bond`]: the granular Bond number and the rule that keeps it from scene to scene;
 //! - [`aor`], [`funnel`], [`factory`]: the angle-of-repose scenes (ISO 4324 funnel, the
 //!   factory pour, lifting cylinder), on a [`rough_base`] by default, read into a
 //!   [`heap`];
@@ -15,6 +16,7 @@
 pub mod air;
 pub mod aor;
 pub mod assemble;
+pub mod bond;
 pub mod contact_table;
 pub mod deposition;
 pub mod factory;

@@ -8,8 +8,9 @@
 //! [`super::heap`] (their result), never on each other in a circle.
 
 pub use super::air::Air;
+use super::bond::{BondReference, RepresentativeSphere, SceneSpheres};
 use super::contact_table::ContactTable;
-use super::powder_mix::{draw_grains, peek_median_diameter, Grain, MixScaling, Powder};
+use super::powder_mix::{draw_grains, peek_diameters, peek_median_diameter, Grain, MixScaling, Powder};
 use crate::dem::material::{InteractionTable, Material};
 use crate::dem::params::AirDrag;
 use crate::dem::timestep::stable_step;
@@ -142,6 +143,25 @@ impl DemReduction {
     }
 }
 
+/// The representative spheres of the scenes of `powder` reduced by `mix`
+/// ([`super::bond`]): PEEK at the D50v of the scaled PEEK sizes within the cut-offs, CF
+/// at a fibre member sphere (diameter k·m·d_f).
+pub fn scene_spheres(mix: &MixScaling, powder: &Powder) -> SceneSpheres {
+    let fibre_diameter = 1e-6 * mix.cf_fibre_diameter_um * mix.coarse_graining * mix.cf_extra_coarse_graining;
+    SceneSpheres {
+        peek: RepresentativeSphere::volume_median(&peek_diameters(powder, mix), powder.peek_density),
+        cf: RepresentativeSphere { radius: 0.5 * fibre_diameter, density: powder.cf_density },
+    }
+}
+
+/// The Bond numbers the scenes of `powder` under `reduction` and `mix` give the powder
+/// pairs, per J/m² of the calibrated surface energy: the reference every other scene
+/// keeps ([`super::bond`]).
+pub fn bond_reference(reduction: &DemReduction, mix: &MixScaling, powder: &Powder) -> BondReference {
+    let factor = reduction.gamma_scale(mix.coarse_graining);
+    BondReference::of_scene(&scene_spheres(mix, powder), factor, SimParams::default().gravity.norm())
+}
+
 /// The simulated powder: solids, samples and blend, contacts, and its reductions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PowderModel {
@@ -181,6 +201,12 @@ impl PowderModel {
     /// The factor on every surface energy, s^q k^p.
     pub fn gamma_scale(&self) -> f64 {
         self.reduction.gamma_scale(self.mix.coarse_graining)
+    }
+
+    /// The Bond numbers this model's scenes give the powder pairs, per J/m² of the
+    /// calibrated surface energy ([`bond_reference`]).
+    pub fn bond_reference(&self) -> BondReference {
+        bond_reference(&self.reduction, &self.mix, &self.powder)
     }
 
     /// The engine's table of [PEEK, CF, glass] with the scaled surface energies.

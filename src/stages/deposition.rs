@@ -16,12 +16,14 @@
 //! `fig13_std.svg`, `packing_profile.svg`, `verify.json`.
 
 use crate::artifacts::{psd_samples, ContactFactors, DepositionContacts, GaChoice, PairContacts};
+use crate::calibration::model::ModelFile;
 use crate::error::{check_closed, check_positive, FieldError, InputError, Validate};
 use crate::limits::CostEstimate;
 use crate::materials::Elastic;
 use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{CheckContext, StageContext, TypedStage};
 use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel, Series, SeriesStyle, XyChart};
+use crate::scenes::bond::{bond_number, PowderPair};
 use crate::scenes::deposition::layer::{self, LayerParams};
 use crate::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids};
 use serde::Deserialize;
@@ -249,6 +251,18 @@ impl TypedStage for Deposition {
         "materials.rs",
         "scenes/deposition",
         "scenes/air.rs",
+        "scenes/bond.rs",
+        "scenes/powder_model.rs",
+        "scenes/powder_mix.rs",
+        "calibration/model.rs",
+        "scenes/aor.rs",
+        "scenes/contact_table.rs",
+        "scenes/factory.rs",
+        "scenes/funnel.rs",
+        "scenes/heap.rs",
+        "scenes/rough_base.rs",
+        "measure/angle_of_repose.rs",
+        "measure/continuum_cone.rs",
         "dem",
         "measure/surface_profile.rs",
         "measure/packing_profile.rs",
@@ -313,27 +327,52 @@ impl TypedStage for Deposition {
         let pc = |pair: &str, mu_r: f64, gamma: f64| -> anyhow::Result<PairContact> {
             Ok(PairContact { mu: mu_of(pair)?, e: e_of(pair)?, mu_r, gamma })
         };
+        let solids = Solids {
+            peek: solid("peek", &prm.materials["peek"]),
+            cf: solid("cf", &prm.materials["cf"]),
+            glass: solid("glass", &prm.materials["glass"]),
+        };
+        // The Bond numbers the surface energies keep (crate::scenes::bond): the
+        // calibration scene's for our own calibration; Table 10's are real surface
+        // energies of real-sized grains, so this scene's own at γ as given.
+        let (bond, bond_source) = match prm.contacts_source {
+            ContactsSource::Ga => (
+                ModelFile::read(&ctx.input("ga", "model.json")?)?.bond_reference(),
+                "the calibration's AOR scene (ga/model.json)",
+            ),
+            ContactsSource::Table10 => (
+                dep::own_bond_reference(&prm.scene, &solids, &peek_d),
+                "this scene at the given surface energies (Table 10: real grains)",
+            ),
+        };
         let contacts = Contacts {
             peek_peek: pc("PEEK-PEEK", table.peek_peek_rolling, table.peek_peek_surface_energy)?,
             peek_cf: pc("CF-PEEK", table.peek_cf_rolling, table.peek_cf_surface_energy)?,
             cf_cf: pc("CF-CF", table.cf_cf_rolling, table.cf_cf_surface_energy)?,
             peek_glass: pc("PEEK-glass", table.peek_glass_rolling, 0.0)?,
             cf_glass: pc("CF-glass", table.cf_glass_rolling, 0.0)?,
+            bond,
         };
-        let solids = Solids {
-            peek: solid("peek", &prm.materials["peek"]),
-            cf: solid("cf", &prm.materials["cf"]),
-            glass: solid("glass", &prm.materials["glass"]),
-        };
-        let fac = dep::surface_energy_factor(prm.scene.surface_energy_rule, prm.scene.youngs_scale);
         // contacts.json
         {
-            let pair = |c: &PairContact| PairContacts {
-                mu: c.mu,
-                e: c.e,
-                rolling_friction: c.mu_r,
-                surface_energy: c.gamma,
-                surface_energy_simulated: c.gamma * fac,
+            let simulated = dep::simulated_surface_energies(&prm.scene, &solids, &contacts, &peek_d);
+            let spheres = dep::scene_spheres(&prm.scene, &solids, &peek_d);
+            let g = crate::dem::SimParams::default().gravity.norm();
+            let pair = |label: &str, c: &PairContact| {
+                let powder_pair = PowderPair::ALL.into_iter().find(|p| p.label() == label);
+                let gamma_sim = simulated.iter().find(|(p, _)| Some(*p) == powder_pair).map_or(c.gamma, |(_, g)| *g);
+                let bond_number = powder_pair.map_or(0.0, |p| {
+                    let (a, b) = spheres.of(p);
+                    bond_number(gamma_sim, a, b, g)
+                });
+                PairContacts {
+                    mu: c.mu,
+                    e: c.e,
+                    rolling_friction: c.mu_r,
+                    surface_energy: c.gamma,
+                    surface_energy_simulated: gamma_sim,
+                    bond_number,
+                }
             };
             DepositionContacts {
                 contacts_source: prm.contacts_source.label().into(),
@@ -346,8 +385,8 @@ impl TypedStage for Deposition {
                 }
                 .into(),
                 glass_surface_energy: "0 (no glass factor in the paper's Table 2)".into(),
-                youngs_scale: prm.scene.youngs_scale,
-                surface_energy_factor: fac,
+                bond_reference: bond,
+                bond_reference_source: bond_source.into(),
                 pairs: [
                     ("PEEK-PEEK", &contacts.peek_peek),
                     ("CF-PEEK", &contacts.peek_cf),
@@ -356,7 +395,7 @@ impl TypedStage for Deposition {
                     ("CF-glass", &contacts.cf_glass),
                 ]
                 .into_iter()
-                .map(|(label, c)| (label.to_string(), pair(c)))
+                .map(|(label, c)| (label.to_string(), pair(label, c)))
                 .collect(),
             }
             .write(&ctx.out("contacts.json")?)?;

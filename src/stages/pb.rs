@@ -88,6 +88,7 @@ impl TypedStage for Pb {
         "scenes/heap.rs",
         "scenes/powder_model.rs",
         "scenes/air.rs",
+        "scenes/bond.rs",
         "scenes/rough_base.rs",
         "scenes/powder_mix.rs",
         "scenes/contact_table.rs",

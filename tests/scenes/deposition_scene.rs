@@ -4,6 +4,7 @@
 //! fraction.
 
 use repro::dem::Material;
+use repro::scenes::bond::BondReference;
 use repro::scenes::deposition::layer::{read_layer, LayerParams, StrayRule};
 use repro::scenes::deposition::{self as dep, Contacts, DepositionParams, PairContact, Powder, Solids, CF};
 
@@ -31,9 +32,13 @@ fn solids() -> Solids {
     }
 }
 
-fn contacts() -> Contacts {
+/// The test pairs; their surface energies simulated at a tenth of the real grains' Bond
+/// numbers (a weakly cohesive powder) in the scene `p` builds from `peek_sizes_um`.
+fn contacts(p: &DepositionParams, peek_sizes_um: &[f64]) -> Contacts {
     let c = |mu, e, mu_r, gamma| PairContact { mu, e, mu_r, gamma };
+    let spheres = dep::scene_spheres(p, &solids(), peek_sizes_um);
     Contacts {
+        bond: BondReference::of_scene(&spheres, 0.1, 9.81),
         peek_peek: c(0.47, 0.5, 0.13, 0.005),
         peek_cf: c(0.47, 0.5, 0.16, 0.001),
         cf_cf: c(0.38, 0.5, 0.01, 0.001),
@@ -47,7 +52,7 @@ fn tiny_run_fills_the_groove_to_its_top() {
     let p = scene();
     let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect(); // 30–50 µm
     let powder = Powder { name: "PEEK".into(), cf_mass_fraction: 0.0 };
-    let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[40.0], 7).unwrap();
+    let sc = dep::build(&p, &solids(), &contacts(&p, &sizes), &powder, &sizes, &[40.0], 7).unwrap();
     let geom = sc.layer_geometry();
     let res = sc.run(&mut |_, _| {}).unwrap();
     let lp = LayerParams {
@@ -82,7 +87,7 @@ fn cf_charge_is_made_of_fibres_at_the_mass_fraction() {
     p.fibre_diameter_um = 10.0;
     p.fibre_min_length_um = 10.0;
     let powder = Powder { name: "PEEK/CF_30wt%".into(), cf_mass_fraction: 0.3 };
-    let sc = dep::build(&p, &solids(), &contacts(), &powder, &[40.0], &[30.0], 3).unwrap();
+    let sc = dep::build(&p, &solids(), &contacts(&p, &[40.0]), &powder, &[40.0], &[30.0], 3).unwrap();
     let w = &sc.world;
     // a 30 µm fibre of 10 µm spheres at 5 µm spacing: 1 + (30 − 10)/5 = 5 members
     assert_eq!(w.bodies.len(), sc.counts.1);
@@ -111,7 +116,7 @@ fn tiny_cf_run_is_bit_identical_with_one_and_two_threads() {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[30.0, 60.0], 5).unwrap();
+            let sc = dep::build(&p, &solids(), &contacts(&p, &sizes), &powder, &sizes, &[30.0, 60.0], 5).unwrap();
             sc.run(&mut |_, _| {}).unwrap()
         })
     };
@@ -172,7 +177,7 @@ fn scrape(mount: dep::BladeMount) -> Scrape {
     p.blade_mount = mount;
     let sizes: Vec<f64> = (0..50).map(|i| 30.0 + 0.4 * i as f64).collect();
     let powder = Powder { name: "PEEK".into(), cf_mass_fraction: 0.0 };
-    let sc = dep::build(&p, &solids(), &contacts(), &powder, &sizes, &[40.0], 11).unwrap();
+    let sc = dep::build(&p, &solids(), &contacts(&p, &sizes), &powder, &sizes, &[40.0], 11).unwrap();
     let geom = sc.layer_geometry();
     let d_max = 50e-6;
     let mut worst: f64 = f64::NEG_INFINITY;

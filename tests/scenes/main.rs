@@ -9,6 +9,7 @@ mod aor_factory;
 mod aor_funnel;
 mod aor_mapping;
 mod aor_scene;
+mod bond_numbers;
 mod bulk_density_funnel;
 mod deposition_contacts;
 mod deposition_jam;

@@ -125,7 +125,7 @@ fn every_shipped_profile_fits_the_default_limits() {
                 repro::scenes::deposition::Powder { name: pw.name.clone(), cf_mass_fraction: pw.cf_mass_fraction };
             let n = repro::scenes::deposition::expected_spheres(&dep.scene, &solids, &powder, &peek, &cf);
             // The steps from the scene built for the first seed (not run), as the stage checks them.
-            let contacts = contacts();
+            let contacts = contacts(mf.bond_reference());
             let sc =
                 repro::scenes::deposition::build(&dep.scene, &solids, &contacts, &powder, &peek, &cf, dep.seeds[0])
                     .unwrap();
@@ -142,7 +142,7 @@ fn solid(e: &repro::materials::Elastic) -> repro::dem::Material {
 
 /// Contacts of the shipped deposition parameters' order of magnitude (the cost does not
 /// depend on them but through the damped time step: Table 4's e).
-fn contacts() -> repro::scenes::deposition::Contacts {
+fn contacts(bond: repro::scenes::bond::BondReference) -> repro::scenes::deposition::Contacts {
     use repro::scenes::deposition::PairContact;
     let c = |mu: f64, e: f64| PairContact { mu, e, mu_r: 0.1, gamma: 0.01 };
     repro::scenes::deposition::Contacts {
@@ -151,5 +151,6 @@ fn contacts() -> repro::scenes::deposition::Contacts {
         cf_cf: c(0.3833, 0.0841),
         peek_glass: c(0.1429, 0.2730),
         cf_glass: c(0.1021, 0.0847),
+        bond,
     }
 }

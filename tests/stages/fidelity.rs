@@ -160,8 +160,14 @@ fn write_psd(ctx: &StageContext) -> anyhow::Result<()> {
 
 fn write_contacts(ctx: &StageContext) -> anyhow::Result<()> {
     use repro::artifacts::{ContactFactors, DepositionContacts, PairContacts};
-    let pair =
-        PairContacts { mu: 0.5, e: 0.5, rolling_friction: 0.1, surface_energy: 0.0, surface_energy_simulated: 0.0 };
+    let pair = PairContacts {
+        mu: 0.5,
+        e: 0.5,
+        rolling_friction: 0.1,
+        surface_energy: 0.0,
+        surface_energy_simulated: 0.0,
+        bond_number: 0.0,
+    };
     DepositionContacts {
         contacts_source: "table10".into(),
         factors: ContactFactors {
@@ -178,8 +184,8 @@ fn write_contacts(ctx: &StageContext) -> anyhow::Result<()> {
         mu_source: "toy".into(),
         e_source: "toy".into(),
         glass_surface_energy: "0".into(),
-        youngs_scale: 1.0,
-        surface_energy_factor: 1.0,
+        bond_reference: repro::scenes::bond::BondReference { peek_peek: 1.0, peek_cf: 1.0, cf_cf: 1.0 },
+        bond_reference_source: "toy".into(),
         pairs: ["PEEK-PEEK", "CF-PEEK", "CF-CF", "PEEK-glass", "CF-glass"]
             .iter()
             .map(|l| (l.to_string(), pair))

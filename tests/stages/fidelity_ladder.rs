@@ -231,7 +231,7 @@ fn deposition_inputs_are_read_from_the_stage_records_or_refused() {
     // contacts.json as the deposition stage writes it, then read back through its type.
     let pair = |mu: f64| {
         serde_json::json!({"mu": mu, "e": 0.5, "rolling_friction": 0.1, "surface_energy": 0.002,
-        "surface_energy_simulated": 0.0001})
+        "surface_energy_simulated": 0.0001, "bond_number": 0.5})
     };
     let factors: serde_json::Map<String, serde_json::Value> = [
         "peek_peek_rolling",
@@ -247,8 +247,8 @@ fn deposition_inputs_are_read_from_the_stage_records_or_refused() {
     .map(|k| (k.to_string(), serde_json::json!(0.1)))
     .collect();
     let mut j = serde_json::json!({"contacts_source": "table10", "factors": factors, "factor_source": {},
-        "mu_source": "m", "e_source": "e", "glass_surface_energy": "0", "youngs_scale": 1e-4,
-        "surface_energy_factor": 0.025,
+        "mu_source": "m", "e_source": "e", "glass_surface_energy": "0",
+        "bond_reference": {"peek_peek": 40.0, "peek_cf": 60.0, "cf_cf": 90.0}, "bond_reference_source": "toy",
         "pairs": {"PEEK-PEEK": pair(0.1), "CF-PEEK": pair(0.2), "CF-CF": pair(0.3),
         "PEEK-glass": pair(0.4), "CF-glass": pair(0.5)}});
     let dir = tempfile::tempdir().unwrap();
@@ -260,10 +260,14 @@ fn deposition_inputs_are_read_from_the_stage_records_or_refused() {
     let c = contacts_from(&read(&j).unwrap()).unwrap();
     assert_eq!((c.peek_peek.mu, c.peek_cf.mu, c.cf_cf.mu, c.peek_glass.mu, c.cf_glass.mu), (0.1, 0.2, 0.3, 0.4, 0.5));
     assert_eq!(c.cf_cf.gamma, 0.002);
+    assert_eq!((c.bond.peek_peek, c.bond.peek_cf, c.bond.cf_cf), (40.0, 60.0, 90.0));
     // A pair missing is refused naming it; a coefficient that is not a number, at reading.
     let mut missing = read(&j).unwrap();
     missing.pairs.remove("CF-CF");
     assert!(contacts_from(&missing).unwrap_err().contains("CF-CF"));
+    let mut no_bond = read(&j).unwrap();
+    no_bond.bond_reference.cf_cf = 0.0;
+    assert!(contacts_from(&no_bond).unwrap_err().contains("cf_cf"));
     j["pairs"]["CF-CF"]["e"] = serde_json::json!("high");
     assert!(read(&j).unwrap_err().to_string().contains("contacts.json"));
 }

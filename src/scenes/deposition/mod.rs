@@ -20,8 +20,10 @@
 //!
 //! Reductions, each a field of [`DepositionParams`] (docs/deposition.md says why each
 //! is safe and shows the check): scene width and groove length, stiffness
-//! (`youngs_scale`, with the surface energy rescaled by `surface_energy_rule`), the
-//! fibre diameter (coarse fibres), size cut-offs of both distributions.
+//! (`youngs_scale`), the fibre diameter (coarse fibres), size cut-offs of both
+//! distributions. The surface energy of each powder pair is set so that the pair has the
+//! Bond number it was calibrated at ([`crate::scenes::bond`]; [`Contacts::bond`]), at this
+//! scene's own grain sizes, whatever its stiffness scale.
 
 pub mod layer;
 pub mod walls;
@@ -32,22 +34,12 @@ use crate::dem::params::AirDrag;
 use crate::dem::{InteractionTable, Material, Particles, RollingModel, SimParams, Wall, WallShape, World, V3};
 use crate::error::{check_closed, check_positive, check_range_order, FieldError, Validate};
 use crate::scenes::air::Air;
+use crate::scenes::bond::{BondReference, PowderPair, RepresentativeSphere, SceneSpheres};
 use nalgebra::UnitQuaternion;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 use walls::{Blade, GroovePlate, SceneWalls};
-
-/// How the surface energy follows the stiffness reduction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SurfaceEnergyRule {
-    /// γ_sim = γ (E_sim/E)^{2/5} (Kobayashi et al. 2013): keeps the JKR separation
-    /// energy and sticking velocity.
-    Kobayashi,
-    /// γ_sim = γ: keeps the pull-off force (Bond number).
-    Keep,
-}
 
 /// Rolling-resistance model of the scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -148,8 +140,6 @@ pub struct DepositionParams {
     pub relax_time_s: f64,
     /// E_sim / E applied to every material (stiffness reduction).
     pub youngs_scale: f64,
-    /// How γ follows the stiffness reduction.
-    pub surface_energy_rule: SurfaceEnergyRule,
     /// Rolling model.
     pub rolling: Rolling,
     /// Time step as a fraction of the smallest Rayleigh time (standard form).
@@ -278,6 +268,10 @@ pub struct Contacts {
     pub peek_glass: PairContact,
     /// CF–glass.
     pub cf_glass: PairContact,
+    /// The Bond numbers the powder pairs' surface energies were calibrated at (the
+    /// calibration scene's, [`crate::scenes::powder_model::PowderModel::bond_reference`]):
+    /// the scene gives each pair the same ([`simulated_surface_energies`]).
+    pub bond: BondReference,
 }
 
 /// Elastic constants (real, unscaled) of PEEK, CF and glass.
@@ -427,12 +421,47 @@ fn scaled(m: &Material, s: f64) -> Material {
 
 pub use crate::dem::timestep::damped_step_factor;
 
-/// The surface-energy factor γ_sim/γ of a rule at stiffness scale `s`.
-pub fn surface_energy_factor(rule: SurfaceEnergyRule, s: f64) -> f64 {
-    match rule {
-        SurfaceEnergyRule::Kobayashi => s.powf(0.4),
-        SurfaceEnergyRule::Keep => 1.0,
+/// The representative spheres of the scene `p` builds from PEEK diameters
+/// `peek_diameters_um` ([`crate::scenes::bond`]): PEEK at the D50v of the diameters within
+/// the cut-offs, CF at a fibre member sphere (`fibre_diameter_um`).
+pub fn scene_spheres(p: &DepositionParams, solids: &Solids, peek_diameters_um: &[f64]) -> SceneSpheres {
+    let kept: Vec<f64> = peek_diameters_um
+        .iter()
+        .filter(|d| **d >= p.peek_min_diameter_um && **d <= p.peek_max_diameter_um)
+        .map(|d| d * 1e-6)
+        .collect();
+    SceneSpheres {
+        peek: RepresentativeSphere::volume_median(&kept, solids.peek.density),
+        cf: RepresentativeSphere { radius: 0.5e-6 * p.fibre_diameter_um, density: solids.cf.density },
     }
+}
+
+/// The Bond reference under which the scene `p` builds from `peek_diameters_um` simulates
+/// the surface energies as given (γ_sim = γ): its own representative spheres' Bond
+/// numbers per J/m² (for surface energies measured or calibrated on real-sized grains).
+pub fn own_bond_reference(p: &DepositionParams, solids: &Solids, peek_diameters_um: &[f64]) -> BondReference {
+    BondReference::of_scene(&scene_spheres(p, solids, peek_diameters_um), 1.0, SimParams::default().gravity.norm())
+}
+
+/// The simulated surface energy of each powder pair of `contacts` in the scene `p` builds
+/// from `peek_diameters_um`: the calibrated γ times the factor that gives the pair its
+/// reference Bond number ([`Contacts::bond`]) at this scene's representative spheres.
+pub fn simulated_surface_energies(
+    p: &DepositionParams,
+    solids: &Solids,
+    contacts: &Contacts,
+    peek_diameters_um: &[f64],
+) -> [(PowderPair, f64); 3] {
+    let spheres = scene_spheres(p, solids, peek_diameters_um);
+    let g = SimParams::default().gravity.norm();
+    PowderPair::ALL.map(|pair| {
+        let gamma = match pair {
+            PowderPair::PeekPeek => contacts.peek_peek.gamma,
+            PowderPair::PeekCf => contacts.peek_cf.gamma,
+            PowderPair::CfCf => contacts.cf_cf.gamma,
+        };
+        (pair, gamma * contacts.bond.surface_energy_factor(pair, &spheres, g))
+    })
 }
 
 /// The expected number of spheres [`build`] makes (before drawing them: the same solid
@@ -542,25 +571,26 @@ pub fn build(
     let placed = place_pieces(&pieces, [box_x0, 0.0, 0.0], [box_x1, width, box_h], p.insert_attempts, &mut rng)?;
     // Materials (scaled stiffness) and pairs.
     let s = p.youngs_scale;
-    let fac = surface_energy_factor(p.surface_energy_rule, s);
+    let [(_, gamma_peek_peek), (_, gamma_peek_cf), (_, gamma_cf_cf)] =
+        simulated_surface_energies(p, solids, contacts, peek_diameters_um);
     let side = Material { name: "side".into(), ..scaled(&solids.glass, s) };
     let mats = vec![scaled(&solids.peek, s), scaled(&solids.cf, s), scaled(&solids.glass, s), side];
     let c = *contacts;
     let table = InteractionTable::new(mats.clone(), move |i, j| {
-        let pc = match (i as u16, j as u16) {
-            (PEEK, PEEK) => c.peek_peek,
-            (PEEK, CF) => c.peek_cf,
-            (CF, CF) => c.cf_cf,
-            (PEEK, GLASS) => c.peek_glass,
-            (CF, GLASS) => c.cf_glass,
-            (_, SIDE) => PairContact { mu: 0.0, e: c.peek_glass.e, mu_r: 0.0, gamma: 0.0 },
-            _ => PairContact { mu: 0.0, e: 0.5, mu_r: 0.0, gamma: 0.0 },
+        let (pc, gamma) = match (i as u16, j as u16) {
+            (PEEK, PEEK) => (c.peek_peek, gamma_peek_peek),
+            (PEEK, CF) => (c.peek_cf, gamma_peek_cf),
+            (CF, CF) => (c.cf_cf, gamma_cf_cf),
+            (PEEK, GLASS) => (c.peek_glass, c.peek_glass.gamma),
+            (CF, GLASS) => (c.cf_glass, c.cf_glass.gamma),
+            (_, SIDE) => (PairContact { mu: 0.0, e: c.peek_glass.e, mu_r: 0.0, gamma: 0.0 }, 0.0),
+            _ => (PairContact { mu: 0.0, e: 0.5, mu_r: 0.0, gamma: 0.0 }, 0.0),
         };
         PairCoefficients {
             restitution: pc.e,
             sliding_friction: pc.mu,
             rolling_friction: pc.mu_r,
-            surface_energy: pc.gamma * fac,
+            surface_energy: gamma,
         }
     });
     let mut particles = Particles::default();

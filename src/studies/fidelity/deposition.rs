@@ -102,6 +102,7 @@ pub fn deposition_rung_model(
 /// The pair coefficients of the deposition stage's `contacts.json` (`pairs.<pair>.mu`,
 /// `e`, `rolling_friction`, `surface_energy`: real, unscaled values).
 pub fn contacts_from(c: &DepositionContacts) -> Result<Contacts, String> {
+    c.bond_reference.validate().map_err(|e| format!("contacts.json: bond_reference.{e}"))?;
     let pair = |name: &str| -> Result<PairContact, String> {
         let p = c.pair(name).map_err(|e| e.to_string())?;
         Ok(PairContact { mu: p.mu, e: p.e, mu_r: p.rolling_friction, gamma: p.surface_energy })
@@ -112,6 +113,7 @@ pub fn contacts_from(c: &DepositionContacts) -> Result<Contacts, String> {
         cf_cf: pair("CF-CF")?,
         peek_glass: pair("PEEK-glass")?,
         cf_glass: pair("CF-glass")?,
+        bond: c.bond_reference,
     })
 }
 

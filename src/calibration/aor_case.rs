@@ -6,6 +6,7 @@
 
 use super::factors::{contact_table, Factor};
 use super::model::ModelFile;
+use super::replicates::{run_replicated, PointRuns, Replicates};
 use crate::limits::CostLimits;
 use crate::pipeline::records::VerifyRecord;
 use crate::scenes::aor::{run_aor, AorRun};
@@ -41,6 +42,56 @@ pub fn run_cases(m: &ModelFile, factors: &[Factor], cases: &[Case], bar: &Progre
         })
         .collect();
     crate::pipeline::cases::current().run::<AorCase>(&inputs, &|n| bar.inc(n))
+}
+
+/// The AOR runs of a DOE stage's design ([`run_design`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design<'a> {
+    /// Coded coordinates of each point (a point equal to an earlier one replicates it).
+    pub coded: &'a [Vec<f64>],
+    /// Factor values of each point (real units, one per Table 2 factor).
+    pub values: Vec<Vec<f64>>,
+    /// CF mass fraction of the powder.
+    pub cf_mass_fraction: f64,
+    /// The stage's base packing seed.
+    pub seed: u64,
+    /// Seeds per point.
+    pub replicates: &'a Replicates,
+}
+
+impl Design<'_> {
+    /// The most runs the design can take (every point at `max_seeds`).
+    pub fn max_runs(&self) -> usize {
+        self.coded.len() * self.replicates.max_seeds
+    }
+}
+
+/// Run every point of `design` under its seeds rule ([`run_replicated`]); `bar` grows by
+/// each round's runs and advances by one per finished run.
+pub fn run_design(
+    m: &ModelFile,
+    factors: &[Factor],
+    design: &Design,
+    bar: &ProgressBar,
+) -> anyhow::Result<Vec<PointRuns<AorRun>>> {
+    run_replicated(
+        design.replicates,
+        design.seed,
+        design.coded,
+        &mut |batch| {
+            let cases: Vec<Case> = batch
+                .iter()
+                .map(|&(i, seed)| Case {
+                    cf_mass_fraction: design.cf_mass_fraction,
+                    values: design.values[i].clone(),
+                    seed,
+                })
+                .collect();
+            run_cases(m, factors, &cases, bar)
+        },
+        &aor_value,
+        &mut |n| bar.inc_length(n as u64),
+    )
 }
 
 /// One AOR case as the case store holds it: the model, the factors and one [`Case`].

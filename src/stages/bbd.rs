@@ -5,7 +5,11 @@
 //! seeds (so pure error and lack of fit are real), the full quadratic fit (Eq. 24), the
 //! backward elimination and the reduced model in coded and actual units.
 //!
-//! Outputs: `model.json` (copied from pb), `bbd_design.csv`, `bbd_anova_full.csv`,
+//! Every design point runs as many packing seeds as `[replicates]` asks
+//! ([`crate::calibration::replicates`]); every run is a row of the fit.
+//!
+//! Outputs: `model.json` (copied from pb), `bbd_design.csv` (one row per run, with its
+//! seed), `bbd_points.csv` (per design point: seeds, mean AOR ± standard error), `bbd_anova_full.csv`,
 //! `bbd_anova.csv` (reduced), `bbd_model.json` (factors, coded terms and coefficients,
 //! equations, fixed values), `bbd_surface.svg`, `verify.json`.
 //!
@@ -13,7 +17,8 @@
 //! `measurements/factors.csv` and nothing is compared with the paper.
 
 use crate::artifacts::{BbdModel, PbSignificant};
-use crate::calibration::{announce, aor_value, finite_records, fixed_value, run_cases, Case, Factor, ModelFile};
+use crate::calibration::replicates::{rows, Replicates};
+use crate::calibration::{announce, aor_value, finite_records, fixed_value, run_design, Design, Factor, ModelFile};
 use crate::doe::box_behnken::box_behnken;
 use crate::doe::coding::{FactorRange, Factors};
 use crate::doe::response_surface::{eval, ResponseSurface};
@@ -22,6 +27,7 @@ use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{CheckContext, StageContext, TypedStage};
 use crate::plots::{Axis, Figure, Panel, Series, SeriesStyle, XyChart};
 use crate::project::inputs::stage_factors;
+use crate::scenes::aor::AorRun;
 use crate::stats::anova::Anova;
 use serde::Deserialize;
 use std::fmt::Write as _;
@@ -32,8 +38,12 @@ use std::fmt::Write as _;
 pub struct BbdParams {
     /// Replicated centre points (each with its own packing seed).
     pub centre_points: usize,
-    /// Packing seed of run 1; run i uses seed + i − 1.
+    /// The stage's base packing seed ([`Replicates::seed`]: without common random
+    /// numbers run i's first seed is seed + i − 1).
     pub seed: u64,
+    /// Seeds per design point (`[replicates]`; absent: one seed per point, each its own).
+    #[serde(default)]
+    pub replicates: Replicates,
     /// CF mass fraction (0.3).
     pub cf_mass_fraction: f64,
     /// Elimination significance level.
@@ -59,6 +69,7 @@ impl Validate for BbdParams {
             ));
         }
         check_closed("cf_mass_fraction", self.cf_mass_fraction, 0.0, 1.0)?;
+        self.replicates.validate().map_err(|e| e.within("replicates"))?;
         check_closed("alpha", self.alpha, 1e-6, 0.5)?;
         check_closed("fixed_rolling_friction", self.fixed_rolling_friction, 0.0, 1.0)?;
         check_closed("fixed_surface_energy", self.fixed_surface_energy, 0.0, 1.0)?;
@@ -157,23 +168,29 @@ impl TypedStage for Bbd {
         let base: Vec<f64> =
             factors.iter().map(|f| fixed_value(f, p.fixed_rolling_friction, p.fixed_surface_energy)).collect();
         let actual: Vec<Vec<f64>> = coded.iter().map(|c| box_.to_actual(c)).collect();
-        let cases: Vec<Case> = actual
-            .iter()
-            .enumerate()
-            .map(|(i, a)| {
-                let mut v = base.clone();
-                for (k, &j) in idx.iter().enumerate() {
-                    v[j] = a[k];
-                }
-                Case { cf_mass_fraction: p.cf_mass_fraction, values: v, seed: p.seed + i as u64 }
-            })
-            .collect();
-        announce(ctx.quiet(), ctx.limits(), "bbd", &model, cases.len(), p.cf_mass_fraction)?;
-        let bar = ctx.progress(cases.len() as u64, "bbd: AOR runs");
-        let runs = run_cases(&model, &factors, &cases, &bar)?;
+        let values_of = |a: &[f64]| -> Vec<f64> {
+            let mut v = base.clone();
+            for (k, &j) in idx.iter().enumerate() {
+                v[j] = a[k];
+            }
+            v
+        };
+        let design = Design {
+            coded: &coded,
+            values: actual.iter().map(|a| values_of(a)).collect(),
+            cf_mass_fraction: p.cf_mass_fraction,
+            seed: p.seed,
+            replicates: &p.replicates,
+        };
+        announce(ctx.quiet(), ctx.limits(), "bbd", &model, design.max_runs(), p.cf_mass_fraction)?;
+        let bar = ctx.progress(0, "bbd: AOR runs");
+        let points = run_design(&model, &factors, &design, &bar)?;
         bar.finish_and_clear();
-        let y: Vec<f64> = runs.iter().map(aor_value).collect();
+        // One row per run (point-major): the fit's replicates are its pure error.
+        let rows: Vec<(usize, u64, &AorRun)> = rows(&points);
+        let y: Vec<f64> = rows.iter().map(|(_, _, r)| aor_value(r)).collect();
         anyhow::ensure!(y.iter().all(|v| v.is_finite()), "a BBD run gave no AOR: {y:?}");
+        let actual_rows: Vec<Vec<f64>> = rows.iter().map(|(i, _, _)| actual[*i].clone()).collect();
 
         let coded_names = ["A", "B", "C", "D", "E"];
         let cn = &coded_names[..sel.len()];
@@ -185,27 +202,32 @@ impl TypedStage for Bbd {
             write!(csv, ",{n}")?;
         }
         csv.push_str(",aor_deg,overall_deg,seed,continuum_deg,continuum_se_deg,volume_angle_deg\n");
-        for (i, ((a, c), r)) in actual.iter().zip(&coded).zip(&runs).enumerate() {
+        for (k, &(i, seed, r)) in rows.iter().enumerate() {
             write!(csv, "{}", i + 1)?;
-            for v in a.iter().chain(c) {
+            for v in actual[i].iter().chain(&coded[i]) {
                 write!(csv, ",{v}")?;
             }
             writeln!(
                 csv,
                 ",{},{},{},{},{},{}",
-                y[i],
+                y[k],
                 r.reading.as_ref().map(|x| x.overall.angle_deg).unwrap_or(f64::NAN),
-                cases[i].seed,
+                seed,
                 r.continuum_angles()[0],
                 r.continuum_angles()[1],
                 r.continuum_angles()[2]
             )?;
         }
         std::fs::write(ctx.out("bbd_design.csv")?, csv)?;
+        let mut point_csv = String::from("run,seeds,aor_mean_deg,aor_se_deg\n");
+        for (i, pt) in points.iter().enumerate() {
+            writeln!(point_csv, "{},{},{},{}", i + 1, pt.angles.len(), pt.mean(), pt.standard_error())?;
+        }
+        std::fs::write(ctx.out("bbd_points.csv")?, point_csv)?;
 
-        let full = ResponseSurface::full_quadratic(&box_, cn, &actual, &y)?;
+        let full = ResponseSurface::full_quadratic(&box_, cn, &actual_rows, &y)?;
         std::fs::write(ctx.out("bbd_anova_full.csv")?, anova_csv(&full.anova))?;
-        let red = ResponseSurface::reduced(&box_, cn, &actual, &y, p.alpha, p.hierarchy)?;
+        let red = ResponseSurface::reduced(&box_, cn, &actual_rows, &y, p.alpha, p.hierarchy)?;
         std::fs::write(ctx.out("bbd_anova.csv")?, anova_csv(&red.anova))?;
         let poly = red.coded_polynomial();
         let bm = BbdModel {
@@ -230,7 +252,7 @@ impl TypedStage for Bbd {
                     records.push(VerifyRecord::new(
                         format!("Table 8 / run {} / AOR", row.run),
                         row.aor_deg,
-                        y[i],
+                        points[i].mean(),
                         p.aor_tolerance,
                     ));
                 }
@@ -292,12 +314,11 @@ impl TypedStage for Bbd {
                     Series::new(format!("{} = {lv:+}", sel[j].symbol), pts, SeriesStyle::Line).with_colour(s),
                 );
             }
-            let dem: Vec<(f64, f64)> = actual
+            let dem: Vec<(f64, f64)> = rows
                 .iter()
-                .zip(&coded)
                 .zip(&y)
-                .filter(|((_, c), _)| c.iter().enumerate().all(|(k, v)| k == i || k == j || *v == 0.0))
-                .map(|((a, _), v)| (a[i], *v))
+                .filter(|((pt, _, _), _)| coded[*pt].iter().enumerate().all(|(k, v)| k == i || k == j || *v == 0.0))
+                .map(|((pt, _, _), v)| (actual[*pt][i], *v))
                 .collect();
             ch = ch.with_series(Series::new("DEM runs", dem, SeriesStyle::Scatter).with_colour(4));
             panels.push(Panel::Xy(ch));

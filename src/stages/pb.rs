@@ -1,20 +1,25 @@
 //! `pb` stage: Tables 2, 6, 7 — the 12-run cyclic Plackett–Burman screening of the eight
-//! Table 2 factors (+ 3 dummy columns), one DEM AOR run of PEEK/CF_30wt% per row, the
-//! main-effect ANOVA, a Pareto chart of the effects and the significant factors.
+//! Table 2 factors (+ 3 dummy columns), DEM AOR runs of PEEK/CF_30wt% at every row (as
+//! many packing seeds as `[replicates]` asks, [`crate::calibration::replicates`]), the
+//! main-effect ANOVA over every run (replicates as pure error), a Pareto chart of the
+//! effects and the significant factors.
 //!
 //! Outputs: `model.json` (the DEM model of the chain, see [`crate::calibration`]),
-//! `pb_design.csv` (run, X0…X7 real, A B C coded, our AOR and its four directions, the
-//! paper's AOR, the continuum reading beside them: cone angle, its standard error, the
-//! volume cross-check, D50v in d), `pb_anova.csv`, `pb_significant.json`, `pb_pareto.svg`, `verify.json`
-//! (`Table 6 / run N / AOR`, `Table 7 / <source> / F-value` and `/ P-value`).
+//! `pb_design.csv` (one row per run: design row, X0…X7 real, A B C coded, our AOR and its
+//! four directions, the paper's AOR, the continuum reading beside them: cone angle, its
+//! standard error, the volume cross-check, D50v in d; the run's seed), `pb_points.csv`
+//! (per design row: seeds, mean AOR ± standard error, the paper's), `pb_anova.csv`,
+//! `pb_significant.json`, `pb_pareto.svg`, `verify.json` (`Table 6 / run N / AOR`: the
+//! row's mean, `Table 7 / <source> / F-value` and `/ P-value`).
 //!
 //! In a calibration project ([`crate::project`]) the factors come from
 //! `measurements/factors.csv` and the screened powder is the target blend; the outputs
 //! have no paper columns (`pb_design.csv` names every dummy column) and no verify records.
 
 use crate::artifacts::{FactorEffect, PbSignificant};
+use crate::calibration::replicates::{rows, Replicates};
 use crate::calibration::{
-    announce, aor_value, choose_bbd_factors, directions, finite_records, run_cases, Case, DemModel, ModelFile,
+    announce, aor_value, choose_bbd_factors, directions, finite_records, run_design, DemModel, Design, ModelFile,
     ModelInputs,
 };
 use crate::doe::plackett_burman::{main_effect_anova, plackett_burman};
@@ -23,7 +28,7 @@ use crate::pipeline::records::VerifyRecord;
 use crate::pipeline::{CheckContext, StageContext, TypedStage};
 use crate::plots::{Axis, BarChart, BarSeries, Figure, Panel};
 use crate::project::inputs::stage_factors;
-use crate::scenes::aor::Solids;
+use crate::scenes::aor::{AorRun, Solids};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -36,8 +41,12 @@ pub struct PbParams {
     pub model: DemModel,
     /// CF mass fraction of the screened powder (0.3: PEEK/CF_30wt%).
     pub cf_mass_fraction: f64,
-    /// Packing seed of run 1; run i uses seed + i − 1.
+    /// The stage's base packing seed ([`Replicates::seed`]: without common random
+    /// numbers run i's first seed is seed + i − 1).
     pub seed: u64,
+    /// Seeds per design point (`[replicates]`; absent: one seed per point, each its own).
+    #[serde(default)]
+    pub replicates: Replicates,
     /// Significance level of the screening.
     pub alpha: f64,
     /// Relative tolerance of `Table 6 / run N / AOR`.
@@ -53,6 +62,7 @@ impl Validate for PbParams {
         self.materials.validate().map_err(|e| e.within("materials"))?;
         self.model.validate().map_err(|e| e.within("model"))?;
         check_closed("cf_mass_fraction", self.cf_mass_fraction, 0.0, 1.0)?;
+        self.replicates.validate().map_err(|e| e.within("replicates"))?;
         check_closed("alpha", self.alpha, 1e-6, 0.5)?;
         check_positive("aor_tolerance", self.aor_tolerance)?;
         check_positive("anova_tolerance", self.anova_tolerance)
@@ -126,21 +136,25 @@ impl TypedStage for Pb {
         let k = factors.len();
         let design = plackett_burman(12).map_err(|e| anyhow::anyhow!(e))?;
         let (coded, dummies) = design.split(k);
-        let cases: Vec<Case> = coded
-            .iter()
-            .enumerate()
-            .map(|(i, row)| Case {
-                cf_mass_fraction: p.cf_mass_fraction,
-                values: factors.iter().zip(row).map(|(f, &c)| if c > 0.0 { f.high } else { f.low }).collect(),
-                seed: p.seed + i as u64,
-            })
-            .collect();
-        announce(ctx.quiet(), ctx.limits(), "pb", &model, cases.len(), p.cf_mass_fraction)?;
-        let bar = ctx.progress(cases.len() as u64, "pb: AOR runs");
-        let runs = run_cases(&model, &factors, &cases, &bar)?;
+        let values_of = |row: &[f64]| -> Vec<f64> {
+            factors.iter().zip(row).map(|(f, &c)| if c > 0.0 { f.high } else { f.low }).collect()
+        };
+        let design = Design {
+            coded: &coded,
+            values: coded.iter().map(|row| values_of(row)).collect(),
+            cf_mass_fraction: p.cf_mass_fraction,
+            seed: p.seed,
+            replicates: &p.replicates,
+        };
+        announce(ctx.quiet(), ctx.limits(), "pb", &model, design.max_runs(), p.cf_mass_fraction)?;
+        let bar = ctx.progress(0, "pb: AOR runs");
+        let points = run_design(&model, &factors, &design, &bar)?;
         bar.finish_and_clear();
-        let y: Vec<f64> = runs.iter().map(aor_value).collect();
+        // One row per run (point-major): the ANOVA's replicates are its pure error.
+        let rows: Vec<(usize, u64, &AorRun)> = rows(&points);
+        let y: Vec<f64> = rows.iter().map(|(_, _, r)| aor_value(r)).collect();
         anyhow::ensure!(y.iter().all(|v| v.is_finite()), "a PB run gave no AOR: {y:?}");
+        let coded_rows: Vec<Vec<f64>> = rows.iter().map(|(i, _, _)| coded[*i].clone()).collect();
 
         let paper6: Vec<Table6Row> = match project {
             Some(_) => Vec::new(),
@@ -156,13 +170,13 @@ impl TypedStage for Pb {
             for j in 0..dummies.first().map_or(0, Vec::len) {
                 write!(csv, ",dummy{}", j + 1)?;
             }
-            csv.push_str(",aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,iso_dish_deg,fallen_off,at_rest,continuum_deg,continuum_se_deg,volume_angle_deg,d50v_d,reading\n");
+            csv.push_str(",aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,iso_dish_deg,fallen_off,at_rest,continuum_deg,continuum_se_deg,volume_angle_deg,d50v_d,reading,seed\n");
         } else {
-            csv.push_str(",A,B,C,aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,iso_dish_deg,fallen_off,at_rest,paper_aor_deg,continuum_deg,continuum_se_deg,volume_angle_deg,d50v_d,reading\n");
+            csv.push_str(",A,B,C,aor_deg,x_plus_deg,x_minus_deg,y_plus_deg,y_minus_deg,overall_deg,heap_height_d,iso_dish_deg,fallen_off,at_rest,paper_aor_deg,continuum_deg,continuum_se_deg,volume_angle_deg,d50v_d,reading,seed\n");
         }
-        for (i, (case, run)) in cases.iter().zip(&runs).enumerate() {
+        for (k, &(i, seed, run)) in rows.iter().enumerate() {
             write!(csv, "{}", i + 1)?;
-            for v in &case.values {
+            for v in &values_of(&coded[i]) {
                 write!(csv, ",{v}")?;
             }
             for d in &dummies[i] {
@@ -173,7 +187,7 @@ impl TypedStage for Pb {
             write!(
                 csv,
                 ",{},{},{},{},{},{},{},{},{},{}",
-                y[i],
+                y[k],
                 dir[0],
                 dir[1],
                 dir[2],
@@ -188,15 +202,32 @@ impl TypedStage for Pb {
                 write!(csv, ",{pa}")?;
             }
             let c = run.continuum_angles();
-            writeln!(csv, ",{},{},{},{},\"{}\"", c[0], c[1], c[2], run.d50v / run.d, run.method)?;
+            writeln!(csv, ",{},{},{},{},\"{}\",{seed}", c[0], c[1], c[2], run.d50v / run.d, run.method)?;
+        }
+        // One row per design point: the mean over its seeds, with its standard error.
+        let mut point_csv = String::from("run,seeds,aor_mean_deg,aor_se_deg");
+        point_csv.push_str(if project.is_none() { ",paper_aor_deg\n" } else { "\n" });
+        for (i, pt) in points.iter().enumerate() {
+            let pa = paper6.get(&(i + 1)).copied().unwrap_or(f64::NAN);
+            write!(point_csv, "{},{},{},{}", i + 1, pt.angles.len(), pt.mean(), pt.standard_error())?;
+            if project.is_none() {
+                write!(point_csv, ",{pa}")?;
+            }
+            point_csv.push('\n');
             if pa.is_finite() {
-                records.push(VerifyRecord::new(format!("Table 6 / run {} / AOR", i + 1), pa, y[i], p.aor_tolerance));
+                records.push(VerifyRecord::new(
+                    format!("Table 6 / run {} / AOR", i + 1),
+                    pa,
+                    pt.mean(),
+                    p.aor_tolerance,
+                ));
             }
         }
+        std::fs::write(ctx.out("pb_points.csv")?, point_csv)?;
         std::fs::write(ctx.out("pb_design.csv")?, csv)?;
 
         let names: Vec<&str> = factors.iter().map(|f| f.symbol.as_str()).collect();
-        let anova = main_effect_anova(&coded, &y, &names)?;
+        let anova = main_effect_anova(&coded_rows, &y, &names)?;
         let mut a = String::from("source,sum_sq,df,mean_sq,f_value,p_value\n");
         let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         for r in &anova.rows {

@@ -118,6 +118,20 @@ fn absurd_incline_parameters_are_refused_before_running() {
 }
 
 #[test]
+fn a_bad_seeds_rule_is_refused_naming_its_key() {
+    for (file, from, to, needle) in [
+        ("stages/pb.toml", "max_seeds = 1 ", "max_seeds = 0 ", "replicates.max_seeds"),
+        ("stages/pb.toml", "min_seeds = 1 ", "min_seeds = 65 ", "replicates.min_seeds"),
+        ("stages/bbd.toml", "target_standard_error_deg = 0.5", "target_standard_error_deg = -1", "replicates.target"),
+    ] {
+        let dir = project();
+        edit(&dir.path().join(file), from, to);
+        let stage = if file.contains("bbd") { "bbd" } else { "pb" };
+        assert_run_refused(dir.path(), stage, &[], &[file, needle]);
+    }
+}
+
+#[test]
 fn the_step_limit_can_be_lowered_and_raised() {
     let dir = project();
     // The shipped tilting plane takes about 1e6 steps: refused under 1000, named.

@@ -75,3 +75,21 @@ pub fn mix(cf_max_spheres: usize) -> MixScaling {
 pub fn model(reduction: DemReduction, mix: MixScaling, powder: Powder, contacts: ContactTable) -> PowderModel {
     PowderModel { solids: solids(), powder, contacts, reduction, mix }
 }
+
+/// The psd stage's samples (PEEK diameters, CF lengths, µm) for the pipeline `p`'s profile,
+/// from a run of the stage into a temporary directory.
+pub fn psd_samples(p: &repro::pipeline::Pipeline) -> (Vec<f64>, Vec<f64>) {
+    use repro::pipeline::Stage;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = tempfile::tempdir().unwrap();
+    let ctx = repro::pipeline::StageContext::new(
+        p.params("psd").unwrap().clone(),
+        out.path().to_path_buf(),
+        std::collections::BTreeMap::new(),
+        root.join("paper_tables"),
+        true,
+    );
+    repro::stages::psd::Psd.run(&ctx).unwrap();
+    let read = |f: &str| repro::artifacts::psd_samples::read(&out.path().join(f)).unwrap();
+    (read("peek_samples.csv"), read("cf_samples.csv"))
+}

@@ -10,7 +10,7 @@
 
 use repro::calibration::{ModelFile, ModelInputs};
 use repro::dem::{InteractionTable, Particles};
-use repro::pipeline::{Pipeline, Stage, StageContext};
+use repro::pipeline::Pipeline;
 use repro::scenes::bond::{bond_number, PowderPair, RepresentativeSphere, SceneSpheres};
 use repro::scenes::contact_table::{ContactTable, Phase};
 use repro::scenes::deposition::{self as dep, PairContact};
@@ -28,20 +28,6 @@ const GAMMA: [(PowderPair, f64); 3] =
 
 fn gamma(pair: PowderPair) -> f64 {
     GAMMA.iter().find(|(p, _)| *p == pair).unwrap().1
-}
-
-fn psd_samples(p: &Pipeline) -> (Vec<f64>, Vec<f64>) {
-    let out = tempfile::tempdir().unwrap();
-    let ctx = StageContext::new(
-        p.params("psd").unwrap().clone(),
-        out.path().to_path_buf(),
-        BTreeMap::new(),
-        root().join("paper_tables"),
-        true,
-    );
-    repro::stages::psd::Psd.run(&ctx).unwrap();
-    let read = |f: &str| repro::artifacts::psd_samples::read(&out.path().join(f)).unwrap();
-    (read("peek_samples.csv"), read("cf_samples.csv"))
 }
 
 /// The Bond number of each powder pair in a scene: its table's simulated γ at its spheres.
@@ -82,7 +68,7 @@ fn deposition_spheres(p: &Particles, densities: (f64, f64)) -> SceneSpheres {
 fn each_powder_pair_has_one_bond_number_in_every_scene() {
     for profile in ["quick", "standard", "paper"] {
         let p = Pipeline::load(root(), Some(profile), repro::stages::registry()).unwrap();
-        let (peek_um, cf_um) = psd_samples(&p);
+        let (peek_um, cf_um) = crate::common::psd_samples(&p);
         let pb: repro::stages::pb::PbParams = p.params("pb").unwrap().parse().unwrap();
         let inputs = ModelInputs {
             solids: pb.materials,

@@ -5,28 +5,12 @@
 
 use repro::calibration::{DemModel, ModelFile, ModelInputs};
 use repro::limits::{CostLimits, DEM_BYTES_PER_SPHERE, FEM_BYTES_PER_ELEMENT};
-use repro::pipeline::{Pipeline, StageContext};
+use repro::pipeline::Pipeline;
 use std::collections::BTreeMap;
 use std::path::Path;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The psd stage's samples for `profile` (the particle sizes every DEM cost depends on).
-fn psd_samples(p: &Pipeline) -> (Vec<f64>, Vec<f64>) {
-    let out = tempfile::tempdir().unwrap();
-    let ctx = StageContext::new(
-        p.params("psd").unwrap().clone(),
-        out.path().to_path_buf(),
-        BTreeMap::new(),
-        root().join("paper_tables"),
-        true,
-    );
-    use repro::pipeline::Stage;
-    repro::stages::psd::Psd.run(&ctx).unwrap();
-    let read = |f: &str| repro::artifacts::psd_samples::read(&out.path().join(f)).unwrap();
-    (read("peek_samples.csv"), read("cf_samples.csv"))
 }
 
 fn line(profile: &str, what: &str, steps: f64, bytes: f64) {
@@ -59,7 +43,7 @@ fn every_shipped_profile_fits_the_default_limits() {
             );
         }
         // The costs known only once psd has run: the AOR chain, bulk density, fidelity.
-        let (peek, cf) = psd_samples(&p);
+        let (peek, cf) = crate::common::psd_samples(&p);
         let pb: repro::stages::pb::PbParams = p.params("pb").unwrap().parse().unwrap();
         // e per pair as the shipped profiles pass it downstream (Table 4, `downstream =
         // "paper"`): the damped stable step depends on it.

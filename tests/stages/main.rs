@@ -2,6 +2,9 @@
 //!
 //! One test crate per area (each links the library once); one module per subject.
 
+#[path = "../common/mod.rs"]
+mod common;
+
 mod audit;
 mod cost_limits;
 mod fidelity;
